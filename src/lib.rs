@@ -1,0 +1,14 @@
+//! terrasim: co-simulation of teams of wheeled robots on rough, deformable
+//! terrain. rapier3d integrates the rigid bodies and joints; terrasim's own
+//! terrain and tyre models produce the wheel forces.
+//!
+//! Conventions: SI units, world z-up (x east, y north), body frame REP-103
+//! (x forward, y left, z up). See `DESIGN.md` of the project for the data flow.
+
+pub mod contact;
+pub mod drive;
+pub mod robot;
+pub mod scenario;
+pub mod sim;
+pub mod terrain;
+pub mod tyre;

@@ -1,0 +1,363 @@
+//! Scenario files: the serde schema of one run and its validation, with
+//! errors that name the file and the field. Plain data, no rapier types.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::terrain::{HeightSource, SurfaceMapSpec};
+
+/// A scenario that cannot be run, with where and why.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read scenario: {source}")]
+    Io {
+        /// Scenario file.
+        file: PathBuf,
+        /// I/O error.
+        source: std::io::Error,
+    },
+    /// TOML syntax or schema error (the message names key and line).
+    #[error("{file}: {message}")]
+    Parse {
+        /// Scenario file.
+        file: PathBuf,
+        /// Parser message.
+        message: String,
+    },
+    /// A field's value is not acceptable.
+    #[error("{file}: field `{field}`: expected {expected}")]
+    Field {
+        /// Scenario file.
+        file: PathBuf,
+        /// Dotted field path, e.g. `robot[1].drive.torque`.
+        field: String,
+        /// What was expected and what was found.
+        expected: String,
+    },
+}
+
+/// One run.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (used in outputs).
+    pub name: String,
+    /// What the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Physics step, s.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// Seed of every random draw in the run (overridable with `--seed`).
+    #[serde(default)]
+    pub seed: u64,
+    /// Surface library, relative to the scenario file.
+    pub surface_library: PathBuf,
+    /// Rapier solver iterations per step.
+    #[serde(default = "default_iterations")]
+    pub solver_iterations: usize,
+    /// Terrain heights (`[terrain]`).
+    pub terrain: HeightSource,
+    /// Which surface lies where (`[surface]`).
+    pub surface: SurfaceMapSpec,
+    /// Recording.
+    #[serde(default)]
+    pub record: RecordSpec,
+    /// Robots.
+    pub robot: Vec<RobotSpec>,
+    /// Static obstacles.
+    #[serde(default)]
+    pub obstacle: Vec<ObstacleSpec>,
+    /// Test forces: external torques on a robot body (e.g. to drive a pivot to its limit).
+    #[serde(default)]
+    pub disturbance: Vec<DisturbanceSpec>,
+    /// File this was read from (not part of the TOML).
+    #[serde(skip)]
+    pub file: PathBuf,
+}
+
+fn default_dt() -> f64 {
+    1e-3
+}
+
+fn default_iterations() -> usize {
+    2
+}
+
+/// The `[record]` table.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RecordSpec {
+    /// Recording rate, Hz (a divisor of the physics rate).
+    #[serde(default = "default_rate")]
+    pub rate_hz: f64,
+}
+
+fn default_rate() -> f64 {
+    100.0
+}
+
+impl Default for RecordSpec {
+    fn default() -> Self {
+        Self {
+            rate_hz: default_rate(),
+        }
+    }
+}
+
+/// One robot of the scenario.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Name (prefix of its frames and topics).
+    pub name: String,
+    /// URDF, relative to the scenario file.
+    pub urdf: PathBuf,
+    /// Start position [x, y], m; placed on the terrain.
+    pub position: [f64; 2],
+    /// Start heading, degrees counter-clockwise from +x.
+    #[serde(default)]
+    pub yaw_deg: f64,
+    /// Open-loop drive.
+    pub drive: DriveSpec,
+}
+
+/// Open-loop drive of one robot's driven wheels (URDF wheel order).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DriveSpec {
+    /// Constant torque per driven wheel, N m.
+    Torque {
+        /// One torque per driven wheel.
+        torque: Vec<f64>,
+    },
+    /// Piecewise-linear torque schedule: rows [t, T_1, ..., T_n], times ascending
+    /// (repeat a time for a step); held after the last row.
+    Schedule {
+        /// Rows [t (s), torques (N m)...].
+        points: Vec<Vec<f64>>,
+    },
+    /// Wheel-speed targets with a PI loop and a torque cap.
+    Speed {
+        /// One target per driven wheel, rad/s.
+        target: Vec<f64>,
+        /// Proportional gain, N m s/rad.
+        kp: f64,
+        /// Integral gain, N m/rad.
+        #[serde(default)]
+        ki: f64,
+        /// Torque cap, N m.
+        cap: f64,
+    },
+}
+
+/// A static obstacle (a fixed rapier body).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleSpec {
+    /// Box standing on the terrain.
+    Box {
+        /// Centre [x, y] on the ground, m.
+        position: [f64; 2],
+        /// Side lengths [x, y, z], m.
+        size: [f64; 3],
+        /// Heading, degrees.
+        #[serde(default)]
+        yaw_deg: f64,
+    },
+    /// Upright cylinder standing on the terrain.
+    Cylinder {
+        /// Centre [x, y], m.
+        position: [f64; 2],
+        /// Radius, m.
+        radius: f64,
+        /// Height, m.
+        height: f64,
+    },
+}
+
+/// A constant external torque on one body of a robot over a time window.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSpec {
+    /// Robot name.
+    pub robot: String,
+    /// Link name of the body (the root link of one of its rigid bodies).
+    pub link: String,
+    /// Torque in the body's own axes, N m.
+    pub torque: [f64; 3],
+    /// Window [start, end], s.
+    pub window: [f64; 2],
+}
+
+impl Scenario {
+    /// Read and validate a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parse and validate scenario text; `path` names it and anchors relative paths.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        s.file = path.to_path_buf();
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Resolve a path written in the scenario against its folder.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        self.file.parent().unwrap_or(Path::new(".")).join(p)
+    }
+
+    fn err(&self, field: impl Into<String>, expected: impl Into<String>) -> ScenarioError {
+        ScenarioError::Field {
+            file: self.file.clone(),
+            field: field.into(),
+            expected: expected.into(),
+        }
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("a finite number, got {v}")))
+        }
+    }
+
+    /// Number of physics ticks between records.
+    pub fn record_every(&self) -> u64 {
+        ((1.0 / self.record.rate_hz) / self.dt).round().max(1.0) as u64
+    }
+
+    /// Total physics ticks.
+    pub fn ticks(&self) -> u64 {
+        (self.duration / self.dt).round() as u64
+    }
+
+    fn validate(&self) -> Result<(), ScenarioError> {
+        if !(self.finite("duration", self.duration)? > 0.0) {
+            return Err(self.err("duration", format!("a positive duration in s, got {}", self.duration)));
+        }
+        let dt = self.finite("dt", self.dt)?;
+        if !(1e-5..=0.01).contains(&dt) {
+            return Err(self.err("dt", format!("a physics step in [1e-5, 0.01] s, got {dt}")));
+        }
+        if !(1..=64).contains(&self.solver_iterations) {
+            return Err(self.err("solver_iterations", format!("1..=64, got {}", self.solver_iterations)));
+        }
+        let rate = self.finite("record.rate_hz", self.record.rate_hz)?;
+        if !(rate > 0.0 && rate <= 1.0 / dt) {
+            return Err(self.err("record.rate_hz", format!("a rate in (0, {}] Hz, got {rate}", 1.0 / dt)));
+        }
+        if self.robot.is_empty() {
+            return Err(self.err("robot", "at least one [[robot]]"));
+        }
+        for (k, r) in self.robot.iter().enumerate() {
+            let f = |name: &str| format!("robot[{k}].{name}");
+            if r.name.is_empty() || !r.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                return Err(self.err(f("name"), format!("a name of letters, digits and _, got `{}`", r.name)));
+            }
+            if self.robot[..k].iter().any(|o| o.name == r.name) {
+                return Err(self.err(f("name"), format!("a unique name, `{}` is used twice", r.name)));
+            }
+            self.finite(&f("position[0]"), r.position[0])?;
+            self.finite(&f("position[1]"), r.position[1])?;
+            self.finite(&f("yaw_deg"), r.yaw_deg)?;
+            for (o, other) in self.robot[..k].iter().enumerate() {
+                let d = (r.position[0] - other.position[0]).hypot(r.position[1] - other.position[1]);
+                if d < 0.7 {
+                    return Err(self.err(
+                        f("position"),
+                        format!("robots at least 0.7 m apart; robot[{o}] `{}` is {d:.3} m away", other.name),
+                    ));
+                }
+            }
+            match &r.drive {
+                DriveSpec::Torque { torque } => {
+                    for (i, t) in torque.iter().enumerate() {
+                        self.finite(&f(&format!("drive.torque[{i}]")), *t)?;
+                    }
+                }
+                DriveSpec::Schedule { points } => {
+                    if points.is_empty() {
+                        return Err(self.err(f("drive.points"), "at least one row [t, torques...]"));
+                    }
+                    let mut last = f64::NEG_INFINITY;
+                    for (i, row) in points.iter().enumerate() {
+                        if row.len() < 2 {
+                            return Err(self.err(f(&format!("drive.points[{i}]")), "a row [t, torque per driven wheel...]"));
+                        }
+                        for (j, v) in row.iter().enumerate() {
+                            self.finite(&f(&format!("drive.points[{i}][{j}]")), *v)?;
+                        }
+                        if row[0] < last {
+                            return Err(self.err(f(&format!("drive.points[{i}][0]")), format!("times in ascending order, {} < {last}", row[0])));
+                        }
+                        last = row[0];
+                        if row.len() != points[0].len() {
+                            return Err(self.err(f(&format!("drive.points[{i}]")), format!("{} values like row 0, found {}", points[0].len(), row.len())));
+                        }
+                    }
+                }
+                DriveSpec::Speed { target, kp, ki, cap } => {
+                    for (i, t) in target.iter().enumerate() {
+                        self.finite(&f(&format!("drive.target[{i}]")), *t)?;
+                    }
+                    for (name, v) in [("kp", kp), ("ki", ki), ("cap", cap)] {
+                        if !(self.finite(&f(&format!("drive.{name}")), *v)? >= 0.0) {
+                            return Err(self.err(f(&format!("drive.{name}")), format!("a value >= 0, got {v}")));
+                        }
+                    }
+                }
+            }
+        }
+        for (k, o) in self.obstacle.iter().enumerate() {
+            let f = |name: &str| format!("obstacle[{k}].{name}");
+            let pos = |v: f64, name: &str| -> Result<(), ScenarioError> {
+                if v.is_finite() && v > 0.0 { Ok(()) } else { Err(self.err(f(name), format!("a positive length in m, got {v}"))) }
+            };
+            match o {
+                ObstacleSpec::Box { position, size, yaw_deg } => {
+                    self.finite(&f("position[0]"), position[0])?;
+                    self.finite(&f("position[1]"), position[1])?;
+                    self.finite(&f("yaw_deg"), *yaw_deg)?;
+                    for s in size {
+                        pos(*s, "size")?;
+                    }
+                }
+                ObstacleSpec::Cylinder { position, radius, height } => {
+                    self.finite(&f("position[0]"), position[0])?;
+                    self.finite(&f("position[1]"), position[1])?;
+                    pos(*radius, "radius")?;
+                    pos(*height, "height")?;
+                }
+            }
+        }
+        for (k, d) in self.disturbance.iter().enumerate() {
+            if !self.robot.iter().any(|r| r.name == d.robot) {
+                return Err(self.err(format!("disturbance[{k}].robot"), format!("the name of a robot, got `{}`", d.robot)));
+            }
+            for (i, v) in d.torque.iter().chain(d.window.iter()).enumerate() {
+                self.finite(&format!("disturbance[{k}] value {i}"), *v)?;
+            }
+        }
+        for (k, r) in self.surface.region.iter().enumerate() {
+            if let Some(p) = r.shape.problem() {
+                return Err(self.err(format!("surface.region[{k}]"), p));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,292 @@
+//! The simulated world and its tick loop: the only module that knows every
+//! other. Per tick: wheel contact patches and tyre forces, drivetrain,
+//! then one rapier step.
+
+mod hooks;
+mod robot;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::prelude::*;
+
+pub use hooks::{ContactFilter, Role};
+pub use robot::{RobotSim, WheelOutput, WheelSim, GRAVITY};
+
+use crate::robot::{Frame, RobotDesc, UrdfError};
+use crate::scenario::{DriveSpec, ObstacleSpec, Scenario};
+use crate::terrain::{heightfield_collider, SurfaceMap, Terrain, TerrainError};
+use crate::tyre::{SurfaceLibrary, SurfaceLibraryError, TyreModel};
+
+/// Why a world could not be built or stepped.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A robot URDF is unusable.
+    #[error(transparent)]
+    Urdf(#[from] UrdfError),
+    /// The terrain could not be built.
+    #[error(transparent)]
+    Terrain(#[from] TerrainError),
+    /// The surface library or a surface name is bad.
+    #[error(transparent)]
+    Surface(#[from] SurfaceLibraryError),
+    /// Scenario and robot do not fit together.
+    #[error("{file}: field `{field}`: expected {expected}")]
+    Field {
+        /// Scenario file.
+        file: PathBuf,
+        /// Field.
+        field: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// The simulation blew up.
+    #[error("simulation diverged at t = {time:.3} s (tick {tick}): robot `{robot}`: {what}")]
+    Diverged {
+        /// Tick.
+        tick: u64,
+        /// Time, s.
+        time: f64,
+        /// Robot name.
+        robot: String,
+        /// What went wrong.
+        what: String,
+    },
+}
+
+/// A built world ready to step.
+pub struct World {
+    /// Rapier state.
+    pub physics: PhysicsWorld,
+    /// Terrain.
+    pub terrain: Terrain,
+    /// Tyre model per surface index of `terrain.surfaces`.
+    pub models: Vec<Arc<dyn TyreModel>>,
+    /// Robots.
+    pub robots: Vec<RobotSim>,
+    /// Physics step, s.
+    pub dt: f64,
+    /// Ticks done.
+    pub tick: u64,
+    /// Extra torques from the scenario: (robot, body, torque in body axes, start tick, end tick).
+    disturbances: Vec<(usize, usize, DVec3, u64, u64)>,
+    hooks: ContactFilter,
+}
+
+impl World {
+    /// Build the world a scenario describes.
+    pub fn build(s: &Scenario) -> Result<Self, SimError> {
+        let grid = s.terrain.build(&s.file)?;
+        let surfaces = SurfaceMap::new(&s.surface);
+        let lib = SurfaceLibrary::load(&s.resolve(&s.surface_library))?;
+        let models = surfaces
+            .names
+            .iter()
+            .map(|n| lib.get(n).map(|x| x.model.clone()))
+            .collect::<Result<Vec<_>, _>>()?;
+        let terrain = Terrain { grid, surfaces };
+
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -GRAVITY as f32);
+        physics.integration_parameters.dt = s.dt as f32;
+        physics.integration_parameters.num_solver_iterations = s.solver_iterations;
+        let ground = physics.insert_body(RigidBodyBuilder::fixed());
+        physics.insert_collider(
+            heightfield_collider(&terrain.grid)
+                .friction(0.5)
+                .user_data(hooks::tag(Role::Terrain, 0)),
+            Some(ground),
+        );
+
+        let field = |field: String, expected: String| SimError::Field {
+            file: s.file.clone(),
+            field,
+            expected,
+        };
+        let mut robots = Vec::new();
+        let mut cache: Vec<(PathBuf, Arc<RobotDesc>)> = Vec::new();
+        for (k, r) in s.robot.iter().enumerate() {
+            let path = s.resolve(&r.urdf);
+            let desc = match cache.iter().find(|(p, _)| *p == path) {
+                Some((_, d)) => d.clone(),
+                None => {
+                    let d = Arc::new(RobotDesc::load(&path)?);
+                    cache.push((path.clone(), d.clone()));
+                    d
+                }
+            };
+            let n_driven = desc.wheels.iter().filter(|w| w.driven).count();
+            let (name, len) = match &r.drive {
+                DriveSpec::Torque { torque } => ("torque", torque.len()),
+                DriveSpec::Schedule { points } => ("points[0]", points[0].len() - 1),
+                DriveSpec::Speed { target, .. } => ("target", target.len()),
+            };
+            if len != n_driven {
+                return Err(field(
+                    format!("robot[{k}].drive.{name}"),
+                    format!("one value per driven wheel of {} ({n_driven}), found {len}", path.display()),
+                ));
+            }
+            let root = place(&desc, &terrain, r.position, r.yaw_deg.to_radians());
+            robots.push(RobotSim::insert(k as u32, &r.name, desc, root, r.drive.clone(), &mut physics));
+        }
+        for o in &s.obstacle {
+            let (shape, pos, yaw, h) = match o {
+                ObstacleSpec::Box { position, size, yaw_deg } => (
+                    ColliderBuilder::cuboid(size[0] as f32 / 2.0, size[1] as f32 / 2.0, size[2] as f32 / 2.0),
+                    *position,
+                    yaw_deg.to_radians(),
+                    size[2],
+                ),
+                ObstacleSpec::Cylinder { position, radius, height } => (
+                    ColliderBuilder::cylinder(*height as f32 / 2.0, *radius as f32)
+                        .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
+                    *position,
+                    0.0,
+                    *height,
+                ),
+            };
+            let z = terrain.grid.height(pos[0], pos[1]) + h / 2.0;
+            let body = physics.insert_body(
+                RigidBodyBuilder::fixed().pose(Pose::from_parts(
+                    Vector::new(pos[0] as f32, pos[1] as f32, z as f32),
+                    DQuat::from_rotation_z(yaw).as_quat(),
+                )),
+            );
+            physics.insert_collider(shape.friction(0.5).user_data(hooks::tag(Role::Obstacle, 0)), Some(body));
+        }
+        let mut disturbances = Vec::new();
+        for (k, dspec) in s.disturbance.iter().enumerate() {
+            let ri = s.robot.iter().position(|r| r.name == dspec.robot).expect("validated");
+            let bi = robots[ri].desc.bodies.iter().position(|b| b.name == dspec.link).ok_or_else(|| {
+                field(
+                    format!("disturbance[{k}].link"),
+                    format!("the root link of one of robot `{}`'s bodies, got `{}`", dspec.robot, dspec.link),
+                )
+            })?;
+            let t0 = (dspec.window[0] / s.dt).round() as u64;
+            let t1 = (dspec.window[1] / s.dt).round() as u64;
+            disturbances.push((ri, bi, DVec3::from_array(dspec.torque), t0, t1));
+        }
+        Ok(Self {
+            physics,
+            terrain,
+            models,
+            robots,
+            dt: s.dt,
+            tick: 0,
+            disturbances,
+            hooks: ContactFilter,
+        })
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.tick as f64 * self.dt
+    }
+
+    /// Advance one physics tick.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let t = self.time();
+        for r in &mut self.robots {
+            r.apply_forces(&mut self.physics.bodies, &self.terrain, &self.models, t, self.dt);
+        }
+        for &(ri, bi, torque, t0, t1) in &self.disturbances {
+            if (t0..t1).contains(&self.tick) {
+                let rb = &mut self.physics.bodies[self.robots[ri].bodies[bi]];
+                let w = rb.rotation().as_dquat() * torque;
+                rb.add_torque(robot::f(w), false);
+            }
+        }
+        self.physics.step_with_events(&self.hooks, &());
+        self.tick += 1;
+        self.check()
+    }
+
+    fn check(&self) -> Result<(), SimError> {
+        for r in &self.robots {
+            for &h in &r.bodies {
+                let rb = &self.physics.bodies[h];
+                let p = rb.translation();
+                let v = rb.linvel();
+                let bad = if !p.is_finite() || !v.is_finite() || !rb.angvel().is_finite() {
+                    Some("non-finite body state".to_string())
+                } else if v.length() > 100.0 {
+                    Some(format!("body speed {:.1} m/s exceeds 100 m/s", v.length()))
+                } else if p.z < -100.0 {
+                    Some(format!("fell through the terrain (z = {:.1} m)", p.z))
+                } else {
+                    None
+                };
+                if let Some(what) = bad {
+                    return Err(SimError::Diverged {
+                        tick: self.tick,
+                        time: self.time(),
+                        robot: r.name.clone(),
+                        what,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Root body pose of robot `k`: (position m, orientation).
+    pub fn root_pose(&self, k: usize) -> (DVec3, DQuat) {
+        let rb = &self.physics.bodies[self.robots[k].bodies[0]];
+        (robot::d(rb.translation()), rb.rotation().as_dquat())
+    }
+
+    /// Whole-robot CoM velocity of robot `k`, m/s.
+    pub fn robot_velocity(&self, k: usize) -> DVec3 {
+        let r = &self.robots[k];
+        let mut p = DVec3::ZERO;
+        let mut m = 0.0;
+        for &h in &r.bodies {
+            let rb = &self.physics.bodies[h];
+            p += robot::d(rb.linvel()) * rb.mass() as f64;
+            m += rb.mass() as f64;
+        }
+        p / m
+    }
+
+    /// Pivot angles of robot `k`, rad.
+    pub fn pivot_angles(&self, k: usize) -> Vec<f64> {
+        self.robots[k].pivot_angles(&self.physics.bodies)
+    }
+
+    /// Pose of body `b` of robot `k` in the world.
+    pub fn body_pose(&self, k: usize, b: usize) -> (DVec3, DQuat) {
+        let rb = &self.physics.bodies[self.robots[k].bodies[b]];
+        (robot::d(rb.translation()), rb.rotation().as_dquat())
+    }
+}
+
+/// Root frame that puts a robot's wheels on the terrain at (x, y) with heading
+/// `yaw`: the highest wheel contact decides, lowered by the static tyre deflection.
+fn place(desc: &RobotDesc, terrain: &Terrain, xy: [f64; 2], yaw: f64) -> Frame {
+    let rot = DQuat::from_rotation_z(yaw);
+    let base = DVec3::new(xy[0], xy[1], 0.0);
+    let mut z: f64 = f64::NEG_INFINITY;
+    let mut contacts = 0.0;
+    for w in &desc.wheels {
+        let b = &desc.bodies[w.body];
+        let c = rot * (b.frame.pos + b.frame.rot * w.centre);
+        let p = base + c;
+        z = z.max(terrain.grid.height(p.x, p.y) + w.radius - c.z);
+        contacts += 1.0;
+    }
+    for cs in &desc.casters {
+        let b = &desc.bodies[cs.body];
+        let c = rot * (b.frame.pos + b.frame.rot * cs.centre);
+        let p = base + c;
+        z = z.max(terrain.grid.height(p.x, p.y) + cs.radius - c.z);
+        contacts += 1.0;
+    }
+    let deflection = desc.total_mass() * GRAVITY / (contacts * desc.tyre.radial_stiffness);
+    Frame {
+        rot,
+        pos: DVec3::new(xy[0], xy[1], z - deflection),
+    }
+}

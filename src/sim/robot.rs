@@ -1,0 +1,395 @@
+//! One robot in the rapier world: its bodies, pivot joints and wheel states,
+//! and the per-tick wheel force element.
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::prelude::*;
+
+use super::hooks::{tag, Role};
+use crate::contact::{self, ContactPatch, RadialTyre, WheelPose};
+use crate::drive::{DriveCommand, Motor, Spin};
+use crate::robot::urdf::Geometry;
+use crate::robot::{Frame, RobotDesc};
+use crate::scenario::DriveSpec;
+use crate::terrain::Terrain;
+use crate::tyre::slip::SlipParams;
+use crate::tyre::{SlipState, TyreContact, TyreModel};
+
+/// Gravity, m/s^2 (z-up world).
+pub const GRAVITY: f64 = 9.81;
+
+/// What one wheel did in the last tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelOutput {
+    /// Slip ratio (-).
+    pub slip: f64,
+    /// Slip angle, rad.
+    pub slip_angle: f64,
+    /// Longitudinal force, N.
+    pub fx: f64,
+    /// Lateral force, N.
+    pub fy: f64,
+    /// Normal load, N.
+    pub fz: f64,
+    /// Soil sinkage (0 on hard ground) or tyre penetration, m.
+    pub sinkage: f64,
+    /// Motor torque, N m.
+    pub torque: f64,
+    /// Spin rate, rad/s.
+    pub omega: f64,
+    /// Surface index under the wheel.
+    pub surface: u16,
+    /// Contact point, world, m.
+    pub point: [f64; 3],
+}
+
+/// A wheel's simulation state.
+#[derive(Clone, Debug, Default)]
+pub struct WheelSim {
+    /// Spin.
+    pub spin: Spin,
+    /// Slip lag.
+    pub slip: SlipState,
+    /// Last tick's output.
+    pub out: WheelOutput,
+}
+
+/// A robot instance.
+#[derive(Debug)]
+pub struct RobotSim {
+    /// Name (frame and topic prefix).
+    pub name: String,
+    /// Description.
+    pub desc: Arc<RobotDesc>,
+    /// Rapier bodies, in `desc.bodies` order.
+    pub bodies: Vec<RigidBodyHandle>,
+    /// Wheel states, in `desc.wheels` order.
+    pub wheels: Vec<WheelSim>,
+    /// Caster normal loads of the last tick, N.
+    pub caster_loads: Vec<f64>,
+    /// Open-loop drive.
+    pub drive: DriveSpec,
+    motor: Motor,
+    slip_params: SlipParams,
+    radial: Vec<RadialTyre>,
+    /// Static load per ground contact (for load-scaled damping), N.
+    static_load: f64,
+    /// Mechanical energy the motors delivered, J.
+    pub energy: f64,
+}
+
+/// Convert glam f32 to f64.
+pub fn d(v: Vector) -> DVec3 {
+    v.as_dvec3()
+}
+
+/// Convert glam f64 to f32.
+pub fn f(v: DVec3) -> Vector {
+    v.as_vec3()
+}
+
+fn pose_of(fr: &Frame) -> Pose {
+    Pose::from_parts(f(fr.pos), fr.rot.as_quat())
+}
+
+fn collider_for(g: &Geometry) -> Option<ColliderBuilder> {
+    match g {
+        Geometry::Box(s) => Some(ColliderBuilder::cuboid(s[0] as f32 / 2.0, s[1] as f32 / 2.0, s[2] as f32 / 2.0)),
+        Geometry::Sphere(r) => Some(ColliderBuilder::ball(*r as f32)),
+        // URDF cylinders run along z, rapier's along y: the caller rotates.
+        Geometry::Cylinder { radius, length } => Some(ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32)),
+        Geometry::Mesh { .. } => None,
+    }
+}
+
+/// URDF cylinder (axis z) to rapier cylinder (axis y): rotate +90 deg about x.
+fn shape_frame(fr: &Frame, g: &Geometry) -> Frame {
+    match g {
+        Geometry::Cylinder { .. } => fr.mul(&Frame {
+            rot: DQuat::from_rotation_x(PI / 2.0),
+            pos: DVec3::ZERO,
+        }),
+        _ => *fr,
+    }
+}
+
+impl RobotSim {
+    /// Insert a robot into the world with its root frame at `root`.
+    pub fn insert(
+        index: u32,
+        name: &str,
+        desc: Arc<RobotDesc>,
+        root: Frame,
+        drive: DriveSpec,
+        world: &mut PhysicsWorld,
+    ) -> Self {
+        let mut bodies = Vec::new();
+        for b in &desc.bodies {
+            let fr = root.mul(&b.frame);
+            let mp = MassProperties::with_inertia_matrix(f(b.com), b.mass as f32, b.inertia.as_mat3());
+            let rb = RigidBodyBuilder::dynamic()
+                .pose(pose_of(&fr))
+                .additional_mass_properties(mp)
+                .can_sleep(false)
+                .build();
+            let h = world.insert_body(rb);
+            for s in &b.collisions {
+                if let Some(c) = collider_for(&s.geometry) {
+                    let c = c
+                        .position(pose_of(&shape_frame(&s.frame, &s.geometry)))
+                        .density(0.0)
+                        .friction(0.5)
+                        .user_data(tag(Role::Chassis, index))
+                        .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
+                    world.insert_collider(c, Some(h));
+                }
+            }
+            bodies.push(h);
+        }
+        for w in &desc.wheels {
+            let g = Geometry::Cylinder {
+                radius: w.radius,
+                length: w.width,
+            };
+            let fr = Frame {
+                rot: DQuat::from_rotation_arc(DVec3::Z, w.axis),
+                pos: w.centre,
+            };
+            let c = collider_for(&g)
+                .expect("cylinder")
+                .position(pose_of(&shape_frame(&fr, &g)))
+                .density(0.0)
+                .friction(0.5)
+                .user_data(tag(Role::Wheel, index))
+                .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
+            world.insert_collider(c, Some(bodies[w.body]));
+        }
+        for c in &desc.casters {
+            let cb = ColliderBuilder::ball(c.radius as f32)
+                .translation(f(c.centre))
+                .density(0.0)
+                .friction(0.5)
+                .user_data(tag(Role::Wheel, index))
+                .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
+            world.insert_collider(cb, Some(bodies[c.body]));
+        }
+        for p in &desc.pivots {
+            let arc = DQuat::from_rotation_arc(DVec3::X, p.axis);
+            let mut j = RevoluteJointBuilder::new(Vector::X)
+                .limits([p.limits[0] as f32, p.limits[1] as f32])
+                .motor_velocity(0.0, p.damping as f32)
+                .motor_model(MotorModel::ForceBased)
+                .build();
+            j.data.set_local_frame1(Pose::from_parts(f(p.frame.pos), (p.frame.rot * arc).as_quat()));
+            j.data.set_local_frame2(Pose::from_parts(Vector::ZERO, arc.as_quat()));
+            world.insert_impulse_joint(bodies[p.parent], bodies[p.child], j);
+        }
+        let t = &desc.tyre;
+        let radial = desc
+            .wheels
+            .iter()
+            .map(|w| RadialTyre {
+                radius: w.radius,
+                width: w.width,
+                stiffness: t.radial_stiffness,
+                damping: t.radial_damping,
+                slices: t.slices,
+            })
+            .collect();
+        let contacts = (desc.wheels.len() + desc.casters.len()) as f64;
+        Self {
+            name: name.to_string(),
+            motor: Motor {
+                stall_torque: desc.drive.stall_torque,
+                no_load_speed: desc.drive.no_load_speed,
+                torque_limit: desc.drive.torque_limit,
+            },
+            slip_params: SlipParams {
+                sigma_long: t.relaxation_length,
+                sigma_lat: t.lateral_relaxation_length,
+                v_floor: 0.02 * t.low_speed,
+            },
+            static_load: desc.total_mass() * GRAVITY / contacts,
+            wheels: vec![WheelSim::default(); desc.wheels.len()],
+            caster_loads: vec![0.0; desc.casters.len()],
+            radial,
+            bodies,
+            desc,
+            drive,
+            energy: 0.0,
+        }
+    }
+
+    /// Motor command of driven wheel `k` at time `t` (s).
+    fn command(&self, k: usize, t: f64) -> DriveCommand {
+        match &self.drive {
+            DriveSpec::Torque { torque } => DriveCommand::Torque(torque[k]),
+            DriveSpec::Schedule { points } => {
+                let i = points.partition_point(|r| r[0] <= t);
+                let v = if i == 0 {
+                    points[0][k + 1]
+                } else if i == points.len() {
+                    points[i - 1][k + 1]
+                } else {
+                    let (a, b) = (&points[i - 1], &points[i]);
+                    let s = if b[0] > a[0] { (t - a[0]) / (b[0] - a[0]) } else { 1.0 };
+                    a[k + 1] + s * (b[k + 1] - a[k + 1])
+                };
+                DriveCommand::Torque(v)
+            }
+            DriveSpec::Speed { target, kp, ki, cap } => DriveCommand::Speed {
+                target: target[k],
+                kp: *kp,
+                ki: *ki,
+                cap: *cap,
+            },
+        }
+    }
+
+    /// Compute and apply every wheel and caster force of this tick, advance
+    /// wheel spins and slip states. `t` is the time at the start of the tick.
+    pub fn apply_forces(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        terrain: &Terrain,
+        models: &[Arc<dyn TyreModel>],
+        t: f64,
+        dt: f64,
+    ) {
+        for &h in &self.bodies {
+            let rb = &mut bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        let tyre = self.desc.tyre;
+        let b_visc = self.desc.drive.viscous_damping;
+        let mut driven = 0;
+        for (k, wd) in self.desc.wheels.iter().enumerate() {
+            let h = self.bodies[wd.body];
+            let rb = &bodies[h];
+            let pose = rb.position();
+            let rot = pose.rotation.as_dquat();
+            let centre = d(pose.translation) + rot * wd.centre;
+            let axis = rot * wd.axis;
+            let com = d(rb.center_of_mass());
+            let omega_b = d(rb.angvel());
+            let wp = WheelPose {
+                centre,
+                axis,
+                velocity: d(rb.linvel()) + omega_b.cross(centre - com),
+                angular_velocity: omega_b,
+            };
+            let cp: ContactPatch = contact::patch(&terrain.grid, &terrain.surfaces, &wp, &self.radial[k]);
+            let cmd = if wd.driven {
+                driven += 1;
+                self.command(driven - 1, t)
+            } else {
+                DriveCommand::Torque(0.0)
+            };
+            let ws = &mut self.wheels[k];
+            let wr = ws.spin.omega * wd.radius;
+            ws.slip.update(&self.slip_params, cp.v_long, cp.v_lat, wr, dt);
+            let input = TyreContact {
+                slip: ws.slip.slip,
+                slip_angle: ws.slip.slip_angle(),
+                normal_load: cp.normal_load,
+                sinkage: 0.0,
+                speed: cp.v_long,
+                radius: wd.radius,
+                width: wd.width,
+            };
+            let mut tf = models[cp.surface as usize].forces(&input);
+            // Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
+            // relaxation spring), load-scaled and faded out by `low_speed`.
+            let speed = cp.v_long.abs().max(wr.abs());
+            if speed < tyre.low_speed && cp.normal_load > 0.0 {
+                let fade = 0.5 * (1.0 + (PI * speed / tyre.low_speed).cos());
+                let c = tyre.low_speed_damping * fade * cp.normal_load / self.static_load;
+                tf.fx += c * self.slip_params.sigma_long * ws.slip.slip_rate;
+                tf.fy -= c * self.slip_params.sigma_lat * ws.slip.tan_alpha_rate;
+                tf.resistive_torque = tf.fx * wd.radius;
+            }
+            let rr_speed = 0.1 * tyre.low_speed;
+            let t_rr = tyre.rolling_resistance * cp.normal_load * wd.radius * (wr / rr_speed).tanh();
+            let step = ws.spin.step(cmd, &self.motor, wd.spin_inertia, b_visc, tf.resistive_torque + t_rr, dt);
+            self.energy += (step.torque * ws.spin.omega).max(0.0) * dt;
+            let force = cp.forward * tf.fx + cp.lateral * tf.fy + cp.normal * cp.normal_load;
+            // Ground force at the contact point, minus its moment about the
+            // axle (that moment is the wheel's resistive torque), plus the
+            // motor's and the drivetrain damper's reaction on the carrier.
+            let arm = cp.point - centre;
+            let axial = axis * axis.dot(arm.cross(force));
+            let torque = (cp.point - com).cross(force) - axial - axis * (step.torque - step.damping_torque);
+            let rb = &mut bodies[h];
+            rb.add_force(f(force), false);
+            rb.add_torque(f(torque), false);
+            ws.out = WheelOutput {
+                slip: ws.slip.slip,
+                slip_angle: ws.slip.slip_angle(),
+                fx: tf.fx,
+                fy: tf.fy,
+                fz: cp.normal_load,
+                sinkage: cp.penetration,
+                torque: step.torque,
+                omega: ws.spin.omega,
+                surface: cp.surface,
+                point: cp.point.to_array(),
+            };
+        }
+        for (k, c) in self.desc.casters.iter().enumerate() {
+            let h = self.bodies[c.body];
+            let rb = &bodies[h];
+            let pose = rb.position();
+            let centre = d(pose.translation) + pose.rotation.as_dquat() * c.centre;
+            let (hgt, gx, gy) = terrain.grid.height_and_gradient(centre.x, centre.y);
+            let n = DVec3::new(-gx, -gy, 1.0).normalize();
+            let depth = c.radius - (centre.z - hgt) * n.z;
+            let com = d(rb.center_of_mass());
+            let v = d(rb.linvel()) + d(rb.angvel()).cross(centre - com);
+            let load = if depth > 0.0 {
+                (tyre.radial_stiffness * depth - tyre.radial_damping * v.dot(n)).max(0.0)
+            } else {
+                0.0
+            };
+            self.caster_loads[k] = load;
+            let vt = v - n * v.dot(n);
+            let vs = vt.length();
+            // A freely swivelling ball: only rolling resistance, opposite the
+            // ground velocity, smoothed below `low_speed`.
+            let drag = if vs > 1e-9 {
+                -vt / vs * (c.rolling_resistance * load * (vs / (0.1 * tyre.low_speed)).tanh())
+            } else {
+                DVec3::ZERO
+            };
+            let force = n * load + drag;
+            let p = centre - n * c.radius;
+            let rb = &mut bodies[h];
+            rb.add_force(f(force), false);
+            rb.add_torque(f((p - com).cross(force)), false);
+        }
+        if self.desc.drive.yaw_damping > 0.0 {
+            let rb = &mut bodies[self.bodies[0]];
+            let z = rb.position().rotation.as_dquat() * DVec3::Z;
+            let r = d(rb.angvel()).dot(z);
+            rb.add_torque(f(-z * self.desc.drive.yaw_damping * r), false);
+        }
+    }
+
+    /// Angle of each pivot (child relative to parent about the pivot axis), rad.
+    pub fn pivot_angles(&self, bodies: &RigidBodySet) -> Vec<f64> {
+        self.desc
+            .pivots
+            .iter()
+            .map(|p| {
+                let q1 = bodies[self.bodies[p.parent]].rotation().as_dquat() * p.frame.rot;
+                let q2 = bodies[self.bodies[p.child]].rotation().as_dquat();
+                let rel = q1.inverse() * q2;
+                let s = DVec3::new(rel.x, rel.y, rel.z).dot(p.axis);
+                2.0 * s.atan2(rel.w)
+            })
+            .map(|a| if a > PI { a - 2.0 * PI } else { a })
+            .collect()
+    }
+}

@@ -1,0 +1,266 @@
+//! Heightmap file readers. Every failure names the file and what was expected.
+
+use std::path::Path;
+
+use super::source::{HeightFormat, TerrainError};
+use super::HeightGrid;
+
+fn read_err(file: &Path, message: impl Into<String>) -> TerrainError {
+    TerrainError::Read {
+        file: file.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+fn content_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
+    TerrainError::Field {
+        file: file.to_path_buf(),
+        field: field.into(),
+        expected: expected.into(),
+    }
+}
+
+/// Load a heightmap file into a grid centred on the origin.
+pub fn load(
+    file: &Path,
+    format: HeightFormat,
+    size: [f64; 2],
+    shape: Option<[usize; 2]>,
+    height_range: Option<[f64; 2]>,
+    scenario: &Path,
+) -> Result<HeightGrid, TerrainError> {
+    let bytes = std::fs::read(file).map_err(|e| read_err(file, e.to_string()))?;
+    let (rows, cols, heights) = match format {
+        HeightFormat::RawF32 => {
+            let [rows, cols] = shape.ok_or_else(|| {
+                content_err(
+                    scenario,
+                    "terrain.shape",
+                    "[rows, cols] for a raw_f32 heightmap",
+                )
+            })?;
+            if bytes.len() != rows * cols * 4 {
+                return Err(content_err(
+                    file,
+                    "size",
+                    format!(
+                        "{rows} x {cols} f32 = {} bytes (terrain.shape), found {} bytes",
+                        rows * cols * 4,
+                        bytes.len()
+                    ),
+                ));
+            }
+            let h = bytes
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64)
+                .collect();
+            (rows, cols, h)
+        }
+        HeightFormat::Csv => {
+            let text = String::from_utf8(bytes).map_err(|_| read_err(file, "not UTF-8 text"))?;
+            let mut h = Vec::new();
+            let mut rows = 0;
+            let mut cols = 0;
+            for (ln, line) in text.lines().enumerate() {
+                if line.trim().is_empty() {
+                    continue;
+                }
+                let vals: Result<Vec<f64>, _> =
+                    line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+                let vals = vals.map_err(|_| {
+                    content_err(file, &format!("line {}", ln + 1), "comma-separated numbers")
+                })?;
+                if rows == 0 {
+                    cols = vals.len();
+                } else if vals.len() != cols {
+                    return Err(content_err(
+                        file,
+                        &format!("line {}", ln + 1),
+                        format!("{cols} values like line 1, found {}", vals.len()),
+                    ));
+                }
+                h.extend(vals);
+                rows += 1;
+            }
+            (rows, cols, h)
+        }
+        HeightFormat::Png => {
+            let (rows, cols, grey) = decode_png(file, &bytes)?;
+            (rows, cols, map_grey(file, scenario, grey, height_range, rows, cols)?)
+        }
+        HeightFormat::Pgm => {
+            let (rows, cols, grey) = decode_pgm(file, &bytes)?;
+            (rows, cols, map_grey(file, scenario, grey, height_range, rows, cols)?)
+        }
+    };
+    if rows < 2 || cols < 2 {
+        return Err(content_err(
+            file,
+            "shape",
+            format!("at least 2 x 2 samples, found {rows} x {cols}"),
+        ));
+    }
+    if let Some([r, c]) = shape
+        && (r != rows || c != cols)
+    {
+        return Err(content_err(
+            file,
+            "shape",
+            format!("{r} x {c} samples (terrain.shape), found {rows} x {cols}"),
+        ));
+    }
+    if let Some(k) = heights.iter().position(|h| !h.is_finite()) {
+        return Err(content_err(
+            file,
+            &format!("sample {} (row {}, col {})", k, k / cols, k % cols),
+            "a finite height",
+        ));
+    }
+    Ok(HeightGrid::centred(rows, cols, size[0], size[1], heights))
+}
+
+/// Grey levels in [0, 1] (image order: row 0 at the top) -> heights with
+/// row 0 at the lowest y.
+fn map_grey(
+    file: &Path,
+    scenario: &Path,
+    grey: Vec<f64>,
+    range: Option<[f64; 2]>,
+    rows: usize,
+    cols: usize,
+) -> Result<Vec<f64>, TerrainError> {
+    let [lo, hi] = range.ok_or_else(|| {
+        content_err(
+            scenario,
+            "terrain.height_range",
+            format!(
+                "[lowest, highest] heights in m for the grey levels of {}",
+                file.display()
+            ),
+        )
+    })?;
+    if !(lo.is_finite() && hi.is_finite() && hi >= lo) {
+        return Err(content_err(
+            scenario,
+            "terrain.height_range",
+            format!("finite [lowest, highest] with lowest <= highest, got [{lo}, {hi}]"),
+        ));
+    }
+    let mut h = Vec::with_capacity(rows * cols);
+    for i in (0..rows).rev() {
+        h.extend(grey[i * cols..(i + 1) * cols].iter().map(|g| lo + g * (hi - lo)));
+    }
+    Ok(h)
+}
+
+fn decode_png(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), TerrainError> {
+    let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    dec.set_transformations(png::Transformations::IDENTITY);
+    let mut reader = dec
+        .read_info()
+        .map_err(|e| read_err(file, format!("not a PNG: {e}")))?;
+    let info = reader.info();
+    let (w, h) = (info.width as usize, info.height as usize);
+    if info.color_type != png::ColorType::Grayscale {
+        return Err(content_err(
+            file,
+            "colour type",
+            format!("a greyscale PNG, found {:?}", info.color_type),
+        ));
+    }
+    let depth = info.bit_depth;
+    let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+    reader
+        .next_frame(&mut buf)
+        .map_err(|e| read_err(file, format!("corrupt PNG: {e}")))?;
+    let grey = match depth {
+        png::BitDepth::Sixteen => buf
+            .chunks_exact(2)
+            .take(w * h)
+            .map(|c| u16::from_be_bytes([c[0], c[1]]) as f64 / 65535.0)
+            .collect(),
+        png::BitDepth::Eight => buf.iter().take(w * h).map(|&b| b as f64 / 255.0).collect(),
+        d => {
+            return Err(content_err(
+                file,
+                "bit depth",
+                format!("8 or 16 bits, found {d:?}"),
+            ));
+        }
+    };
+    Ok((h, w, grey))
+}
+
+fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), TerrainError> {
+    // Header: magic, width, height, maxval, separated by whitespace; '#' starts a comment.
+    let mut pos = 0;
+    let mut tokens = Vec::new();
+    while tokens.len() < 4 && pos < bytes.len() {
+        while pos < bytes.len() && bytes[pos].is_ascii_whitespace() {
+            pos += 1;
+        }
+        if pos < bytes.len() && bytes[pos] == b'#' {
+            while pos < bytes.len() && bytes[pos] != b'\n' {
+                pos += 1;
+            }
+            continue;
+        }
+        let start = pos;
+        while pos < bytes.len() && !bytes[pos].is_ascii_whitespace() {
+            pos += 1;
+        }
+        tokens.push(String::from_utf8_lossy(&bytes[start..pos]).to_string());
+    }
+    if tokens.len() < 4 || (tokens[0] != "P2" && tokens[0] != "P5") {
+        return Err(content_err(
+            file,
+            "header",
+            "a PGM header 'P2|P5 width height maxval'",
+        ));
+    }
+    let num = |k: usize, what: &str| {
+        tokens[k]
+            .parse::<usize>()
+            .map_err(|_| content_err(file, "header", format!("an integer {what}, found `{}`", tokens[k])))
+    };
+    let (w, h, max) = (num(1, "width")?, num(2, "height")?, num(3, "maxval")?);
+    if max == 0 || max > 65535 {
+        return Err(content_err(file, "maxval", format!("1..=65535, found {max}")));
+    }
+    let n = w * h;
+    let grey: Vec<f64> = if tokens[0] == "P5" {
+        let data = &bytes[(pos + 1).min(bytes.len())..];
+        let bpp = if max > 255 { 2 } else { 1 };
+        if data.len() < n * bpp {
+            return Err(content_err(
+                file,
+                "data",
+                format!("{} bytes of samples, found {}", n * bpp, data.len()),
+            ));
+        }
+        if bpp == 2 {
+            data.chunks_exact(2)
+                .take(n)
+                .map(|c| u16::from_be_bytes([c[0], c[1]]) as f64 / max as f64)
+                .collect()
+        } else {
+            data.iter().take(n).map(|&b| b as f64 / max as f64).collect()
+        }
+    } else {
+        let text = String::from_utf8_lossy(&bytes[pos..]);
+        let vals: Result<Vec<f64>, _> = text
+            .split_ascii_whitespace()
+            .map(|t| t.parse::<f64>().map(|v| v / max as f64))
+            .collect();
+        let vals = vals.map_err(|_| content_err(file, "data", "integer grey levels"))?;
+        if vals.len() != n {
+            return Err(content_err(
+                file,
+                "data",
+                format!("{n} samples ({w} x {h}), found {}", vals.len()),
+            ));
+        }
+        vals
+    };
+    Ok((h, w, grey))
+}

@@ -1,0 +1,23 @@
+//! Terrain: the height grid (loaded or generated), bilinear height and
+//! normal queries, the surface map, and the rapier heightfield collider built
+//! from the same grid for chassis-terrain contact.
+
+mod collider;
+mod grid;
+mod load;
+mod source;
+mod surface_map;
+
+pub use collider::heightfield_collider;
+pub use grid::HeightGrid;
+pub use source::{HeightFormat, HeightSource, TerrainError};
+pub use surface_map::{RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
+
+/// A built terrain: heights plus which surface lies where.
+#[derive(Clone, Debug)]
+pub struct Terrain {
+    /// Height grid.
+    pub grid: HeightGrid,
+    /// Surface map.
+    pub surfaces: SurfaceMap,
+}

@@ -1,0 +1,315 @@
+//! Where a height grid comes from: generated (flat, plane, bumps, fractal,
+//! step) or loaded from a file (raw little-endian f32, 16/8-bit PNG, PGM, CSV).
+
+use std::path::{Path, PathBuf};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+
+use super::HeightGrid;
+
+/// Errors building a height grid.
+#[derive(Debug, thiserror::Error)]
+pub enum TerrainError {
+    /// A heightmap file could not be read.
+    #[error("{file}: cannot read heightmap: {message}")]
+    Read {
+        /// The heightmap file.
+        file: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A heightmap's content or a terrain field is not what was expected.
+    #[error("{file}: field `{field}`: expected {expected}")]
+    Field {
+        /// The file that holds the bad value (scenario or heightmap).
+        file: PathBuf,
+        /// The field (or part of the heightmap) at fault.
+        field: String,
+        /// What was expected, and what was found.
+        expected: String,
+    },
+}
+
+/// Heightmap file formats.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum HeightFormat {
+    /// Raw little-endian f32 heights in metres, row-major, row 0 at the lowest y
+    /// (the layout of `../shared/peer-bench/terrain_256.f32`).
+    RawF32,
+    /// Grey PNG (8 or 16 bit), north up: image row 0 is the highest y; grey
+    /// levels map linearly onto `height_range`.
+    Png,
+    /// PGM (P2 or P5, 8 or 16 bit), north up, grey levels onto `height_range`.
+    Pgm,
+    /// Comma-separated heights in metres, one grid row per line, first line at the lowest y.
+    Csv,
+}
+
+/// Description of a terrain's height grid, as written in a scenario's `[terrain]` table.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum HeightSource {
+    /// Level ground at z = 0.
+    Flat {
+        /// Extent [x, y], m.
+        size: [f64; 2],
+    },
+    /// An inclined plane z = gx x + gy y.
+    Plane {
+        /// Extent [x, y], m.
+        size: [f64; 2],
+        /// Grade [dz/dx, dz/dy] (-).
+        grade: [f64; 2],
+    },
+    /// Sinusoidal bumps z = a/2 (sin(2 pi x / lx) sin(2 pi y / ly) + 1).
+    Bumps {
+        /// Extent [x, y], m.
+        size: [f64; 2],
+        /// Samples per side.
+        resolution: usize,
+        /// Peak-to-trough height, m.
+        amplitude: f64,
+        /// Wavelengths [lx, ly], m.
+        wavelength: [f64; 2],
+    },
+    /// Seeded fractal (fBm value) noise, rescaled to [0, amplitude].
+    Fractal {
+        /// Extent [x, y], m.
+        size: [f64; 2],
+        /// Samples per side.
+        resolution: usize,
+        /// Peak-to-trough height over the whole grid, m.
+        amplitude: f64,
+        /// Wavelength of the coarsest octave, m.
+        wavelength: f64,
+        /// Number of octaves (each half the wavelength and amplitude).
+        octaves: u32,
+        /// Noise seed.
+        seed: u64,
+    },
+    /// Flat ground with a step up of `height` along x >= `x`.
+    Step {
+        /// Extent [x, y], m.
+        size: [f64; 2],
+        /// Samples per side.
+        resolution: usize,
+        /// x of the step, m.
+        x: f64,
+        /// Step height, m.
+        height: f64,
+    },
+    /// A heightmap file.
+    File {
+        /// Path, relative to the scenario file.
+        path: PathBuf,
+        /// File format.
+        format: HeightFormat,
+        /// Extent [x, y], m.
+        size: [f64; 2],
+        /// Grid dimensions [rows, cols] (required for `raw_f32`, checked for the others).
+        #[serde(default)]
+        shape: Option<[usize; 2]>,
+        /// Heights [lowest, highest] the grey range maps to (PNG, PGM), m.
+        #[serde(default)]
+        height_range: Option<[f64; 2]>,
+    },
+}
+
+fn field_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
+    TerrainError::Field {
+        file: file.to_path_buf(),
+        field: field.into(),
+        expected: expected.into(),
+    }
+}
+
+fn check_size(size: [f64; 2], file: &Path) -> Result<(), TerrainError> {
+    if size.iter().all(|s| s.is_finite() && *s > 0.0) {
+        Ok(())
+    } else {
+        Err(field_err(
+            file,
+            "terrain.size",
+            format!("two positive, finite extents in m, got {size:?}"),
+        ))
+    }
+}
+
+fn check_resolution(n: usize, file: &Path) -> Result<(), TerrainError> {
+    if (2..=8193).contains(&n) {
+        Ok(())
+    } else {
+        Err(field_err(
+            file,
+            "terrain.resolution",
+            format!("2..=8193 samples per side, got {n}"),
+        ))
+    }
+}
+
+fn check_finite(name: &str, v: f64, file: &Path) -> Result<(), TerrainError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(field_err(file, name, format!("a finite number, got {v}")))
+    }
+}
+
+fn sample(size: [f64; 2], n: usize, f: impl Fn(f64, f64) -> f64) -> HeightGrid {
+    let mut h = Vec::with_capacity(n * n);
+    for i in 0..n {
+        for j in 0..n {
+            let x = -size[0] / 2.0 + size[0] * j as f64 / (n - 1) as f64;
+            let y = -size[1] / 2.0 + size[1] * i as f64 / (n - 1) as f64;
+            h.push(f(x, y));
+        }
+    }
+    HeightGrid::centred(n, n, size[0], size[1], h)
+}
+
+/// Smooth value noise on an integer lattice, one octave.
+fn value_noise(rng: &mut ChaCha8Rng, size: [f64; 2], wavelength: f64) -> impl Fn(f64, f64) -> f64 + use<> {
+    let nx = (size[0] / wavelength).ceil() as usize + 2;
+    let ny = (size[1] / wavelength).ceil() as usize + 2;
+    let lattice: Vec<f64> = (0..nx * ny).map(|_| rng.random::<f64>()).collect();
+    let (x0, y0) = (-size[0] / 2.0, -size[1] / 2.0);
+    move |x: f64, y: f64| {
+        let fx = (x - x0) / wavelength;
+        let fy = (y - y0) / wavelength;
+        let (j, i) = (fx.floor() as usize, fy.floor() as usize);
+        let s = |t: f64| t * t * (3.0 - 2.0 * t);
+        let (tx, ty) = (s(fx - j as f64), s(fy - i as f64));
+        let v = |i: usize, j: usize| lattice[i.min(ny - 1) * nx + j.min(nx - 1)];
+        let a = v(i, j) + (v(i, j + 1) - v(i, j)) * tx;
+        let b = v(i + 1, j) + (v(i + 1, j + 1) - v(i + 1, j)) * tx;
+        a + (b - a) * ty
+    }
+}
+
+fn rescale(grid: &mut HeightGrid, amplitude: f64) {
+    let (lo, hi) = grid.range();
+    let k = if hi > lo { amplitude / (hi - lo) } else { 0.0 };
+    for h in &mut grid.heights {
+        *h = (*h - lo) * k;
+    }
+}
+
+impl HeightSource {
+    /// Build the grid. `base` is the file the source was written in (relative
+    /// paths resolve against its folder; errors name it).
+    pub fn build(&self, base: &Path) -> Result<HeightGrid, TerrainError> {
+        match self {
+            Self::Flat { size } => {
+                check_size(*size, base)?;
+                Ok(sample(*size, 2, |_, _| 0.0))
+            }
+            Self::Plane { size, grade } => {
+                check_size(*size, base)?;
+                check_finite("terrain.grade[0]", grade[0], base)?;
+                check_finite("terrain.grade[1]", grade[1], base)?;
+                let g = *grade;
+                Ok(sample(*size, 2, move |x, y| g[0] * x + g[1] * y))
+            }
+            Self::Bumps {
+                size,
+                resolution,
+                amplitude,
+                wavelength,
+            } => {
+                check_size(*size, base)?;
+                check_resolution(*resolution, base)?;
+                check_finite("terrain.amplitude", *amplitude, base)?;
+                if !wavelength.iter().all(|w| w.is_finite() && *w > 0.0) {
+                    return Err(field_err(
+                        base,
+                        "terrain.wavelength",
+                        format!("two positive wavelengths in m, got {wavelength:?}"),
+                    ));
+                }
+                let (a, l) = (*amplitude, *wavelength);
+                let tau = std::f64::consts::TAU;
+                Ok(sample(*size, *resolution, move |x, y| {
+                    0.5 * a * ((tau * x / l[0]).sin() * (tau * y / l[1]).sin() + 1.0)
+                }))
+            }
+            Self::Fractal {
+                size,
+                resolution,
+                amplitude,
+                wavelength,
+                octaves,
+                seed,
+            } => {
+                check_size(*size, base)?;
+                check_resolution(*resolution, base)?;
+                check_finite("terrain.amplitude", *amplitude, base)?;
+                if !(wavelength.is_finite() && *wavelength > 0.0) {
+                    return Err(field_err(
+                        base,
+                        "terrain.wavelength",
+                        format!("a positive wavelength in m, got {wavelength}"),
+                    ));
+                }
+                if !(1..=12).contains(octaves) {
+                    return Err(field_err(
+                        base,
+                        "terrain.octaves",
+                        format!("1..=12, got {octaves}"),
+                    ));
+                }
+                let mut rng = ChaCha8Rng::seed_from_u64(*seed);
+                let mut layers = Vec::new();
+                for k in 0..*octaves {
+                    let w = wavelength / 2f64.powi(k as i32);
+                    layers.push((0.5f64.powi(k as i32), value_noise(&mut rng, *size, w)));
+                }
+                let mut g = sample(*size, *resolution, |x, y| {
+                    layers.iter().map(|(a, f)| a * f(x, y)).sum()
+                });
+                rescale(&mut g, *amplitude);
+                Ok(g)
+            }
+            Self::Step {
+                size,
+                resolution,
+                x,
+                height,
+            } => {
+                check_size(*size, base)?;
+                check_resolution(*resolution, base)?;
+                check_finite("terrain.x", *x, base)?;
+                check_finite("terrain.height", *height, base)?;
+                let (xs, hs) = (*x, *height);
+                Ok(sample(*size, *resolution, move |px, _| {
+                    if px >= xs { hs } else { 0.0 }
+                }))
+            }
+            Self::File {
+                path,
+                format,
+                size,
+                shape,
+                height_range,
+            } => {
+                check_size(*size, base)?;
+                let file = base.parent().unwrap_or(Path::new(".")).join(path);
+                super::load::load(&file, *format, *size, *shape, *height_range, base)
+            }
+        }
+    }
+
+    /// Extent [x, y] of the terrain, m.
+    pub fn size(&self) -> [f64; 2] {
+        match self {
+            Self::Flat { size }
+            | Self::Plane { size, .. }
+            | Self::Bumps { size, .. }
+            | Self::Fractal { size, .. }
+            | Self::Step { size, .. }
+            | Self::File { size, .. } => *size,
+        }
+    }
+}
