@@ -85,7 +85,12 @@ fn normal_of(grid: &HeightGrid, x: f64, y: f64) -> (f64, DVec3) {
 }
 
 /// Compute a wheel's contact patch.
-pub fn patch(grid: &HeightGrid, surfaces: &SurfaceMap, w: &WheelPose, t: &RadialTyre) -> ContactPatch {
+pub fn patch(
+    grid: &HeightGrid,
+    surfaces: &SurfaceMap,
+    w: &WheelPose,
+    t: &RadialTyre,
+) -> ContactPatch {
     let n_s = t.slices.max(1);
     let (ks, cs) = (t.stiffness / n_s as f64, t.damping / n_s as f64);
     let mut load = 0.0;
@@ -213,7 +218,12 @@ mod tests {
                 want += 10000.0 * d;
             }
         }
-        assert!((c.normal_load - want).abs() < 1e-9, "{} vs {}", c.normal_load, want);
+        assert!(
+            (c.normal_load - want).abs() < 1e-9,
+            "{} vs {}",
+            c.normal_load,
+            want
+        );
         assert!(c.point.y < 0.0);
     }
 }

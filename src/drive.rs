@@ -68,7 +68,15 @@ impl Spin {
     /// resistive torque `t_ground` (N m, opposing positive spin). Viscous
     /// damping `b` and the speed loop's proportional part are implicit, so
     /// the loop is stable for any gain at the physics step.
-    pub fn step(&mut self, cmd: DriveCommand, motor: &Motor, inertia: f64, b: f64, t_ground: f64, dt: f64) -> SpinStep {
+    pub fn step(
+        &mut self,
+        cmd: DriveCommand,
+        motor: &Motor,
+        inertia: f64,
+        b: f64,
+        t_ground: f64,
+        dt: f64,
+    ) -> SpinStep {
         let (lo, hi) = motor.range(self.omega);
         let w0 = self.omega;
         let solve = |t: f64| (inertia * w0 + dt * (t - t_ground)) / (inertia + dt * b);
@@ -77,8 +85,14 @@ impl Spin {
                 let t = t.clamp(lo, hi);
                 (t, solve(t))
             }
-            DriveCommand::Speed { target, kp, ki, cap } => {
-                let w = (inertia * w0 + dt * (kp * target + self.integral - t_ground)) / (inertia + dt * (kp + b));
+            DriveCommand::Speed {
+                target,
+                kp,
+                ki,
+                cap,
+            } => {
+                let w = (inertia * w0 + dt * (kp * target + self.integral - t_ground))
+                    / (inertia + dt * (kp + b));
                 let t = kp * (target - w) + self.integral;
                 let (lo, hi) = (lo.max(-cap), hi.min(cap));
                 if t < lo || t > hi {
@@ -93,7 +107,8 @@ impl Spin {
         };
         self.omega = omega;
         let a = self.angle + omega * dt;
-        self.angle = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        self.angle =
+            (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
         SpinStep {
             torque,
             damping_torque: b * omega,
@@ -132,7 +147,11 @@ mod tests {
             s.step(DriveCommand::Torque(0.0), &M, i, b, 0.0, dt);
         }
         let exact = 100.0 * (-b * 1.0 / i).exp();
-        assert!((s.omega - exact).abs() / exact < 0.01, "{} vs {exact}", s.omega);
+        assert!(
+            (s.omega - exact).abs() / exact < 0.01,
+            "{} vs {exact}",
+            s.omega
+        );
     }
 
     #[test]

@@ -5,8 +5,10 @@
 //! Conventions: SI units, world z-up (x east, y north), body frame REP-103
 //! (x forward, y left, z up). See `DESIGN.md` of the project for the data flow.
 
+pub mod cli;
 pub mod contact;
 pub mod drive;
+pub mod record;
 pub mod robot;
 pub mod scenario;
 pub mod sim;

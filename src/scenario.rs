@@ -247,40 +247,64 @@ impl Scenario {
     }
 
     fn validate(&self) -> Result<(), ScenarioError> {
-        if !(self.finite("duration", self.duration)? > 0.0) {
-            return Err(self.err("duration", format!("a positive duration in s, got {}", self.duration)));
+        if self.finite("duration", self.duration)? <= 0.0 {
+            return Err(self.err(
+                "duration",
+                format!("a positive duration in s, got {}", self.duration),
+            ));
         }
         let dt = self.finite("dt", self.dt)?;
         if !(1e-5..=0.01).contains(&dt) {
             return Err(self.err("dt", format!("a physics step in [1e-5, 0.01] s, got {dt}")));
         }
         if !(1..=64).contains(&self.solver_iterations) {
-            return Err(self.err("solver_iterations", format!("1..=64, got {}", self.solver_iterations)));
+            return Err(self.err(
+                "solver_iterations",
+                format!("1..=64, got {}", self.solver_iterations),
+            ));
         }
         let rate = self.finite("record.rate_hz", self.record.rate_hz)?;
         if !(rate > 0.0 && rate <= 1.0 / dt) {
-            return Err(self.err("record.rate_hz", format!("a rate in (0, {}] Hz, got {rate}", 1.0 / dt)));
+            return Err(self.err(
+                "record.rate_hz",
+                format!("a rate in (0, {}] Hz, got {rate}", 1.0 / dt),
+            ));
         }
         if self.robot.is_empty() {
             return Err(self.err("robot", "at least one [[robot]]"));
         }
         for (k, r) in self.robot.iter().enumerate() {
             let f = |name: &str| format!("robot[{k}].{name}");
-            if r.name.is_empty() || !r.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-                return Err(self.err(f("name"), format!("a name of letters, digits and _, got `{}`", r.name)));
+            if r.name.is_empty()
+                || !r
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_')
+            {
+                return Err(self.err(
+                    f("name"),
+                    format!("a name of letters, digits and _, got `{}`", r.name),
+                ));
             }
             if self.robot[..k].iter().any(|o| o.name == r.name) {
-                return Err(self.err(f("name"), format!("a unique name, `{}` is used twice", r.name)));
+                return Err(self.err(
+                    f("name"),
+                    format!("a unique name, `{}` is used twice", r.name),
+                ));
             }
             self.finite(&f("position[0]"), r.position[0])?;
             self.finite(&f("position[1]"), r.position[1])?;
             self.finite(&f("yaw_deg"), r.yaw_deg)?;
             for (o, other) in self.robot[..k].iter().enumerate() {
-                let d = (r.position[0] - other.position[0]).hypot(r.position[1] - other.position[1]);
+                let d =
+                    (r.position[0] - other.position[0]).hypot(r.position[1] - other.position[1]);
                 if d < 0.7 {
                     return Err(self.err(
                         f("position"),
-                        format!("robots at least 0.7 m apart; robot[{o}] `{}` is {d:.3} m away", other.name),
+                        format!(
+                            "robots at least 0.7 m apart; robot[{o}] `{}` is {d:.3} m away",
+                            other.name
+                        ),
                     ));
                 }
             }
@@ -297,27 +321,48 @@ impl Scenario {
                     let mut last = f64::NEG_INFINITY;
                     for (i, row) in points.iter().enumerate() {
                         if row.len() < 2 {
-                            return Err(self.err(f(&format!("drive.points[{i}]")), "a row [t, torque per driven wheel...]"));
+                            return Err(self.err(
+                                f(&format!("drive.points[{i}]")),
+                                "a row [t, torque per driven wheel...]",
+                            ));
                         }
                         for (j, v) in row.iter().enumerate() {
                             self.finite(&f(&format!("drive.points[{i}][{j}]")), *v)?;
                         }
                         if row[0] < last {
-                            return Err(self.err(f(&format!("drive.points[{i}][0]")), format!("times in ascending order, {} < {last}", row[0])));
+                            return Err(self.err(
+                                f(&format!("drive.points[{i}][0]")),
+                                format!("times in ascending order, {} < {last}", row[0]),
+                            ));
                         }
                         last = row[0];
                         if row.len() != points[0].len() {
-                            return Err(self.err(f(&format!("drive.points[{i}]")), format!("{} values like row 0, found {}", points[0].len(), row.len())));
+                            return Err(self.err(
+                                f(&format!("drive.points[{i}]")),
+                                format!(
+                                    "{} values like row 0, found {}",
+                                    points[0].len(),
+                                    row.len()
+                                ),
+                            ));
                         }
                     }
                 }
-                DriveSpec::Speed { target, kp, ki, cap } => {
+                DriveSpec::Speed {
+                    target,
+                    kp,
+                    ki,
+                    cap,
+                } => {
                     for (i, t) in target.iter().enumerate() {
                         self.finite(&f(&format!("drive.target[{i}]")), *t)?;
                     }
                     for (name, v) in [("kp", kp), ("ki", ki), ("cap", cap)] {
-                        if !(self.finite(&f(&format!("drive.{name}")), *v)? >= 0.0) {
-                            return Err(self.err(f(&format!("drive.{name}")), format!("a value >= 0, got {v}")));
+                        if self.finite(&f(&format!("drive.{name}")), *v)? < 0.0 {
+                            return Err(self.err(
+                                f(&format!("drive.{name}")),
+                                format!("a value >= 0, got {v}"),
+                            ));
                         }
                     }
                 }
@@ -326,10 +371,18 @@ impl Scenario {
         for (k, o) in self.obstacle.iter().enumerate() {
             let f = |name: &str| format!("obstacle[{k}].{name}");
             let pos = |v: f64, name: &str| -> Result<(), ScenarioError> {
-                if v.is_finite() && v > 0.0 { Ok(()) } else { Err(self.err(f(name), format!("a positive length in m, got {v}"))) }
+                if v.is_finite() && v > 0.0 {
+                    Ok(())
+                } else {
+                    Err(self.err(f(name), format!("a positive length in m, got {v}")))
+                }
             };
             match o {
-                ObstacleSpec::Box { position, size, yaw_deg } => {
+                ObstacleSpec::Box {
+                    position,
+                    size,
+                    yaw_deg,
+                } => {
                     self.finite(&f("position[0]"), position[0])?;
                     self.finite(&f("position[1]"), position[1])?;
                     self.finite(&f("yaw_deg"), *yaw_deg)?;
@@ -337,7 +390,11 @@ impl Scenario {
                         pos(*s, "size")?;
                     }
                 }
-                ObstacleSpec::Cylinder { position, radius, height } => {
+                ObstacleSpec::Cylinder {
+                    position,
+                    radius,
+                    height,
+                } => {
                     self.finite(&f("position[0]"), position[0])?;
                     self.finite(&f("position[1]"), position[1])?;
                     pos(*radius, "radius")?;
@@ -347,7 +404,10 @@ impl Scenario {
         }
         for (k, d) in self.disturbance.iter().enumerate() {
             if !self.robot.iter().any(|r| r.name == d.robot) {
-                return Err(self.err(format!("disturbance[{k}].robot"), format!("the name of a robot, got `{}`", d.robot)));
+                return Err(self.err(
+                    format!("disturbance[{k}].robot"),
+                    format!("the name of a robot, got `{}`", d.robot),
+                ));
             }
             for (i, v) in d.torque.iter().chain(d.window.iter()).enumerate() {
                 self.finite(&format!("disturbance[{k}] value {i}"), *v)?;

@@ -221,7 +221,11 @@ impl RobotDesc {
             .iter()
             .map(|b| {
                 let r = DMat3::from_quat(b.frame.rot);
-                shift(r * b.inertia * r.transpose(), b.mass, b.frame.pos + b.frame.rot * b.com - c)
+                shift(
+                    r * b.inertia * r.transpose(),
+                    b.mass,
+                    b.frame.pos + b.frame.rot * b.com - c,
+                )
             })
             .fold(DMat3::ZERO, |a, m| a + m)
     }
@@ -281,19 +285,34 @@ impl<'a> Ext<'a> {
         match v.as_slice() {
             [one] => Ok(one),
             [] => Err(self.err(0, "terrasim", format!("missing <{tag}> element"))),
-            [_, second, ..] => Err(self.err(second.line, &format!("terrasim > {tag}"), "appears twice")),
+            [_, second, ..] => {
+                Err(self.err(second.line, &format!("terrasim > {tag}"), "appears twice"))
+            }
         }
     }
 
-    fn num(&self, e: &ExtElement, attr: &str, check: impl Fn(f64) -> bool, expected: &str) -> Result<f64, UrdfError> {
+    fn num(
+        &self,
+        e: &ExtElement,
+        attr: &str,
+        check: impl Fn(f64) -> bool,
+        expected: &str,
+    ) -> Result<f64, UrdfError> {
         let what = format!("terrasim > {}", e.tag);
-        let s = e
-            .attrs
-            .get(attr)
-            .ok_or_else(|| self.err(e.line, &what, format!("missing attribute `{attr}` ({expected})")))?;
+        let s = e.attrs.get(attr).ok_or_else(|| {
+            self.err(
+                e.line,
+                &what,
+                format!("missing attribute `{attr}` ({expected})"),
+            )
+        })?;
         match s.trim().parse::<f64>() {
             Ok(v) if v.is_finite() && check(v) => Ok(v),
-            _ => Err(self.err(e.line, &what, format!("attribute `{attr}`: expected {expected}, got `{s}`"))),
+            _ => Err(self.err(
+                e.line,
+                &what,
+                format!("attribute `{attr}`: expected {expected}, got `{s}`"),
+            )),
         }
     }
 }
@@ -308,7 +327,12 @@ fn non_negative(v: f64) -> bool {
 
 impl<'a> Builder<'a> {
     fn new(u: &'a Urdf) -> Result<Self, UrdfError> {
-        let link_idx: HashMap<&str, usize> = u.links.iter().enumerate().map(|(k, l)| (l.name.as_str(), k)).collect();
+        let link_idx: HashMap<&str, usize> = u
+            .links
+            .iter()
+            .enumerate()
+            .map(|(k, l)| (l.name.as_str(), k))
+            .collect();
         let mut parent_joint = vec![None; u.links.len()];
         for (k, j) in u.joints.iter().enumerate() {
             let c = link_idx[j.child.as_str()];
@@ -344,14 +368,20 @@ impl<'a> Builder<'a> {
                 }
             }
         }
-        let roots: Vec<_> = (0..u.links.len()).filter(|&k| parent_joint[k].is_none()).collect();
+        let roots: Vec<_> = (0..u.links.len())
+            .filter(|&k| parent_joint[k].is_none())
+            .collect();
         if roots.len() != 1 {
             let names: Vec<_> = roots.iter().map(|&k| u.links[k].name.as_str()).collect();
             return Err(UrdfError {
                 file: u.file.clone(),
                 line: u.links[roots[1]].line,
                 element: format!("link '{}'", names[1]),
-                message: format!("the links do not form one tree: {} roots ({})", names.len(), names.join(", ")),
+                message: format!(
+                    "the links do not form one tree: {} roots ({})",
+                    names.len(),
+                    names.join(", ")
+                ),
             });
         }
         Ok(Self {
@@ -374,10 +404,23 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn joint_named(&self, name: &str, line: u32, elem: &str) -> Result<&'a super::urdf::Joint, UrdfError> {
-        self.u.joints.iter().find(|j| j.name == name).ok_or_else(|| {
-            self.ext.err(line, elem, format!("names joint '{name}', which does not exist in the URDF"))
-        })
+    fn joint_named(
+        &self,
+        name: &str,
+        line: u32,
+        elem: &str,
+    ) -> Result<&'a super::urdf::Joint, UrdfError> {
+        self.u
+            .joints
+            .iter()
+            .find(|j| j.name == name)
+            .ok_or_else(|| {
+                self.ext.err(
+                    line,
+                    elem,
+                    format!("names joint '{name}', which does not exist in the URDF"),
+                )
+            })
     }
 
     fn build(self) -> Result<RobotDesc, UrdfError> {
@@ -387,10 +430,10 @@ impl<'a> Builder<'a> {
         let mut wheel_joints: Vec<(&super::urdf::Joint, bool)> = Vec::new();
         if self.ext.elems.is_some() {
             for e in &wheel_elems {
-                let jn = e
-                    .attrs
-                    .get("joint")
-                    .ok_or_else(|| self.ext.err(e.line, "terrasim > wheel", "missing attribute `joint`"))?;
+                let jn = e.attrs.get("joint").ok_or_else(|| {
+                    self.ext
+                        .err(e.line, "terrasim > wheel", "missing attribute `joint`")
+                })?;
                 let j = self.joint_named(jn, e.line, "terrasim > wheel")?;
                 if j.kind != JointKind::Continuous {
                     return Err(self.joint_err(j, "a wheel joint must be of type continuous"));
@@ -409,19 +452,37 @@ impl<'a> Builder<'a> {
                 wheel_joints.push((j, driven));
             }
         } else {
-            wheel_joints = u.joints.iter().filter(|j| j.kind == JointKind::Continuous).map(|j| (j, true)).collect();
+            // Convention without the extension: a continuous joint whose child
+            // link has a cylinder collision is a driven wheel.
+            let has_cylinder = |l: &str| {
+                u.links.iter().find(|x| x.name == l).is_some_and(|x| {
+                    x.collisions
+                        .iter()
+                        .any(|s| matches!(s.geometry, Geometry::Cylinder { .. }))
+                })
+            };
+            wheel_joints = u
+                .joints
+                .iter()
+                .filter(|j| j.kind == JointKind::Continuous && has_cylinder(&j.child))
+                .map(|j| (j, true))
+                .collect();
         }
         if wheel_joints.is_empty() {
-            return Err(self.ext.err(0, "robot", "no wheel joints: declare <terrasim><wheel joint=.../> or use continuous joints"));
+            return Err(self.ext.err(
+                0,
+                "robot",
+                "no wheel joints: declare <terrasim><wheel joint=.../> or use continuous joints",
+            ));
         }
         // Pivots: from the extension, or by convention a revolute joint named rear_pivot.
         let mut pivot_joints = Vec::new();
         if self.ext.elems.is_some() {
             for e in self.ext.all("pivot") {
-                let jn = e
-                    .attrs
-                    .get("joint")
-                    .ok_or_else(|| self.ext.err(e.line, "terrasim > pivot", "missing attribute `joint`"))?;
+                let jn = e.attrs.get("joint").ok_or_else(|| {
+                    self.ext
+                        .err(e.line, "terrasim > pivot", "missing attribute `joint`")
+                })?;
                 pivot_joints.push(self.joint_named(jn, e.line, "terrasim > pivot")?);
             }
         } else {
@@ -440,7 +501,10 @@ impl<'a> Builder<'a> {
             }
         }
         let casters = self.ext.all("caster");
-        let caster_links: Vec<&str> = casters.iter().filter_map(|e| e.attrs.get("link").map(String::as_str)).collect();
+        let caster_links: Vec<&str> = casters
+            .iter()
+            .filter_map(|e| e.attrs.get("link").map(String::as_str))
+            .collect();
         // Every other joint must be fixed.
         for j in &u.joints {
             let is_wheel = wheel_joints.iter().any(|(w, _)| w.name == j.name);
@@ -449,9 +513,13 @@ impl<'a> Builder<'a> {
                 continue;
             }
             let why = match j.kind {
-                JointKind::Revolute => "a revolute joint that is neither a declared pivot nor a wheel (terrasim robots are skid-steered: steering hinges such as Ackermann knuckles are not supported)",
+                JointKind::Revolute => {
+                    "a revolute joint that is neither a declared pivot nor a wheel (terrasim robots are skid-steered: steering hinges such as Ackermann knuckles are not supported)"
+                }
                 JointKind::Continuous => "a continuous joint that is not a declared wheel",
-                _ => "a joint type terrasim robots do not support (only fixed, wheel and pivot joints)",
+                _ => {
+                    "a joint type terrasim robots do not support (only fixed, wheel and pivot joints)"
+                }
             };
             return Err(self.joint_err(j, why));
         }
@@ -477,12 +545,19 @@ impl<'a> Builder<'a> {
             }
             f
         };
-        let root = (0..u.links.len()).find(|&k| self.parent_joint[k].is_none()).expect("one root");
+        let root = (0..u.links.len())
+            .find(|&k| self.parent_joint[k].is_none())
+            .expect("one root");
         let mut body_links: Vec<usize> = vec![root];
         for p in &pivot_joints {
             body_links.push(self.link_idx[p.child.as_str()]);
         }
-        let body_of = |l: usize| body_links.iter().position(|&b| b == body_root(l)).expect("body");
+        let body_of = |l: usize| {
+            body_links
+                .iter()
+                .position(|&b| b == body_root(l))
+                .expect("body")
+        };
 
         let mut bodies: Vec<BodyDesc> = body_links
             .iter()
@@ -499,7 +574,8 @@ impl<'a> Builder<'a> {
         // Body frames in the root frame.
         for (k, p) in pivot_joints.iter().enumerate() {
             let parent_body = body_of(self.link_idx[p.parent.as_str()]);
-            let pf = frame_in_body(self.link_idx[p.parent.as_str()]).mul(&Frame::from_origin(&p.origin));
+            let pf =
+                frame_in_body(self.link_idx[p.parent.as_str()]).mul(&Frame::from_origin(&p.origin));
             bodies[k + 1].frame = bodies[parent_body].frame.mul(&pf);
         }
         // Mass properties: accumulate first moments, then inertia about the body CoM.
@@ -519,7 +595,8 @@ impl<'a> Builder<'a> {
                 let r = DMat3::from_quat(fi.rot);
                 parts[b].push((i.mass, fi.pos, r * local * r.transpose()));
             }
-            let is_wheel = wheel_links.contains(&l.name.as_str()) || caster_links.contains(&l.name.as_str());
+            let is_wheel =
+                wheel_links.contains(&l.name.as_str()) || caster_links.contains(&l.name.as_str());
             for s in &l.collisions {
                 if !is_wheel {
                     if let Geometry::Mesh { path, .. } = &s.geometry {
@@ -551,7 +628,9 @@ impl<'a> Builder<'a> {
                 });
             }
             let com = ps.iter().map(|p| p.0 * p.1).sum::<DVec3>() / m;
-            let inertia = ps.iter().fold(DMat3::ZERO, |a, p| a + shift(p.2, p.0, p.1 - com));
+            let inertia = ps
+                .iter()
+                .fold(DMat3::ZERO, |a, p| a + shift(p.2, p.0, p.1 - com));
             bodies[b].mass = m;
             bodies[b].com = com;
             bodies[b].inertia = inertia;
@@ -571,7 +650,11 @@ impl<'a> Builder<'a> {
                 _ => None,
             });
             let Some((shape, radius, width)) = cyl else {
-                let why = if link.collisions.iter().any(|s| matches!(s.geometry, Geometry::Mesh { .. })) {
+                let why = if link
+                    .collisions
+                    .iter()
+                    .any(|s| matches!(s.geometry, Geometry::Mesh { .. }))
+                {
                     "its collision is only a mesh; terrasim's tyre contact needs a <cylinder radius length> collision"
                 } else {
                     "it has no <cylinder> collision giving its radius and width"
@@ -585,7 +668,13 @@ impl<'a> Builder<'a> {
             };
             let cyl_axis = f.rot * Frame::from_origin(&shape.origin).rot * DVec3::Z;
             if cyl_axis.dot(axis).abs() < 0.999 {
-                return Err(self.joint_err(j, format!("the wheel cylinder of link '{}' is not aligned with the joint axis", link.name)));
+                return Err(self.joint_err(
+                    j,
+                    format!(
+                        "the wheel cylinder of link '{}' is not aligned with the joint axis",
+                        link.name
+                    ),
+                ));
             }
             let Some(inr) = &link.inertial else {
                 return Err(UrdfError {
@@ -596,7 +685,11 @@ impl<'a> Builder<'a> {
                 });
             };
             let [ixx, ixy, ixz, iyy, iyz, izz] = inr.inertia;
-            let li = DMat3::from_cols(DVec3::new(ixx, ixy, ixz), DVec3::new(ixy, iyy, iyz), DVec3::new(ixz, iyz, izz));
+            let li = DMat3::from_cols(
+                DVec3::new(ixx, ixy, ixz),
+                DVec3::new(ixy, iyy, iyz),
+                DVec3::new(ixz, iyz, izz),
+            );
             let a_local = Frame::from_origin(&inr.origin).rot.inverse() * DVec3::from_array(j.axis);
             let spin_inertia = a_local.dot(li * a_local);
             wheels.push(WheelDesc {
@@ -614,14 +707,17 @@ impl<'a> Builder<'a> {
 
         let mut caster_descs = Vec::new();
         for e in &casters {
-            let ln = e
-                .attrs
-                .get("link")
-                .ok_or_else(|| self.ext.err(e.line, "terrasim > caster", "missing attribute `link`"))?;
-            let &l = self
-                .link_idx
-                .get(ln.as_str())
-                .ok_or_else(|| self.ext.err(e.line, "terrasim > caster", format!("names link '{ln}', which does not exist")))?;
+            let ln = e.attrs.get("link").ok_or_else(|| {
+                self.ext
+                    .err(e.line, "terrasim > caster", "missing attribute `link`")
+            })?;
+            let &l = self.link_idx.get(ln.as_str()).ok_or_else(|| {
+                self.ext.err(
+                    e.line,
+                    "terrasim > caster",
+                    format!("names link '{ln}', which does not exist"),
+                )
+            })?;
             let link = &u.links[l];
             let sphere = link.collisions.iter().find_map(|s| match s.geometry {
                 Geometry::Sphere(r) => Some((s, r)),
@@ -641,7 +737,12 @@ impl<'a> Builder<'a> {
                 body: body_of(l),
                 centre: f.pos,
                 radius,
-                rolling_resistance: self.ext.num(e, "rolling_resistance", non_negative, "a coefficient >= 0")?,
+                rolling_resistance: self.ext.num(
+                    e,
+                    "rolling_resistance",
+                    non_negative,
+                    "a coefficient >= 0",
+                )?,
             });
         }
 
@@ -652,7 +753,8 @@ impl<'a> Builder<'a> {
                 name: p.name.clone(),
                 parent: body_of(self.link_idx[p.parent.as_str()]),
                 child: k + 1,
-                frame: frame_in_body(self.link_idx[p.parent.as_str()]).mul(&Frame::from_origin(&p.origin)),
+                frame: frame_in_body(self.link_idx[p.parent.as_str()])
+                    .mul(&Frame::from_origin(&p.origin)),
                 axis: DVec3::from_array(p.axis),
                 limits: p.limits.expect("checked"),
                 damping: p.damping,
@@ -660,25 +762,78 @@ impl<'a> Builder<'a> {
             .collect();
 
         let t = self.ext.one("tyre")?;
-        let slices = self.ext.num(t, "slices", |v| (1.0..=9.0).contains(&v) && v.fract() == 0.0, "an integer 1..=9")? as usize;
+        let slices = self.ext.num(
+            t,
+            "slices",
+            |v| (1.0..=9.0).contains(&v) && v.fract() == 0.0,
+            "an integer 1..=9",
+        )? as usize;
         let tyre = TyreData {
-            radial_stiffness: self.ext.num(t, "radial_stiffness", positive, "a stiffness > 0 in N/m")?,
-            radial_damping: self.ext.num(t, "radial_damping", non_negative, "a damping >= 0 in N s/m")?,
-            relaxation_length: self.ext.num(t, "relaxation_length", positive, "a length > 0 in m")?,
-            lateral_relaxation_length: self.ext.num(t, "lateral_relaxation_length", positive, "a length > 0 in m")?,
-            rolling_resistance: self.ext.num(t, "rolling_resistance", non_negative, "a coefficient >= 0")?,
-            low_speed_damping: self.ext.num(t, "low_speed_damping", non_negative, "a damping >= 0 in N s/m")?,
-            low_speed: self.ext.num(t, "low_speed", positive, "a speed > 0 in m/s")?,
+            radial_stiffness: self.ext.num(
+                t,
+                "radial_stiffness",
+                positive,
+                "a stiffness > 0 in N/m",
+            )?,
+            radial_damping: self.ext.num(
+                t,
+                "radial_damping",
+                non_negative,
+                "a damping >= 0 in N s/m",
+            )?,
+            relaxation_length: self.ext.num(
+                t,
+                "relaxation_length",
+                positive,
+                "a length > 0 in m",
+            )?,
+            lateral_relaxation_length: self.ext.num(
+                t,
+                "lateral_relaxation_length",
+                positive,
+                "a length > 0 in m",
+            )?,
+            rolling_resistance: self.ext.num(
+                t,
+                "rolling_resistance",
+                non_negative,
+                "a coefficient >= 0",
+            )?,
+            low_speed_damping: self.ext.num(
+                t,
+                "low_speed_damping",
+                non_negative,
+                "a damping >= 0 in N s/m",
+            )?,
+            low_speed: self
+                .ext
+                .num(t, "low_speed", positive, "a speed > 0 in m/s")?,
             slices,
         };
         let m = self.ext.one("motor")?;
         let d = self.ext.one("drive")?;
         let drive = DriveData {
-            stall_torque: self.ext.num(m, "stall_torque", positive, "a torque > 0 in N m")?,
-            no_load_speed: self.ext.num(m, "no_load_speed", positive, "a speed > 0 in rad/s")?,
-            torque_limit: self.ext.num(m, "torque_limit", positive, "a torque > 0 in N m")?,
-            viscous_damping: self.ext.num(d, "viscous_damping", non_negative, "a damping >= 0 in N m s/rad")?,
-            yaw_damping: self.ext.num(d, "yaw_damping", non_negative, "a damping >= 0 in N m s/rad")?,
+            stall_torque: self
+                .ext
+                .num(m, "stall_torque", positive, "a torque > 0 in N m")?,
+            no_load_speed: self
+                .ext
+                .num(m, "no_load_speed", positive, "a speed > 0 in rad/s")?,
+            torque_limit: self
+                .ext
+                .num(m, "torque_limit", positive, "a torque > 0 in N m")?,
+            viscous_damping: self.ext.num(
+                d,
+                "viscous_damping",
+                non_negative,
+                "a damping >= 0 in N m s/rad",
+            )?,
+            yaw_damping: self.ext.num(
+                d,
+                "yaw_damping",
+                non_negative,
+                "a damping >= 0 in N m s/rad",
+            )?,
         };
         Ok(RobotDesc {
             file: u.file.clone(),

@@ -28,9 +28,22 @@ pub struct UrdfError {
 impl fmt::Display for UrdfError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.line > 0 {
-            write!(f, "{}:{}: <{}>: {}", self.file.display(), self.line, self.element, self.message)
+            write!(
+                f,
+                "{}:{}: <{}>: {}",
+                self.file.display(),
+                self.line,
+                self.element,
+                self.message
+            )
         } else {
-            write!(f, "{}: <{}>: {}", self.file.display(), self.element, self.message)
+            write!(
+                f,
+                "{}: <{}>: {}",
+                self.file.display(),
+                self.element,
+                self.message
+            )
         }
     }
 }
@@ -183,11 +196,21 @@ impl Ctx<'_> {
     fn num(&self, node: Node, what: &str, name: &str) -> Result<f64, UrdfError> {
         let s = self.attr(node, what, name)?;
         parse_num(s).ok_or_else(|| {
-            self.err(node, what, format!("attribute `{name}`: expected a finite number, got `{s}`"))
+            self.err(
+                node,
+                what,
+                format!("attribute `{name}`: expected a finite number, got `{s}`"),
+            )
         })
     }
 
-    fn vec3(&self, node: Node, what: &str, name: &str, default: [f64; 3]) -> Result<[f64; 3], UrdfError> {
+    fn vec3(
+        &self,
+        node: Node,
+        what: &str,
+        name: &str,
+        default: [f64; 3],
+    ) -> Result<[f64; 3], UrdfError> {
         let Some(s) = node.attribute(name) else {
             return Ok(default);
         };
@@ -236,7 +259,8 @@ pub fn read(path: &Path) -> Result<Urdf, UrdfError> {
         element: "robot".into(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| file_err(format!("cannot read file: {e}")))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| file_err(format!("cannot read file: {e}")))?;
     parse(&text, path)
 }
 
@@ -249,7 +273,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         message,
     };
     if text.trim().is_empty() {
-        return Err(file_err(0, "the file is empty; expected a <robot> document".into()));
+        return Err(file_err(
+            0,
+            "the file is empty; expected a <robot> document".into(),
+        ));
     }
     if let Some(k) = text.find("$(") {
         let line = text[..k].matches('\n').count() as u32 + 1;
@@ -266,16 +293,29 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         let p = e.pos();
         file_err(p.row, format!("malformed XML: {e}"))
     })?;
-    let cx = Ctx { file: path, doc: &doc };
+    let cx = Ctx {
+        file: path,
+        doc: &doc,
+    };
     let root = doc.root_element();
     if !root.has_tag_name("robot") {
-        return Err(cx.err(root, root.tag_name().name(), "the root element must be <robot>"));
+        return Err(cx.err(
+            root,
+            root.tag_name().name(),
+            "the root element must be <robot>",
+        ));
     }
-    if let Some(x) = root
-        .descendants()
-        .find(|n| n.is_element() && n.tag_name().name().starts_with("xacro") || n.tag_name().namespace().is_some_and(|ns| ns.contains("xacro")))
-    {
-        return Err(cx.err(x, x.tag_name().name(), "leftover xacro element: run xacro on the file first"));
+    if let Some(x) = root.descendants().find(|n| {
+        n.is_element() && n.tag_name().name().starts_with("xacro")
+            || n.tag_name()
+                .namespace()
+                .is_some_and(|ns| ns.contains("xacro"))
+    }) {
+        return Err(cx.err(
+            x,
+            x.tag_name().name(),
+            "leftover xacro element: run xacro on the file first",
+        ));
     }
     let name = root.attribute("name").unwrap_or("robot").to_string();
 
@@ -286,7 +326,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         let what = format!("link '{lname}'");
         let line = doc.text_pos_at(l.range().start).row;
         if let Some(first) = seen.insert(lname.clone(), line) {
-            return Err(cx.err(l, &what, format!("duplicate link name (first defined on line {first})")));
+            return Err(cx.err(
+                l,
+                &what,
+                format!("duplicate link name (first defined on line {first})"),
+            ));
         }
         let inertial = match child(l, "inertial") {
             None => None,
@@ -319,7 +363,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         let what = format!("joint '{jname}'");
         let line = doc.text_pos_at(j.range().start).row;
         if let Some(first) = seen_j.insert(jname.clone(), line) {
-            return Err(cx.err(j, &what, format!("duplicate joint name (first defined on line {first})")));
+            return Err(cx.err(
+                j,
+                &what,
+                format!("duplicate joint name (first defined on line {first})"),
+            ));
         }
         let ty = cx.attr(j, &what, "type")?;
         let kind = match ty {
@@ -338,10 +386,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
             }
         };
         let link_of = |tag: &str| -> Result<String, UrdfError> {
-            let n = child(j, tag).ok_or_else(|| cx.err(j, &what, format!("missing <{tag} link=...>")))?;
+            let n = child(j, tag)
+                .ok_or_else(|| cx.err(j, &what, format!("missing <{tag} link=...>")))?;
             let l = cx.attr(n, &format!("{what} > {tag}"), "link")?;
             if !seen.contains_key(l) {
-                return Err(cx.err(n, format!("{what} > {tag}"), format!("names link '{l}', which does not exist")));
+                return Err(cx.err(
+                    n,
+                    format!("{what} > {tag}"),
+                    format!("names link '{l}', which does not exist"),
+                ));
             }
             Ok(l.to_string())
         };
@@ -354,9 +407,17 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
                 let v = cx.vec3(a, &format!("{what} > axis"), "xyz", [1.0, 0.0, 0.0])?;
                 let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
                 if n < 1e-9 && kind != JointKind::Fixed {
-                    return Err(cx.err(a, format!("{what} > axis"), "zero axis; expected a non-zero direction"));
+                    return Err(cx.err(
+                        a,
+                        format!("{what} > axis"),
+                        "zero axis; expected a non-zero direction",
+                    ));
                 }
-                if n < 1e-9 { v } else { [v[0] / n, v[1] / n, v[2] / n] }
+                if n < 1e-9 {
+                    v
+                } else {
+                    [v[0] / n, v[1] / n, v[2] / n]
+                }
             }
         };
         let limits = match child(j, "limit") {
@@ -370,7 +431,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
             Some(d) if d.has_attribute("damping") => {
                 let v = cx.num(d, &format!("{what} > dynamics"), "damping")?;
                 if v < 0.0 {
-                    return Err(cx.err(d, format!("{what} > dynamics"), format!("damping must be >= 0, got {v}")));
+                    return Err(cx.err(
+                        d,
+                        format!("{what} > dynamics"),
+                        format!("damping must be >= 0, got {v}"),
+                    ));
                 }
                 v
             }
@@ -418,37 +483,66 @@ fn read_inertial(cx: &Ctx, i: Node, what: &str) -> Result<Inertial, UrdfError> {
     let m = child(i, "mass").ok_or_else(|| cx.err(i, &w, "missing <mass value=...>"))?;
     let mass = cx.num(m, &format!("{w} > mass"), "value")?;
     if mass <= 0.0 {
-        return Err(cx.err(m, format!("{w} > mass"), format!("mass must be positive and finite, got {mass}")));
+        return Err(cx.err(
+            m,
+            format!("{w} > mass"),
+            format!("mass must be positive and finite, got {mass}"),
+        ));
     }
     let n = child(i, "inertia").ok_or_else(|| cx.err(i, &w, "missing <inertia ixx=... />"))?;
     let wi = format!("{w} > inertia");
     let mut v = [0.0; 6];
-    for (k, name) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].iter().enumerate() {
+    for (k, name) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+        .iter()
+        .enumerate()
+    {
         v[k] = cx.num(n, &wi, name)?;
     }
     let (ixx, iyy, izz) = (v[0], v[3], v[5]);
     if ixx <= 0.0 || iyy <= 0.0 || izz <= 0.0 {
-        return Err(cx.err(n, &wi, format!("principal moments must be positive, got ixx={ixx} iyy={iyy} izz={izz}")));
+        return Err(cx.err(
+            n,
+            &wi,
+            format!("principal moments must be positive, got ixx={ixx} iyy={iyy} izz={izz}"),
+        ));
     }
-    if ixx + iyy < izz * (1.0 - 1e-6) || iyy + izz < ixx * (1.0 - 1e-6) || ixx + izz < iyy * (1.0 - 1e-6) {
-        return Err(cx.err(n, &wi, format!("moments violate the triangle inequality: ixx={ixx} iyy={iyy} izz={izz}")));
+    if ixx + iyy < izz * (1.0 - 1e-6)
+        || iyy + izz < ixx * (1.0 - 1e-6)
+        || ixx + izz < iyy * (1.0 - 1e-6)
+    {
+        return Err(cx.err(
+            n,
+            &wi,
+            format!("moments violate the triangle inequality: ixx={ixx} iyy={iyy} izz={izz}"),
+        ));
     }
-    Ok(Inertial { origin, mass, inertia: v })
+    Ok(Inertial {
+        origin,
+        mass,
+        inertia: v,
+    })
 }
 
 fn read_shape(cx: &Ctx, s: Node, what: &str, file: &Path) -> Result<Shape, UrdfError> {
     let origin = cx.origin(s, what)?;
     let g = child(s, "geometry").ok_or_else(|| cx.err(s, what, "missing <geometry>"))?;
     let gw = format!("{what} > geometry");
-    let e = g
-        .children()
-        .find(|c| c.is_element())
-        .ok_or_else(|| cx.err(g, &gw, "empty <geometry>; expected box, cylinder, sphere or mesh"))?;
+    let e = g.children().find(|c| c.is_element()).ok_or_else(|| {
+        cx.err(
+            g,
+            &gw,
+            "empty <geometry>; expected box, cylinder, sphere or mesh",
+        )
+    })?;
     let pos = |v: f64, name: &str, node: Node| -> Result<f64, UrdfError> {
         if v > 0.0 {
             Ok(v)
         } else {
-            Err(cx.err(node, format!("{gw} > {}", node.tag_name().name()), format!("{name} must be positive, got {v}")))
+            Err(cx.err(
+                node,
+                format!("{gw} > {}", node.tag_name().name()),
+                format!("{name} must be positive, got {v}"),
+            ))
         }
     };
     let geometry = match e.tag_name().name() {
@@ -469,7 +563,11 @@ fn read_shape(cx: &Ctx, s: Node, what: &str, file: &Path) -> Result<Shape, UrdfE
                 length: pos(cx.num(e, &w, "length")?, "length", e)?,
             }
         }
-        "sphere" => Geometry::Sphere(pos(cx.num(e, &format!("{gw} > sphere"), "radius")?, "radius", e)?),
+        "sphere" => Geometry::Sphere(pos(
+            cx.num(e, &format!("{gw} > sphere"), "radius")?,
+            "radius",
+            e,
+        )?),
         "mesh" => {
             let w = format!("{gw} > mesh");
             let f = cx.attr(e, &w, "filename")?;
@@ -478,7 +576,11 @@ fn read_shape(cx: &Ctx, s: Node, what: &str, file: &Path) -> Result<Shape, UrdfE
             Geometry::Mesh { path, scale }
         }
         other => {
-            return Err(cx.err(e, &gw, format!("unknown geometry <{other}>; expected box, cylinder, sphere or mesh")));
+            return Err(cx.err(
+                e,
+                &gw,
+                format!("unknown geometry <{other}>; expected box, cylinder, sphere or mesh"),
+            ));
         }
     };
     Ok(Shape { origin, geometry })
@@ -511,6 +613,10 @@ fn resolve_mesh(name: &str, urdf: &Path) -> Result<PathBuf, String> {
         ));
     }
     let p = name.strip_prefix("file://").unwrap_or(name);
-    let p = if Path::new(p).is_absolute() { PathBuf::from(p) } else { dir.join(p) };
+    let p = if Path::new(p).is_absolute() {
+        PathBuf::from(p)
+    } else {
+        dir.join(p)
+    };
     Ok(p)
 }

@@ -12,11 +12,11 @@ use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
 pub use hooks::{ContactFilter, Role};
-pub use robot::{RobotSim, WheelOutput, WheelSim, GRAVITY};
+pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 
 use crate::robot::{Frame, RobotDesc, UrdfError};
 use crate::scenario::{DriveSpec, ObstacleSpec, Scenario};
-use crate::terrain::{heightfield_collider, SurfaceMap, Terrain, TerrainError};
+use crate::terrain::{SurfaceMap, Terrain, TerrainError, heightfield_collider};
 use crate::tyre::{SurfaceLibrary, SurfaceLibraryError, TyreModel};
 
 /// Why a world could not be built or stepped.
@@ -125,21 +125,43 @@ impl World {
             if len != n_driven {
                 return Err(field(
                     format!("robot[{k}].drive.{name}"),
-                    format!("one value per driven wheel of {} ({n_driven}), found {len}", path.display()),
+                    format!(
+                        "one value per driven wheel of {} ({n_driven}), found {len}",
+                        path.display()
+                    ),
                 ));
             }
             let root = place(&desc, &terrain, r.position, r.yaw_deg.to_radians());
-            robots.push(RobotSim::insert(k as u32, &r.name, desc, root, r.drive.clone(), &mut physics));
+            robots.push(RobotSim::insert(
+                k as u32,
+                &r.name,
+                desc,
+                root,
+                r.drive.clone(),
+                &mut physics,
+            ));
         }
         for o in &s.obstacle {
             let (shape, pos, yaw, h) = match o {
-                ObstacleSpec::Box { position, size, yaw_deg } => (
-                    ColliderBuilder::cuboid(size[0] as f32 / 2.0, size[1] as f32 / 2.0, size[2] as f32 / 2.0),
+                ObstacleSpec::Box {
+                    position,
+                    size,
+                    yaw_deg,
+                } => (
+                    ColliderBuilder::cuboid(
+                        size[0] as f32 / 2.0,
+                        size[1] as f32 / 2.0,
+                        size[2] as f32 / 2.0,
+                    ),
                     *position,
                     yaw_deg.to_radians(),
                     size[2],
                 ),
-                ObstacleSpec::Cylinder { position, radius, height } => (
+                ObstacleSpec::Cylinder {
+                    position,
+                    radius,
+                    height,
+                } => (
                     ColliderBuilder::cylinder(*height as f32 / 2.0, *radius as f32)
                         .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
                     *position,
@@ -148,23 +170,36 @@ impl World {
                 ),
             };
             let z = terrain.grid.height(pos[0], pos[1]) + h / 2.0;
-            let body = physics.insert_body(
-                RigidBodyBuilder::fixed().pose(Pose::from_parts(
-                    Vector::new(pos[0] as f32, pos[1] as f32, z as f32),
-                    DQuat::from_rotation_z(yaw).as_quat(),
-                )),
+            let body = physics.insert_body(RigidBodyBuilder::fixed().pose(Pose::from_parts(
+                Vector::new(pos[0] as f32, pos[1] as f32, z as f32),
+                DQuat::from_rotation_z(yaw).as_quat(),
+            )));
+            physics.insert_collider(
+                shape.friction(0.5).user_data(hooks::tag(Role::Obstacle, 0)),
+                Some(body),
             );
-            physics.insert_collider(shape.friction(0.5).user_data(hooks::tag(Role::Obstacle, 0)), Some(body));
         }
         let mut disturbances = Vec::new();
         for (k, dspec) in s.disturbance.iter().enumerate() {
-            let ri = s.robot.iter().position(|r| r.name == dspec.robot).expect("validated");
-            let bi = robots[ri].desc.bodies.iter().position(|b| b.name == dspec.link).ok_or_else(|| {
-                field(
-                    format!("disturbance[{k}].link"),
-                    format!("the root link of one of robot `{}`'s bodies, got `{}`", dspec.robot, dspec.link),
-                )
-            })?;
+            let ri = s
+                .robot
+                .iter()
+                .position(|r| r.name == dspec.robot)
+                .expect("validated");
+            let bi = robots[ri]
+                .desc
+                .bodies
+                .iter()
+                .position(|b| b.name == dspec.link)
+                .ok_or_else(|| {
+                    field(
+                        format!("disturbance[{k}].link"),
+                        format!(
+                            "the root link of one of robot `{}`'s bodies, got `{}`",
+                            dspec.robot, dspec.link
+                        ),
+                    )
+                })?;
             let t0 = (dspec.window[0] / s.dt).round() as u64;
             let t1 = (dspec.window[1] / s.dt).round() as u64;
             disturbances.push((ri, bi, DVec3::from_array(dspec.torque), t0, t1));
@@ -190,7 +225,13 @@ impl World {
     pub fn step(&mut self) -> Result<(), SimError> {
         let t = self.time();
         for r in &mut self.robots {
-            r.apply_forces(&mut self.physics.bodies, &self.terrain, &self.models, t, self.dt);
+            r.apply_forces(
+                &mut self.physics.bodies,
+                &self.terrain,
+                &self.models,
+                t,
+                self.dt,
+            );
         }
         for &(ri, bi, torque, t0, t1) in &self.disturbances {
             if (t0..t1).contains(&self.tick) {
@@ -243,10 +284,12 @@ impl World {
         let r = &self.robots[k];
         let mut p = DVec3::ZERO;
         let mut m = 0.0;
-        for &h in &r.bodies {
+        // Masses from the description: rapier fills in rb.mass() only at the first step.
+        for (&h, b) in r.bodies.iter().zip(&r.desc.bodies) {
             let rb = &self.physics.bodies[h];
-            p += robot::d(rb.linvel()) * rb.mass() as f64;
-            m += rb.mass() as f64;
+            // rapier's linvel is the velocity of the body's centre of mass.
+            p += robot::d(rb.linvel()) * b.mass;
+            m += b.mass;
         }
         p / m
     }

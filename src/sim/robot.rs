@@ -7,7 +7,7 @@ use std::sync::Arc;
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
-use super::hooks::{tag, Role};
+use super::hooks::{Role, tag};
 use crate::contact::{self, ContactPatch, RadialTyre, WheelPose};
 use crate::drive::{DriveCommand, Motor, Spin};
 use crate::robot::urdf::Geometry;
@@ -96,10 +96,17 @@ fn pose_of(fr: &Frame) -> Pose {
 
 fn collider_for(g: &Geometry) -> Option<ColliderBuilder> {
     match g {
-        Geometry::Box(s) => Some(ColliderBuilder::cuboid(s[0] as f32 / 2.0, s[1] as f32 / 2.0, s[2] as f32 / 2.0)),
+        Geometry::Box(s) => Some(ColliderBuilder::cuboid(
+            s[0] as f32 / 2.0,
+            s[1] as f32 / 2.0,
+            s[2] as f32 / 2.0,
+        )),
         Geometry::Sphere(r) => Some(ColliderBuilder::ball(*r as f32)),
         // URDF cylinders run along z, rapier's along y: the caller rotates.
-        Geometry::Cylinder { radius, length } => Some(ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32)),
+        Geometry::Cylinder { radius, length } => Some(ColliderBuilder::cylinder(
+            *length as f32 / 2.0,
+            *radius as f32,
+        )),
         Geometry::Mesh { .. } => None,
     }
 }
@@ -128,7 +135,8 @@ impl RobotSim {
         let mut bodies = Vec::new();
         for b in &desc.bodies {
             let fr = root.mul(&b.frame);
-            let mp = MassProperties::with_inertia_matrix(f(b.com), b.mass as f32, b.inertia.as_mat3());
+            let mp =
+                MassProperties::with_inertia_matrix(f(b.com), b.mass as f32, b.inertia.as_mat3());
             let rb = RigidBodyBuilder::dynamic()
                 .pose(pose_of(&fr))
                 .additional_mass_properties(mp)
@@ -182,8 +190,12 @@ impl RobotSim {
                 .motor_velocity(0.0, p.damping as f32)
                 .motor_model(MotorModel::ForceBased)
                 .build();
-            j.data.set_local_frame1(Pose::from_parts(f(p.frame.pos), (p.frame.rot * arc).as_quat()));
-            j.data.set_local_frame2(Pose::from_parts(Vector::ZERO, arc.as_quat()));
+            j.data.set_local_frame1(Pose::from_parts(
+                f(p.frame.pos),
+                (p.frame.rot * arc).as_quat(),
+            ));
+            j.data
+                .set_local_frame2(Pose::from_parts(Vector::ZERO, arc.as_quat()));
             world.insert_impulse_joint(bodies[p.parent], bodies[p.child], j);
         }
         let t = &desc.tyre;
@@ -234,12 +246,21 @@ impl RobotSim {
                     points[i - 1][k + 1]
                 } else {
                     let (a, b) = (&points[i - 1], &points[i]);
-                    let s = if b[0] > a[0] { (t - a[0]) / (b[0] - a[0]) } else { 1.0 };
+                    let s = if b[0] > a[0] {
+                        (t - a[0]) / (b[0] - a[0])
+                    } else {
+                        1.0
+                    };
                     a[k + 1] + s * (b[k + 1] - a[k + 1])
                 };
                 DriveCommand::Torque(v)
             }
-            DriveSpec::Speed { target, kp, ki, cap } => DriveCommand::Speed {
+            DriveSpec::Speed {
+                target,
+                kp,
+                ki,
+                cap,
+            } => DriveCommand::Speed {
                 target: target[k],
                 kp: *kp,
                 ki: *ki,
@@ -281,7 +302,8 @@ impl RobotSim {
                 velocity: d(rb.linvel()) + omega_b.cross(centre - com),
                 angular_velocity: omega_b,
             };
-            let cp: ContactPatch = contact::patch(&terrain.grid, &terrain.surfaces, &wp, &self.radial[k]);
+            let cp: ContactPatch =
+                contact::patch(&terrain.grid, &terrain.surfaces, &wp, &self.radial[k]);
             let cmd = if wd.driven {
                 driven += 1;
                 self.command(driven - 1, t)
@@ -290,7 +312,8 @@ impl RobotSim {
             };
             let ws = &mut self.wheels[k];
             let wr = ws.spin.omega * wd.radius;
-            ws.slip.update(&self.slip_params, cp.v_long, cp.v_lat, wr, dt);
+            ws.slip
+                .update(&self.slip_params, cp.v_long, cp.v_lat, wr, dt);
             let input = TyreContact {
                 slip: ws.slip.slip,
                 slip_angle: ws.slip.slip_angle(),
@@ -312,8 +335,16 @@ impl RobotSim {
                 tf.resistive_torque = tf.fx * wd.radius;
             }
             let rr_speed = 0.1 * tyre.low_speed;
-            let t_rr = tyre.rolling_resistance * cp.normal_load * wd.radius * (wr / rr_speed).tanh();
-            let step = ws.spin.step(cmd, &self.motor, wd.spin_inertia, b_visc, tf.resistive_torque + t_rr, dt);
+            let t_rr =
+                tyre.rolling_resistance * cp.normal_load * wd.radius * (wr / rr_speed).tanh();
+            let step = ws.spin.step(
+                cmd,
+                &self.motor,
+                wd.spin_inertia,
+                b_visc,
+                tf.resistive_torque + t_rr,
+                dt,
+            );
             self.energy += (step.torque * ws.spin.omega).max(0.0) * dt;
             let force = cp.forward * tf.fx + cp.lateral * tf.fy + cp.normal * cp.normal_load;
             // Ground force at the contact point, minus its moment about the
@@ -321,7 +352,8 @@ impl RobotSim {
             // motor's and the drivetrain damper's reaction on the carrier.
             let arm = cp.point - centre;
             let axial = axis * axis.dot(arm.cross(force));
-            let torque = (cp.point - com).cross(force) - axial - axis * (step.torque - step.damping_torque);
+            let torque =
+                (cp.point - com).cross(force) - axial - axis * (step.torque - step.damping_torque);
             let rb = &mut bodies[h];
             rb.add_force(f(force), false);
             rb.add_torque(f(torque), false);

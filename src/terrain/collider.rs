@@ -14,7 +14,7 @@ use super::HeightGrid;
 pub fn heightfield_collider(grid: &HeightGrid) -> ColliderBuilder {
     let (rows, cols) = (grid.rows, grid.cols);
     // parry's Array2 is column-major: element (r, c) at c * rows + r.
-    let mut data = vec![0.0 as Real; rows * cols];
+    let mut data = vec![0.0; rows * cols];
     for r in 0..rows {
         for c in 0..cols {
             data[c * rows + r] = grid.at(rows - 1 - r, c) as Real;

@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use super::source::{HeightFormat, TerrainError};
 use super::HeightGrid;
+use super::source::{HeightFormat, TerrainError};
 
 fn read_err(file: &Path, message: impl Into<String>) -> TerrainError {
     TerrainError::Read {
@@ -86,11 +86,19 @@ pub fn load(
         }
         HeightFormat::Png => {
             let (rows, cols, grey) = decode_png(file, &bytes)?;
-            (rows, cols, map_grey(file, scenario, grey, height_range, rows, cols)?)
+            (
+                rows,
+                cols,
+                map_grey(file, scenario, grey, height_range, rows, cols)?,
+            )
         }
         HeightFormat::Pgm => {
             let (rows, cols, grey) = decode_pgm(file, &bytes)?;
-            (rows, cols, map_grey(file, scenario, grey, height_range, rows, cols)?)
+            (
+                rows,
+                cols,
+                map_grey(file, scenario, grey, height_range, rows, cols)?,
+            )
         }
     };
     if rows < 2 || cols < 2 {
@@ -148,7 +156,11 @@ fn map_grey(
     }
     let mut h = Vec::with_capacity(rows * cols);
     for i in (0..rows).rev() {
-        h.extend(grey[i * cols..(i + 1) * cols].iter().map(|g| lo + g * (hi - lo)));
+        h.extend(
+            grey[i * cols..(i + 1) * cols]
+                .iter()
+                .map(|g| lo + g * (hi - lo)),
+        );
     }
     Ok(h)
 }
@@ -219,13 +231,21 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
         ));
     }
     let num = |k: usize, what: &str| {
-        tokens[k]
-            .parse::<usize>()
-            .map_err(|_| content_err(file, "header", format!("an integer {what}, found `{}`", tokens[k])))
+        tokens[k].parse::<usize>().map_err(|_| {
+            content_err(
+                file,
+                "header",
+                format!("an integer {what}, found `{}`", tokens[k]),
+            )
+        })
     };
     let (w, h, max) = (num(1, "width")?, num(2, "height")?, num(3, "maxval")?);
     if max == 0 || max > 65535 {
-        return Err(content_err(file, "maxval", format!("1..=65535, found {max}")));
+        return Err(content_err(
+            file,
+            "maxval",
+            format!("1..=65535, found {max}"),
+        ));
     }
     let n = w * h;
     let grey: Vec<f64> = if tokens[0] == "P5" {
@@ -244,7 +264,10 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
                 .map(|c| u16::from_be_bytes([c[0], c[1]]) as f64 / max as f64)
                 .collect()
         } else {
-            data.iter().take(n).map(|&b| b as f64 / max as f64).collect()
+            data.iter()
+                .take(n)
+                .map(|&b| b as f64 / max as f64)
+                .collect()
         }
     } else {
         let text = String::from_utf8_lossy(&bytes[pos..]);

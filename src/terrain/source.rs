@@ -171,7 +171,11 @@ fn sample(size: [f64; 2], n: usize, f: impl Fn(f64, f64) -> f64) -> HeightGrid {
 }
 
 /// Smooth value noise on an integer lattice, one octave.
-fn value_noise(rng: &mut ChaCha8Rng, size: [f64; 2], wavelength: f64) -> impl Fn(f64, f64) -> f64 + use<> {
+fn value_noise(
+    rng: &mut ChaCha8Rng,
+    size: [f64; 2],
+    wavelength: f64,
+) -> impl Fn(f64, f64) -> f64 + use<> {
     let nx = (size[0] / wavelength).ceil() as usize + 2;
     let ny = (size[1] / wavelength).ceil() as usize + 2;
     let lattice: Vec<f64> = (0..nx * ny).map(|_| rng.random::<f64>()).collect();
@@ -283,9 +287,13 @@ impl HeightSource {
                 check_finite("terrain.x", *x, base)?;
                 check_finite("terrain.height", *height, base)?;
                 let (xs, hs) = (*x, *height);
-                Ok(sample(*size, *resolution, move |px, _| {
-                    if px >= xs { hs } else { 0.0 }
-                }))
+                Ok(sample(
+                    *size,
+                    *resolution,
+                    move |px, _| {
+                        if px >= xs { hs } else { 0.0 }
+                    },
+                ))
             }
             Self::File {
                 path,

@@ -33,9 +33,7 @@ impl RegionShape {
     pub fn contains(&self, x: f64, y: f64) -> bool {
         match self {
             Self::Rect { min, max } => x >= min[0] && x <= max[0] && y >= min[1] && y <= max[1],
-            Self::Circle { centre, radius } => {
-                (x - centre[0]).hypot(y - centre[1]) <= *radius
-            }
+            Self::Circle { centre, radius } => (x - centre[0]).hypot(y - centre[1]) <= *radius,
             Self::Polygon { points } => {
                 let mut inside = false;
                 let n = points.len();
@@ -55,9 +53,13 @@ impl RegionShape {
     pub fn problem(&self) -> Option<String> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         match self {
-            Self::Rect { min, max } => (!finite(min) || !finite(max) || min[0] > max[0] || min[1] > max[1])
-                .then(|| format!("finite corners with min <= max, got min {min:?} max {max:?}")),
-            Self::Circle { centre, radius } => (!finite(centre) || !(radius.is_finite() && *radius > 0.0))
+            Self::Rect { min, max } => {
+                (!finite(min) || !finite(max) || min[0] > max[0] || min[1] > max[1])
+                    .then(|| format!("finite corners with min <= max, got min {min:?} max {max:?}"))
+            }
+            Self::Circle { centre, radius } => (!(finite(centre)
+                && radius.is_finite()
+                && *radius > 0.0))
                 .then(|| format!("a finite centre and positive radius, got {centre:?}, {radius}")),
             Self::Polygon { points } => (points.len() < 3 || !points.iter().all(|p| finite(p)))
                 .then(|| format!("at least 3 finite vertices, got {}", points.len())),

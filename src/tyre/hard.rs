@@ -165,7 +165,11 @@ impl TyreModel for MagicFormulaBnp {
         // Pacejka's theoretical slip: sigma_x = kappa/(1+kappa), sigma_y = tan(a)/(1+kappa),
         // with SAE kappa from terrasim's slip s (driving: kappa = s/(1-s); braking: kappa = s).
         let s = c.slip.clamp(-1.0, 1.0);
-        let one_plus_kappa = if s > 0.0 { 1.0 / (1.0 - s).max(1e-3) } else { 1.0 + s };
+        let one_plus_kappa = if s > 0.0 {
+            1.0 / (1.0 - s).max(1e-3)
+        } else {
+            1.0 + s
+        };
         let kappa = one_plus_kappa - 1.0;
         let denom = one_plus_kappa.max(1e-3);
         let sx = kappa / denom;

@@ -135,7 +135,12 @@ impl SurfaceLibrary {
             };
             let model: Arc<dyn TyreModel> = match spec {
                 SurfaceSpec::Burckhardt { c1, c2, c3, .. } => {
-                    check("c1", c1, c1 > 0.0 && c1 < 3.0, "a saturation value in (0, 3)")?;
+                    check(
+                        "c1",
+                        c1,
+                        c1 > 0.0 && c1 < 3.0,
+                        "a saturation value in (0, 3)",
+                    )?;
                     check("c2", c2, c2 > 0.0, "a positive rise rate")?;
                     check("c3", c3, c3 >= 0.0, "a non-negative decay")?;
                     Arc::new(Burckhardt { c1, c2, c3 })

@@ -1,0 +1,219 @@
+//! What the `terrasim` command does, as library functions (so tests and
+//! other front ends run exactly the same code).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::record::{CsvWriter, McapRecorder, RunSummary, SummaryTracker};
+use crate::robot::RobotDesc;
+use crate::scenario::Scenario;
+use crate::sim::{SimError, World};
+
+/// Options of `terrasim run`.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Output folder (created if missing).
+    pub out: PathBuf,
+    /// Seed override.
+    pub seed: Option<u64>,
+    /// Write the MCAP recording.
+    pub mcap: bool,
+    /// Write the CSV time series.
+    pub csv: bool,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// Errors of a run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// World could not be built.
+    #[error(transparent)]
+    Sim(Box<SimError>),
+    /// Recording failed.
+    #[error(transparent)]
+    Record(#[from] crate::record::RecordError),
+    /// Output I/O failed.
+    #[error("{file}: {source}")]
+    Io {
+        /// File.
+        file: PathBuf,
+        /// Error.
+        source: std::io::Error,
+    },
+    /// The simulation diverged; outputs up to that point were written.
+    #[error("{error} (outputs so far are in {out})")]
+    Diverged {
+        /// The divergence.
+        error: Box<SimError>,
+        /// Output folder.
+        out: PathBuf,
+        /// Summary up to the divergence.
+        summary: Box<RunSummary>,
+    },
+}
+
+impl From<SimError> for RunError {
+    fn from(e: SimError) -> Self {
+        Self::Sim(Box::new(e))
+    }
+}
+
+fn io(file: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        file: file.to_path_buf(),
+        source,
+    }
+}
+
+/// Run a scenario to its end, writing `run.mcap`, `summary.json` and
+/// optionally `timeseries.csv` into `opts.out`.
+pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    let mut s = scenario.clone();
+    if let Some(seed) = opts.seed {
+        s.seed = seed;
+    }
+    std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
+    let mut world = World::build(&s)?;
+    let mcap_path = opts.out.join("run.mcap");
+    let mut rec = if opts.mcap {
+        if mcap_path.exists() {
+            std::fs::remove_file(&mcap_path).map_err(io(&mcap_path))?;
+        }
+        Some(McapRecorder::create(&mcap_path, &world)?)
+    } else {
+        None
+    };
+    let csv_path = opts.out.join("timeseries.csv");
+    let mut csv = if opts.csv {
+        Some(CsvWriter::create(&csv_path, &world).map_err(io(&csv_path))?)
+    } else {
+        None
+    };
+    let every = s.record_every();
+    let ticks = s.ticks();
+    let bar = if opts.progress {
+        let b = indicatif::ProgressBar::new(ticks);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {percent}% sim {elapsed_precise} eta {eta}",
+            )
+            .expect("template")
+            .progress_chars("=> "),
+        );
+        b.set_message(s.name.clone());
+        Some(b)
+    } else {
+        None
+    };
+    let mut tracker = SummaryTracker::new(&world);
+    let t0 = Instant::now();
+    let mut diverged = None;
+    let record = |w: &World,
+                  rec: &mut Option<McapRecorder>,
+                  csv: &mut Option<CsvWriter>|
+     -> Result<(), RunError> {
+        if let Some(r) = rec {
+            r.record(w)?;
+        }
+        if let Some(c) = csv {
+            c.record(w).map_err(io(&csv_path))?;
+        }
+        Ok(())
+    };
+    record(&world, &mut rec, &mut csv)?;
+    for k in 0..ticks {
+        if let Err(e) = world.step() {
+            diverged = Some(e);
+            break;
+        }
+        tracker.update(&world);
+        if world.tick.is_multiple_of(every) {
+            record(&world, &mut rec, &mut csv)?;
+        }
+        if let Some(b) = &bar
+            && k % 256 == 0
+        {
+            b.set_position(k);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let mcap_bytes = match rec {
+        Some(r) => r.finish()?,
+        None => 0,
+    };
+    if let Some(c) = csv {
+        c.finish().map_err(io(&csv_path))?;
+    }
+    let summary = RunSummary {
+        scenario: s.name.clone(),
+        seed: s.seed,
+        simulated_s: world.time(),
+        ticks: world.tick,
+        wall_s: wall,
+        realtime_factor: world.time() / wall.max(1e-9),
+        mcap_bytes,
+        diverged: diverged.as_ref().map(|e| e.to_string()),
+        robots: tracker.finish(&world),
+    };
+    let sp = opts.out.join("summary.json");
+    std::fs::write(&sp, serde_json::to_string_pretty(&summary).expect("json")).map_err(io(&sp))?;
+    match diverged {
+        Some(error) => Err(RunError::Diverged {
+            error: Box::new(error),
+            out: opts.out.clone(),
+            summary: Box::new(summary),
+        }),
+        None => Ok(summary),
+    }
+}
+
+/// What `terrasim check` found valid.
+#[derive(Debug)]
+pub enum Checked {
+    /// A robot URDF.
+    Robot(Box<RobotDesc>),
+    /// A scenario (its world was built too).
+    Scenario(Box<Scenario>),
+}
+
+/// Validate a URDF or a scenario (by extension) without running it.
+pub fn check(path: &Path) -> Result<Checked, RunError> {
+    if path.extension().is_some_and(|e| e == "urdf") {
+        let d = RobotDesc::load(path).map_err(SimError::from)?;
+        Ok(Checked::Robot(Box::new(d)))
+    } else {
+        let s = Scenario::load(path)?;
+        World::build(&s)?;
+        Ok(Checked::Scenario(Box::new(s)))
+    }
+}
+
+/// Human-readable summary lines.
+pub fn describe(s: &RunSummary) -> String {
+    let mut out = format!(
+        "{}: {:.2} s simulated in {:.2} s wall ({:.1}x real time), MCAP {} bytes\n",
+        s.scenario, s.simulated_s, s.wall_s, s.realtime_factor, s.mcap_bytes
+    );
+    for r in &s.robots {
+        out += &format!(
+            "  {}: distance {:.2} m, peak speed {:.2} m/s, final ({:.2}, {:.2}) yaw {:.1} deg, max |pivot| {:.2} deg, wheel unloaded {:.3} s, energy {:.1} J\n",
+            r.name,
+            r.distance_m,
+            r.peak_speed_mps,
+            r.final_position_m[0],
+            r.final_position_m[1],
+            r.final_yaw_deg,
+            r.max_abs_pivot_deg,
+            r.wheel_unloaded_s,
+            r.energy_j
+        );
+    }
+    out
+}

@@ -1,0 +1,404 @@
+//! The MCAP writer. Frames and shapes use Foxglove's well-known schemas
+//! (`foxglove.FrameTransforms`, `foxglove.SceneUpdate`, through the official
+//! `foxglove` crate); per-wheel and body state go out as JSON with a JSON
+//! schema, which Foxglove's plot panel reads directly.
+//!
+//! Every timestamp is simulation time (ns from t = 0), each run has its own
+//! `Context`, and nothing wall-clock goes in: the same scenario and seed give
+//! a byte-identical file.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::messages::{
+    Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, Point3, Pose,
+    Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, TriangleListPrimitive,
+    Vector3,
+};
+use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema};
+use rapier3d::glamx::{DQuat, DVec3};
+use serde::Serialize;
+
+use super::BodyState;
+use crate::robot::Frame;
+use crate::robot::urdf::Geometry;
+use crate::sim::World;
+
+/// A recording failure.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: cannot write MCAP: {message}")]
+pub struct RecordError {
+    /// The MCAP file.
+    pub file: PathBuf,
+    /// What failed.
+    pub message: String,
+}
+
+const WHEEL_SCHEMA: &str = r#"{"title":"terrasim.WheelState","type":"object","properties":{
+"slip":{"type":"number","description":"slip ratio (wR-v)/max(|wR|,|v|)"},
+"slip_angle":{"type":"number","description":"rad"},
+"fx":{"type":"number","description":"longitudinal force, N"},
+"fy":{"type":"number","description":"lateral force, N"},
+"fz":{"type":"number","description":"normal load, N"},
+"sinkage":{"type":"number","description":"sinkage or tyre penetration, m"},
+"torque":{"type":"number","description":"motor torque, N m"},
+"omega":{"type":"number","description":"wheel speed, rad/s"},
+"surface":{"type":"string","description":"surface under the wheel"}}}"#;
+
+const STATE_SCHEMA: &str = r#"{"title":"terrasim.BodyState","type":"object","properties":{
+"position":{"type":"array","items":{"type":"number"},"description":"root position, m"},
+"rpy":{"type":"array","items":{"type":"number"},"description":"roll, pitch, yaw, rad"},
+"velocity_body":{"type":"array","items":{"type":"number"},"description":"CoM velocity in body axes, m/s"},
+"speed":{"type":"number","description":"ground speed, m/s"},
+"yaw_rate":{"type":"number","description":"rad/s"},
+"pivot":{"type":"array","items":{"type":"number"},"description":"pivot angles, rad"}}}"#;
+
+#[derive(Serialize)]
+struct WheelMsg<'a> {
+    slip: f64,
+    slip_angle: f64,
+    fx: f64,
+    fy: f64,
+    fz: f64,
+    sinkage: f64,
+    torque: f64,
+    omega: f64,
+    surface: &'a str,
+}
+
+struct RobotChannels {
+    state: Arc<RawChannel>,
+    wheels: Vec<Arc<RawChannel>>,
+}
+
+/// Writes one run's MCAP.
+pub struct McapRecorder {
+    file: PathBuf,
+    _ctx: Arc<Context>,
+    handle: Option<McapWriterHandle<BufWriter<File>>>,
+    tf: Channel<FrameTransforms>,
+    robots: Vec<RobotChannels>,
+    buf: Vec<u8>,
+}
+
+fn v3(v: DVec3) -> Vector3 {
+    Vector3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+fn quat(q: DQuat) -> Quaternion {
+    Quaternion {
+        x: q.x,
+        y: q.y,
+        z: q.z,
+        w: q.w,
+    }
+}
+
+fn pose(f: &Frame) -> Pose {
+    Pose {
+        position: Some(v3(f.pos)),
+        orientation: Some(quat(f.rot)),
+    }
+}
+
+fn stamp(ns: u64) -> Timestamp {
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+fn colour(r: f64, g: f64, b: f64) -> Color {
+    Color { r, g, b, a: 1.0 }
+}
+
+impl McapRecorder {
+    /// Create `path` (which must not exist yet) and write the static scene.
+    pub fn create(path: &Path, w: &World) -> Result<Self, RecordError> {
+        let err = |message: String| RecordError {
+            file: path.to_path_buf(),
+            message,
+        };
+        let ctx = Context::new();
+        let handle = ctx
+            .mcap_writer()
+            .create_new_buffered_file(path)
+            .map_err(|e| err(e.to_string()))?;
+        let tf = ctx.channel_builder("/tf").build::<FrameTransforms>();
+        let scene = ctx.channel_builder("/scene").build::<SceneUpdate>();
+        let raw = |topic: String, name: &str, schema: &'static str| {
+            ctx.channel_builder(topic)
+                .message_encoding("json")
+                .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+                .build_raw()
+                .map_err(|e| err(e.to_string()))
+        };
+        let mut robots = Vec::new();
+        for r in &w.robots {
+            let state = raw(
+                format!("/{}/state", r.name),
+                "terrasim.BodyState",
+                STATE_SCHEMA,
+            )?;
+            let wheels = r
+                .desc
+                .wheels
+                .iter()
+                .map(|wd| {
+                    raw(
+                        format!("/{}/wheel/{}", r.name, wd.link),
+                        "terrasim.WheelState",
+                        WHEEL_SCHEMA,
+                    )
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            robots.push(RobotChannels { state, wheels });
+        }
+        scene.log_with_time(&scene_update(w), 0u64);
+        Ok(Self {
+            file: path.to_path_buf(),
+            _ctx: ctx,
+            handle: Some(handle),
+            tf,
+            robots,
+            buf: Vec::with_capacity(512),
+        })
+    }
+
+    /// Record the world's current state.
+    pub fn record(&mut self, w: &World) -> Result<(), RecordError> {
+        let ns = w.tick * (w.dt * 1e9).round() as u64;
+        let ts = Some(stamp(ns));
+        let mut transforms = Vec::new();
+        for (k, r) in w.robots.iter().enumerate() {
+            for (b, bd) in r.desc.bodies.iter().enumerate() {
+                let (p, q) = w.body_pose(k, b);
+                transforms.push(FrameTransform {
+                    timestamp: ts,
+                    parent_frame_id: "world".into(),
+                    child_frame_id: format!("{}/{}", r.name, bd.name),
+                    translation: Some(v3(p)),
+                    rotation: Some(quat(q)),
+                });
+            }
+            for (wd, ws) in r.desc.wheels.iter().zip(&r.wheels) {
+                let spin = DQuat::from_axis_angle(wd.axis, ws.spin.angle);
+                transforms.push(FrameTransform {
+                    timestamp: ts,
+                    parent_frame_id: format!("{}/{}", r.name, r.desc.bodies[wd.body].name),
+                    child_frame_id: format!("{}/{}", r.name, wd.link),
+                    translation: Some(v3(wd.centre)),
+                    rotation: Some(quat(spin)),
+                });
+            }
+            let meta = PartialMetadata { log_time: Some(ns) };
+            self.buf.clear();
+            serde_json::to_writer(&mut self.buf, &BodyState::of(w, k)).map_err(|e| self.err(e))?;
+            self.robots[k].state.log_with_meta(&self.buf, meta);
+            for (ch, ws) in self.robots[k].wheels.iter().zip(&r.wheels) {
+                let o = &ws.out;
+                let m = WheelMsg {
+                    slip: o.slip,
+                    slip_angle: o.slip_angle,
+                    fx: o.fx,
+                    fy: o.fy,
+                    fz: o.fz,
+                    sinkage: o.sinkage,
+                    torque: o.torque,
+                    omega: o.omega,
+                    surface: &w.terrain.surfaces.names[o.surface as usize],
+                };
+                self.buf.clear();
+                serde_json::to_writer(&mut self.buf, &m).map_err(|e| self.err(e))?;
+                ch.log_with_meta(&self.buf, meta);
+            }
+        }
+        self.tf.log_with_time(&FrameTransforms { transforms }, ns);
+        Ok(())
+    }
+
+    fn err(&self, e: impl std::fmt::Display) -> RecordError {
+        RecordError {
+            file: self.file.clone(),
+            message: e.to_string(),
+        }
+    }
+
+    /// Finish the file (index, footer) and return its size in bytes.
+    pub fn finish(mut self) -> Result<u64, RecordError> {
+        if let Some(h) = self.handle.take() {
+            h.close().map_err(|e| self.err(e))?;
+        }
+        std::fs::metadata(&self.file)
+            .map(|m| m.len())
+            .map_err(|e| self.err(e))
+    }
+}
+
+impl Drop for McapRecorder {
+    fn drop(&mut self) {
+        // A run that stops on an error still leaves a readable file.
+        if let Some(h) = self.handle.take() {
+            let _ = h.close();
+        }
+    }
+}
+
+fn primitive(e: &mut SceneEntity, f: &Frame, g: &Geometry, c: Color) {
+    match g {
+        Geometry::Box(s) => e.cubes.push(CubePrimitive {
+            pose: Some(pose(f)),
+            size: Some(Vector3 {
+                x: s[0],
+                y: s[1],
+                z: s[2],
+            }),
+            color: Some(c),
+        }),
+        Geometry::Cylinder { radius, length } => e.cylinders.push(CylinderPrimitive {
+            pose: Some(pose(f)),
+            size: Some(Vector3 {
+                x: 2.0 * radius,
+                y: 2.0 * radius,
+                z: *length,
+            }),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: Some(c),
+        }),
+        Geometry::Sphere(r) => e.spheres.push(SpherePrimitive {
+            pose: Some(pose(f)),
+            size: Some(Vector3 {
+                x: 2.0 * r,
+                y: 2.0 * r,
+                z: 2.0 * r,
+            }),
+            color: Some(c),
+        }),
+        Geometry::Mesh { .. } => {}
+    }
+}
+
+/// The static scene: terrain mesh (coloured by surface) and every robot's shapes.
+fn scene_update(w: &World) -> SceneUpdate {
+    let mut entities = Vec::new();
+    let g = &w.terrain.grid;
+    // At most ~256 x 256 vertices: enough to see, small enough to open fast.
+    let step = (g.rows.max(g.cols) / 256).max(1);
+    let rows: Vec<usize> = (0..g.rows)
+        .step_by(step)
+        .chain(std::iter::once(g.rows - 1))
+        .collect();
+    let cols: Vec<usize> = (0..g.cols)
+        .step_by(step)
+        .chain(std::iter::once(g.cols - 1))
+        .collect();
+    let (rows, cols) = (dedup(rows), dedup(cols));
+    let palette = [
+        colour(0.55, 0.55, 0.55),
+        colour(0.35, 0.45, 0.75),
+        colour(0.55, 0.40, 0.25),
+        colour(0.85, 0.75, 0.45),
+        colour(0.40, 0.60, 0.35),
+        colour(0.90, 0.90, 0.95),
+    ];
+    let mut points = Vec::new();
+    let mut colors = Vec::new();
+    for &i in &rows {
+        for &j in &cols {
+            let (x, y) = (g.x0 + j as f64 * g.dx, g.y0 + i as f64 * g.dy);
+            points.push(Point3 {
+                x,
+                y,
+                z: g.at(i, j),
+            });
+            colors.push(palette[w.terrain.surfaces.surface_at(x, y) as usize % palette.len()]);
+        }
+    }
+    let nc = cols.len() as u32;
+    let mut indices = Vec::new();
+    for i in 0..rows.len() as u32 - 1 {
+        for j in 0..nc - 1 {
+            let a = i * nc + j;
+            indices.extend_from_slice(&[a, a + 1, a + nc, a + 1, a + nc + 1, a + nc]);
+        }
+    }
+    entities.push(SceneEntity {
+        frame_id: "world".into(),
+        id: "terrain".into(),
+        frame_locked: true,
+        triangles: vec![TriangleListPrimitive {
+            pose: Some(pose(&Frame::IDENTITY)),
+            points,
+            color: None,
+            colors,
+            indices,
+        }],
+        ..Default::default()
+    });
+    for r in &w.robots {
+        for b in &r.desc.bodies {
+            let mut e = SceneEntity {
+                frame_id: format!("{}/{}", r.name, b.name),
+                id: format!("{}/{}", r.name, b.name),
+                frame_locked: true,
+                ..Default::default()
+            };
+            let wheel_links: Vec<&str> = r.desc.wheels.iter().map(|x| x.link.as_str()).collect();
+            for s in b
+                .visuals
+                .iter()
+                .filter(|s| !wheel_links.contains(&s.link.as_str()))
+            {
+                primitive(&mut e, &s.frame, &s.geometry, colour(0.85, 0.45, 0.1));
+            }
+            entities.push(e);
+        }
+        for wd in &r.desc.wheels {
+            let mut e = SceneEntity {
+                frame_id: format!("{}/{}", r.name, wd.link),
+                id: format!("{}/{}", r.name, wd.link),
+                frame_locked: true,
+                ..Default::default()
+            };
+            // Cylinder along the axle, with a stripe so spin is visible.
+            let rot = DQuat::from_rotation_arc(DVec3::Z, wd.axis);
+            let f = Frame {
+                rot,
+                pos: DVec3::ZERO,
+            };
+            primitive(
+                &mut e,
+                &f,
+                &Geometry::Cylinder {
+                    radius: wd.radius,
+                    length: wd.width,
+                },
+                colour(0.1, 0.1, 0.1),
+            );
+            let stripe = Frame {
+                rot: DQuat::IDENTITY,
+                pos: DVec3::new(0.0, 0.0, wd.radius * 0.6),
+            };
+            primitive(
+                &mut e,
+                &stripe,
+                &Geometry::Box([0.02, wd.width * 1.02, wd.radius * 0.8]),
+                colour(0.9, 0.9, 0.2),
+            );
+            entities.push(e);
+        }
+    }
+    SceneUpdate {
+        deletions: vec![],
+        entities,
+    }
+}
+
+fn dedup(mut v: Vec<usize>) -> Vec<usize> {
+    v.dedup();
+    v
+}

@@ -1,0 +1,57 @@
+//! Run outputs: the MCAP recording (Foxglove well-known schemas for frames
+//! and scene, JSON channels for per-wheel and body state), the optional CSV
+//! time series, and `summary.json`.
+
+mod csv;
+mod mcap;
+mod summary;
+
+pub use csv::CsvWriter;
+pub use mcap::{McapRecorder, RecordError};
+pub use summary::{RobotSummary, RunSummary, SummaryTracker};
+
+use rapier3d::glamx::{DQuat, DVec3};
+
+use crate::sim::World;
+
+/// Body-level state of one robot at one instant (what `/NAME/state` carries).
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+pub struct BodyState {
+    /// Root position [x, y, z], m.
+    pub position: [f64; 3],
+    /// Roll, pitch, yaw (ZYX Euler) of the root body, rad.
+    pub rpy: [f64; 3],
+    /// CoM velocity in the root body's axes [vx, vy, vz], m/s.
+    pub velocity_body: [f64; 3],
+    /// Ground speed (horizontal), m/s.
+    pub speed: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate: f64,
+    /// Pivot angles, rad.
+    pub pivot: Vec<f64>,
+}
+
+impl BodyState {
+    /// Sample robot `k` of a world.
+    pub fn of(w: &World, k: usize) -> Self {
+        let (p, q) = w.root_pose(k);
+        let v = w.robot_velocity(k);
+        let vb = q.inverse() * v;
+        let (yaw, pitch, roll) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
+        let rb = &w.physics.bodies[w.robots[k].bodies[0]];
+        let om = crate::sim::to_f64(rb.angvel());
+        Self {
+            position: p.to_array(),
+            rpy: [roll, pitch, yaw],
+            velocity_body: vb.to_array(),
+            speed: v.truncate().length(),
+            yaw_rate: om.dot(q * DVec3::Z),
+            pivot: w.pivot_angles(k),
+        }
+    }
+}
+
+/// Quaternion as [x, y, z, w].
+pub fn quat_array(q: DQuat) -> [f64; 4] {
+    [q.x, q.y, q.z, q.w]
+}

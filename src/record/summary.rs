@@ -1,0 +1,107 @@
+//! `summary.json`: per-robot facts of a run, tracked every tick.
+
+use serde::Serialize;
+
+use super::BodyState;
+use crate::sim::World;
+
+/// Facts about one robot's run.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct RobotSummary {
+    /// Robot name.
+    pub name: String,
+    /// Horizontal path length of the root, m.
+    pub distance_m: f64,
+    /// Peak horizontal speed, m/s.
+    pub peak_speed_mps: f64,
+    /// Final root position [x, y, z], m.
+    pub final_position_m: [f64; 3],
+    /// Final heading, degrees.
+    pub final_yaw_deg: f64,
+    /// Largest |pivot angle| seen, degrees.
+    pub max_abs_pivot_deg: f64,
+    /// Time during which at least one wheel carried no load, s.
+    pub wheel_unloaded_s: f64,
+    /// Mechanical energy delivered by the motors, J.
+    pub energy_j: f64,
+}
+
+/// Facts about a whole run.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed used.
+    pub seed: u64,
+    /// Simulated time reached, s.
+    pub simulated_s: f64,
+    /// Physics ticks done.
+    pub ticks: u64,
+    /// Wall-clock time of the run, s (not reproducible; kept out of the MCAP).
+    pub wall_s: f64,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+    /// Size of run.mcap, bytes (0 if not recorded).
+    pub mcap_bytes: u64,
+    /// Why the run stopped early, if it did.
+    pub diverged: Option<String>,
+    /// Per-robot facts.
+    pub robots: Vec<RobotSummary>,
+}
+
+/// Accumulates [`RobotSummary`]s tick by tick.
+#[derive(Debug, Default)]
+pub struct SummaryTracker {
+    robots: Vec<RobotSummary>,
+    last_xy: Vec<[f64; 2]>,
+}
+
+impl SummaryTracker {
+    /// Start tracking a world's robots.
+    pub fn new(w: &World) -> Self {
+        let robots = w
+            .robots
+            .iter()
+            .map(|r| RobotSummary {
+                name: r.name.clone(),
+                ..Default::default()
+            })
+            .collect();
+        let last_xy = (0..w.robots.len())
+            .map(|k| {
+                let p = w.root_pose(k).0;
+                [p.x, p.y]
+            })
+            .collect();
+        Self { robots, last_xy }
+    }
+
+    /// Update after a tick.
+    pub fn update(&mut self, w: &World) {
+        for (k, s) in self.robots.iter_mut().enumerate() {
+            let p = w.root_pose(k).0;
+            let last = self.last_xy[k];
+            s.distance_m += (p.x - last[0]).hypot(p.y - last[1]);
+            self.last_xy[k] = [p.x, p.y];
+            let v = w.robot_velocity(k);
+            s.peak_speed_mps = s.peak_speed_mps.max(v.truncate().length());
+            for a in w.pivot_angles(k) {
+                s.max_abs_pivot_deg = s.max_abs_pivot_deg.max(a.abs().to_degrees());
+            }
+            if w.robots[k].wheels.iter().any(|x| x.out.fz <= 0.0) {
+                s.wheel_unloaded_s += w.dt;
+            }
+        }
+    }
+
+    /// Final figures.
+    pub fn finish(mut self, w: &World) -> Vec<RobotSummary> {
+        for (k, s) in self.robots.iter_mut().enumerate() {
+            let b = BodyState::of(w, k);
+            s.final_position_m = b.position;
+            s.final_yaw_deg = b.rpy[2].to_degrees();
+            s.energy_j = w.robots[k].energy;
+        }
+        self.robots
+    }
+}

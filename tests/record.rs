@@ -1,0 +1,114 @@
+//! The MCAP recording read back with the mcap crate, and run reproducibility.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use terrasim::cli::{self, RunOptions};
+
+fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::record::RunSummary) {
+    let s = common::flat_one_robot(
+        "rec",
+        "robot_dry",
+        "{ mode = \"torque\", torque = [0.4, 0.4, 0.4, 0.4] }",
+        2.0,
+        1e-3,
+        2,
+    );
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    let _ = std::fs::remove_dir_all(&out);
+    let summary = cli::run(
+        &s,
+        &RunOptions {
+            out: out.clone(),
+            seed,
+            mcap: true,
+            csv: true,
+            progress: false,
+        },
+    )
+    .unwrap();
+    (out, summary)
+}
+
+#[test]
+fn mcap_channels_schemas_and_counts_match_the_run() {
+    let (out, summary) = run_into("record_a", None);
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    assert_eq!(bytes.len() as u64, summary.mcap_bytes);
+    let mut counts: BTreeMap<String, (String, usize)> = BTreeMap::new();
+    let mut last_time = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        let e = counts.entry(m.channel.topic.clone()).or_insert((schema, 0));
+        e.1 += 1;
+        last_time.insert(m.channel.topic.clone(), m.log_time);
+    }
+    // 2 s at 100 Hz from t = 0: 201 samples per recorded channel; the scene once.
+    let wheels = [
+        "front_left_wheel",
+        "front_right_wheel",
+        "rear_left_wheel",
+        "rear_right_wheel",
+    ];
+    let mut want: BTreeMap<String, (String, usize)> = BTreeMap::new();
+    want.insert("/tf".into(), ("foxglove.FrameTransforms".into(), 201));
+    want.insert("/scene".into(), ("foxglove.SceneUpdate".into(), 1));
+    want.insert("/r0/state".into(), ("terrasim.BodyState".into(), 201));
+    for w in wheels {
+        want.insert(
+            format!("/r0/wheel/{w}"),
+            ("terrasim.WheelState".into(), 201),
+        );
+    }
+    assert_eq!(counts, want);
+    assert_eq!(
+        last_time["/tf"], 2_000_000_000,
+        "simulation-time stamps in ns"
+    );
+    // The per-wheel JSON carries the documented fields.
+    let m = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .find(|m| m.channel.topic == "/r0/wheel/front_left_wheel" && m.log_time == 1_000_000_000)
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+    for k in [
+        "slip",
+        "slip_angle",
+        "fx",
+        "fy",
+        "fz",
+        "sinkage",
+        "torque",
+        "omega",
+        "surface",
+    ] {
+        assert!(v.get(k).is_some(), "field {k} in {v}");
+    }
+    assert_eq!(v["surface"], "robot_dry");
+    assert!(v["fz"].as_f64().unwrap() > 10.0);
+    // CSV: header plus one row per record tick.
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 201);
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(js["robots"][0]["name"], "r0");
+    assert!(js["robots"][0]["distance_m"].as_f64().unwrap() > 1.0);
+}
+
+#[test]
+fn same_scenario_and_seed_give_a_byte_identical_mcap() {
+    let (a, _) = run_into("record_b", Some(7));
+    let (b, _) = run_into("record_c", Some(7));
+    let x = std::fs::read(a.join("run.mcap")).unwrap();
+    let y = std::fs::read(b.join("run.mcap")).unwrap();
+    assert!(x.len() > 1000);
+    assert!(x == y, "MCAP files differ");
+}

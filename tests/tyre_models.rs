@@ -1,0 +1,196 @@
+//! Hard-surface tyre laws against the check cases of
+//! ../shared/reference/terramechanics.md §5 and the paper's constraints.
+
+use std::path::Path;
+
+use terrasim::tyre::{Burckhardt, MagicFormulaBnp, SurfaceLibrary, TyreContact, TyreModel};
+
+fn library() -> SurfaceLibrary {
+    SurfaceLibrary::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/terrain/surfaces.toml"
+    )))
+    .unwrap()
+}
+
+/// Dense scan for the maximum of f on [a, b]: an independent peak finder.
+fn scan_peak(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> (f64, f64) {
+    (0..=n)
+        .map(|k| a + (b - a) * k as f64 / n as f64)
+        .map(|x| (x, f(x)))
+        .fold((a, f64::NEG_INFINITY), |m, p| if p.1 > m.1 { p } else { m })
+}
+
+fn pure(model: &dyn TyreModel, slip: f64) -> f64 {
+    model
+        .forces(&TyreContact {
+            slip,
+            normal_load: 100.0,
+            radius: 0.3,
+            ..Default::default()
+        })
+        .fx
+        / 100.0
+}
+
+#[test]
+fn burckhardt_peaks_match_closed_form_check_cases() {
+    // §5.3: tolerance 1e-3 as stated there (table values are rounded).
+    let lib = library();
+    for (name, l_star, mu_star) in [
+        ("asphalt_dry", 0.17001, 1.1700),
+        ("asphalt_wet", 0.13084, 0.8013),
+        ("snow", 0.05998, 0.1900),
+    ] {
+        let m = lib.get(name).unwrap().model.clone();
+        let (l, mu) = scan_peak(|s| pure(m.as_ref(), s), 0.0, 1.0, 200_000);
+        assert!(
+            (l - l_star).abs() < 1e-3,
+            "{name}: peak slip {l} vs {l_star}"
+        );
+        assert!(
+            (mu - mu_star).abs() < 1e-3,
+            "{name}: peak {mu} vs {mu_star}"
+        );
+        assert!((m.peak_slip(100.0).unwrap() - l_star).abs() < 1e-3);
+    }
+}
+
+#[test]
+fn bnp_magic_formula_at_4kn_matches_check_case() {
+    // §5.4: mu_x,pk = 1.0588 at kappa = 10.35 %, mu_x(10 %) = 1.0586,
+    // mu_y,pk = 0.9226 at alpha = 9.35 deg; tol 1e-3, location 0.05 %-pts / 0.05 deg.
+    let mf = MagicFormulaBnp::bnp1987(1.0);
+    let (k, mx) = scan_peak(|k| mf.pure_mu(4000.0, k, 0.0).0, 0.0, 0.5, 500_000);
+    assert!((mx - 1.0588).abs() < 1e-3, "{mx}");
+    assert!((k * 100.0 - 10.35).abs() < 0.05, "{k}");
+    assert!((mf.pure_mu(4000.0, 0.10, 0.0).0 - 1.0586).abs() < 1e-3);
+    let (a, my) = scan_peak(
+        |a| mf.pure_mu(4000.0, 0.0, a.to_radians()).1,
+        0.0,
+        30.0,
+        300_000,
+    );
+    assert!((my - 0.9226).abs() < 1e-3, "{my}");
+    assert!((a - 9.35).abs() < 0.05, "{a}");
+}
+
+#[test]
+fn bnp_low_load_form_matches_the_robot_scale_values() {
+    // §3.3 item 1, evaluated at Fz = 0.0245 kN: mu_x,pk = 1.1435 at kappa = 14.5 %,
+    // mu_y,pk = 1.0105 at alpha = 17.8 deg (values given to 3-4 digits).
+    let mf = MagicFormulaBnp::bnp1987(1.0);
+    let (k, mx) = scan_peak(|k| mf.pure_mu(24.5, k, 0.0).0, 0.0, 0.5, 500_000);
+    assert!(
+        (mx - 1.1435).abs() < 1e-3 && (k * 100.0 - 14.5).abs() < 0.1,
+        "{mx} at {k}"
+    );
+    let (a, my) = scan_peak(
+        |a| mf.pure_mu(24.5, 0.0, a.to_radians()).1,
+        0.0,
+        40.0,
+        400_000,
+    );
+    assert!(
+        (my - 1.0105).abs() < 1e-3 && (a - 17.8).abs() < 0.1,
+        "{my} at {a}"
+    );
+}
+
+#[test]
+fn similarity_scaling_scales_peak_and_slip_by_the_friction_ratio() {
+    // F(k) = l F0(k / l): peak scales by l and moves to l times the slip.
+    let dry = MagicFormulaBnp::bnp1987(1.0);
+    let wet = MagicFormulaBnp::bnp1987(0.65);
+    let (k0, m0) = scan_peak(|k| dry.pure_mu(24.5, k, 0.0).0, 0.0, 0.5, 200_000);
+    let (k1, m1) = scan_peak(|k| wet.pure_mu(24.5, k, 0.0).0, 0.0, 0.5, 200_000);
+    assert!((m1 / m0 - 0.65).abs() < 1e-6);
+    assert!((k1 / k0 - 0.65).abs() < 1e-3);
+}
+
+#[test]
+fn combined_slip_shares_one_friction_budget() {
+    // With the resultant-slip method the force vector never exceeds the pure peak.
+    let b = Burckhardt {
+        c1: 0.6,
+        c2: 12.0,
+        c3: 0.1,
+    };
+    let peak = b.peak().unwrap().1;
+    for s in [0.05, 0.2, 0.5, 1.0] {
+        for a in [0.05f64, 0.2, 0.5, 1.0] {
+            let f = b.forces(&TyreContact {
+                slip: s,
+                slip_angle: a,
+                normal_load: 1.0,
+                radius: 0.075,
+                ..Default::default()
+            });
+            assert!(f.fx.hypot(f.fy) <= peak + 1e-12);
+            assert!(f.fy < 0.0, "lateral force opposes a positive slip angle");
+        }
+    }
+}
+
+#[test]
+fn robot_surfaces_satisfy_the_papers_constraints() {
+    // NOTES.md, Fig. 6: with <= 0.85 N m per wheel the front wheel passes its
+    // force peak. Accelerating with every wheel at its peak moves
+    // m a h / (2 L) off each front wheel, a = mu* g, h = CoM height.
+    let (m, g, r, l) = (10.0, 9.81, 0.075, 0.35);
+    let h = r + 0.02 * 7.5 / 10.0; // axle height + chassis CoM offset (robot.urdf)
+    let lib = library();
+    let dry = lib.get("robot_dry").unwrap().model.clone();
+    let wet = lib.get("robot_wet").unwrap().model.clone();
+    let (s_dry, mu_dry) = scan_peak(|s| pure(dry.as_ref(), s), 0.0, 1.0, 100_000);
+    let (s_wet, mu_wet) = scan_peak(|s| pure(wet.as_ref(), s), 0.0, 1.0, 100_000);
+    assert!(
+        (0.5..=0.6).contains(&mu_dry),
+        "dry peak {mu_dry}: hard rubber 0.5-0.6"
+    );
+    assert!(
+        s_dry > 0.1 && s_dry < 0.45,
+        "dry peak slip {s_dry} must lie inside the 40-60 % the maneuver reaches"
+    );
+    let front = m * g / 4.0 - m * mu_dry * g * h / (2.0 * l);
+    assert!(
+        mu_dry * front < 0.85 / r,
+        "front peak {} N must be below 0.85 N m / R",
+        mu_dry * front
+    );
+    assert!(mu_wet < 0.7 * mu_dry && s_wet < s_dry, "wet below dry");
+}
+
+#[test]
+fn bad_library_values_name_file_surface_and_field() {
+    let p = Path::new("bad_surfaces.toml");
+    let e = SurfaceLibrary::parse(
+        "[surface.x]\nmodel = \"burckhardt\"\nc1 = -1.0\nc2 = 1.0\nc3 = 0.1\nsource = \"t\"\n",
+        p,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("bad_surfaces.toml") && e.contains("`x`") && e.contains("c1"),
+        "{e}"
+    );
+    let e = SurfaceLibrary::parse(
+        "[surface.x]\nmodel = \"burckhardt\"\nc1 = nan\nc2 = 1.0\nc3 = 0.1\nsource = \"t\"\n",
+        p,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("c1") && e.contains("NaN"), "{e}");
+    let e = SurfaceLibrary::parse(
+        "[surface.x]\nmodel = \"burckhardt\"\nc1 = 1.0\nc3 = 0.1\nsource = \"t\"\n",
+        p,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("bad_surfaces.toml") && e.contains("c2"), "{e}");
+    let e = library().get("no_such_surface").unwrap_err().to_string();
+    assert!(
+        e.contains("surfaces.toml") && e.contains("no_such_surface") && e.contains("robot_dry"),
+        "{e}"
+    );
+}
