@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use rapier3d::parry::query::{Ray, RayCast};
 use rapier3d::prelude::*;
-use terrasim::terrain::{heightfield_collider, HeightFormat, HeightGrid, HeightSource};
+use terrasim::terrain::{HeightFormat, HeightGrid, HeightSource, heightfield_collider};
 
 fn tmp(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("terrain");
@@ -18,8 +18,14 @@ fn tmp(name: &str) -> PathBuf {
 /// Height where a vertical ray from above hits the collider.
 fn collider_height(c: &Collider, x: f64, y: f64) -> f64 {
     // Start just above the terrain: f32 time of impact from high up loses digits.
-    let ray = Ray::new(Vector::new(x as f32, y as f32, 1.0), Vector::new(0.0, 0.0, -1.0));
-    let toi = c.shape().cast_ray(c.position(), &ray, 2.0, true).unwrap_or_else(|| panic!("ray at ({x}, {y}) misses the terrain"));
+    let ray = Ray::new(
+        Vector::new(x as f32, y as f32, 1.0),
+        Vector::new(0.0, 0.0, -1.0),
+    );
+    let toi = c
+        .shape()
+        .cast_ray(c.position(), &ray, 2.0, true)
+        .unwrap_or_else(|| panic!("ray at ({x}, {y}) misses the terrain"));
     1.0 - toi as f64
 }
 
@@ -49,7 +55,11 @@ fn heightfield_collider_agrees_with_the_sampler_on_an_asymmetric_grid() {
             let y = g.y0 + (i as f64 + inset(i, rows)) * g.dy;
             let h = collider_height(&c, x, y);
             assert!((g.height(x, y) - g.at(i, j)).abs() < 2e-5);
-            assert!((h - g.height(x, y)).abs() < 1e-5, "node ({i},{j}): collider {h} vs grid {}", g.at(i, j));
+            assert!(
+                (h - g.height(x, y)).abs() < 1e-5,
+                "node ({i},{j}): collider {h} vs grid {}",
+                g.at(i, j)
+            );
         }
     }
     // Inside a cell rapier uses two triangles, terrasim the bilinear patch:
@@ -58,15 +68,24 @@ fn heightfield_collider_agrees_with_the_sampler_on_an_asymmetric_grid() {
         for j in 0..cols - 1 {
             for (fx, fy) in [(0.3, 0.6), (0.7, 0.2), (0.5, 0.5)] {
                 let (x, y) = (g.x0 + (j as f64 + fx) * g.dx, g.y0 + (i as f64 + fy) * g.dy);
-                let twist = (g.at(i, j) + g.at(i + 1, j + 1) - g.at(i, j + 1) - g.at(i + 1, j)).abs() / 4.0;
+                let twist =
+                    (g.at(i, j) + g.at(i + 1, j + 1) - g.at(i, j + 1) - g.at(i + 1, j)).abs() / 4.0;
                 let d = (collider_height(&c, x, y) - g.height(x, y)).abs();
-                assert!(d <= twist + 1e-5, "cell ({i},{j}) at ({fx},{fy}): {d} > {twist}");
+                assert!(
+                    d <= twist + 1e-5,
+                    "cell ({i},{j}) at ({fx},{fy}): {d} > {twist}"
+                );
             }
         }
     }
 }
 
-fn load(format: HeightFormat, file: &Path, shape: Option<[usize; 2]>, range: Option<[f64; 2]>) -> Result<HeightGrid, String> {
+fn load(
+    format: HeightFormat,
+    file: &Path,
+    shape: Option<[usize; 2]>,
+    range: Option<[f64; 2]>,
+) -> Result<HeightGrid, String> {
     HeightSource::File {
         path: file.to_path_buf(),
         format,
@@ -83,9 +102,19 @@ fn raw_f32_csv_png_and_pgm_load_with_the_documented_orientation() {
     // A 3 x 4 grid whose value encodes (row, col): h = row + col / 10, row 0 at lowest y.
     let (rows, cols) = (3usize, 4usize);
     let want = |i: usize, j: usize| i as f64 + j as f64 / 10.0;
-    let raw: Vec<u8> = (0..rows * cols).flat_map(|k| (want(k / cols, k % cols) as f32).to_le_bytes()).collect();
+    let raw: Vec<u8> = (0..rows * cols)
+        .flat_map(|k| (want(k / cols, k % cols) as f32).to_le_bytes())
+        .collect();
     std::fs::write(tmp("g.f32"), &raw).unwrap();
-    let csv: String = (0..rows).map(|i| (0..cols).map(|j| format!("{}", want(i, j))).collect::<Vec<_>>().join(",") + "\n").collect();
+    let csv: String = (0..rows)
+        .map(|i| {
+            (0..cols)
+                .map(|j| format!("{}", want(i, j)))
+                .collect::<Vec<_>>()
+                .join(",")
+                + "\n"
+        })
+        .collect();
     std::fs::write(tmp("g.csv"), csv).unwrap();
     // Images are north up: image row 0 holds grid row rows-1. Grey 0..65535 -> 0..3.1.
     let max = want(rows - 1, cols - 1);
@@ -108,7 +137,13 @@ fn raw_f32_csv_png_and_pgm_load_with_the_documented_orientation() {
     std::fs::write(tmp("g.pgm"), pgm).unwrap();
     let tol_img = max / 65535.0;
     for (fmt, file, shape, range, tol) in [
-        (HeightFormat::RawF32, "g.f32", Some([rows, cols]), None, 1e-6),
+        (
+            HeightFormat::RawF32,
+            "g.f32",
+            Some([rows, cols]),
+            None,
+            1e-6,
+        ),
         (HeightFormat::Csv, "g.csv", None, None, 1e-12),
         (HeightFormat::Png, "g.png", None, Some([0.0, max]), tol_img),
         (HeightFormat::Pgm, "g.pgm", None, Some([0.0, max]), tol_img),
@@ -117,7 +152,12 @@ fn raw_f32_csv_png_and_pgm_load_with_the_documented_orientation() {
         assert_eq!((g.rows, g.cols), (rows, cols), "{file}");
         for i in 0..rows {
             for j in 0..cols {
-                assert!((g.at(i, j) - want(i, j)).abs() <= tol, "{file} ({i},{j}): {} vs {}", g.at(i, j), want(i, j));
+                assert!(
+                    (g.at(i, j) - want(i, j)).abs() <= tol,
+                    "{file} ({i},{j}): {} vs {}",
+                    g.at(i, j),
+                    want(i, j)
+                );
             }
         }
         // Row 0 lies at the lowest y of the 4 x 2 m extent.
@@ -129,12 +169,21 @@ fn raw_f32_csv_png_and_pgm_load_with_the_documented_orientation() {
 fn heightmap_errors_name_the_file_and_what_was_expected() {
     std::fs::write(tmp("short.f32"), [0u8; 40]).unwrap();
     let e = load(HeightFormat::RawF32, &tmp("short.f32"), Some([3, 4]), None).unwrap_err();
-    assert!(e.contains("short.f32") && e.contains("48 bytes") && e.contains("found 40"), "{e}");
+    assert!(
+        e.contains("short.f32") && e.contains("48 bytes") && e.contains("found 40"),
+        "{e}"
+    );
     let e = load(HeightFormat::RawF32, &tmp("short.f32"), None, None).unwrap_err();
-    assert!(e.contains("scenario.toml") && e.contains("terrain.shape"), "{e}");
+    assert!(
+        e.contains("scenario.toml") && e.contains("terrain.shape"),
+        "{e}"
+    );
     std::fs::write(tmp("ragged.csv"), "1,2,3\n4,5\n").unwrap();
     let e = load(HeightFormat::Csv, &tmp("ragged.csv"), None, None).unwrap_err();
-    assert!(e.contains("ragged.csv") && e.contains("line 2") && e.contains("3 values"), "{e}");
+    assert!(
+        e.contains("ragged.csv") && e.contains("line 2") && e.contains("3 values"),
+        "{e}"
+    );
     std::fs::write(tmp("nan.csv"), "1,2\nNaN,3\n").unwrap();
     let e = load(HeightFormat::Csv, &tmp("nan.csv"), None, None).unwrap_err();
     assert!(e.contains("nan.csv") && e.contains("row 1, col 0"), "{e}");
@@ -142,7 +191,10 @@ fn heightmap_errors_name_the_file_and_what_was_expected() {
     let e = load(HeightFormat::Png, &tmp("bad.png"), None, Some([0.0, 1.0])).unwrap_err();
     assert!(e.contains("bad.png") && e.contains("PNG"), "{e}");
     let e = load(HeightFormat::Csv, &tmp("missing.csv"), None, None).unwrap_err();
-    assert!(e.contains("missing.csv") && e.contains("cannot read"), "{e}");
+    assert!(
+        e.contains("missing.csv") && e.contains("cannot read"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -165,25 +217,58 @@ fn peer_bench_heightfield_loads_as_published() {
 #[test]
 fn generated_terrains_match_their_formulas() {
     let base = tmp("gen.toml");
-    let plane = HeightSource::Plane { size: [10.0, 10.0], grade: [0.1, -0.2] }.build(&base).unwrap();
+    let plane = HeightSource::Plane {
+        size: [10.0, 10.0],
+        grade: [0.1, -0.2],
+    }
+    .build(&base)
+    .unwrap();
     assert!((plane.height(1.0, 2.0) - (0.1 - 0.4)).abs() < 1e-12);
-    let bumps = HeightSource::Bumps { size: [10.0, 10.0], resolution: 201, amplitude: 0.1, wavelength: [2.0, 4.0] }
-        .build(&base)
-        .unwrap();
+    let bumps = HeightSource::Bumps {
+        size: [10.0, 10.0],
+        resolution: 201,
+        amplitude: 0.1,
+        wavelength: [2.0, 4.0],
+    }
+    .build(&base)
+    .unwrap();
     // On a node: a/2 (sin(2 pi x / lx) sin(2 pi y / ly) + 1) at x = 0.5, y = 1.0 -> 0.1.
     assert!((bumps.height(0.5, 1.0) - 0.1).abs() < 1e-9);
-    let step = HeightSource::Step { size: [10.0, 10.0], resolution: 101, x: 1.0, height: 0.05 }.build(&base).unwrap();
+    let step = HeightSource::Step {
+        size: [10.0, 10.0],
+        resolution: 101,
+        x: 1.0,
+        height: 0.05,
+    }
+    .build(&base)
+    .unwrap();
     assert_eq!(step.height(0.5, 0.0), 0.0);
     assert_eq!(step.height(1.5, 0.0), 0.05);
-    let f = |seed| HeightSource::Fractal { size: [20.0, 20.0], resolution: 65, amplitude: 0.08, wavelength: 4.0, octaves: 4, seed }.build(&base).unwrap();
+    let f = |seed| {
+        HeightSource::Fractal {
+            size: [20.0, 20.0],
+            resolution: 65,
+            amplitude: 0.08,
+            wavelength: 4.0,
+            octaves: 4,
+            seed,
+        }
+        .build(&base)
+        .unwrap()
+    };
     let (a, b, c) = (f(3), f(3), f(4));
     assert_eq!(a, b, "same seed, same terrain");
     assert_ne!(a, c);
     let (lo, hi) = a.range();
     assert!(lo.abs() < 1e-12 && (hi - 0.08).abs() < 1e-12);
-    let e = HeightSource::Bumps { size: [10.0, f64::NAN], resolution: 3, amplitude: 0.1, wavelength: [1.0, 1.0] }
-        .build(&base)
-        .unwrap_err()
-        .to_string();
+    let e = HeightSource::Bumps {
+        size: [10.0, f64::NAN],
+        resolution: 3,
+        amplitude: 0.1,
+        wavelength: [1.0, 1.0],
+    }
+    .build(&base)
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("gen.toml") && e.contains("terrain.size"), "{e}");
 }

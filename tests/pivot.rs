@@ -1,0 +1,107 @@
+//! The passive rear pivot: follows the terrain's twist with every wheel
+//! loaded, and stops at its 60 degree limit.
+
+mod common;
+
+use terrasim::scenario::Scenario;
+use terrasim::sim::World;
+
+#[test]
+fn pivot_follows_the_terrain_twist_and_keeps_all_wheels_loaded() {
+    let s = Scenario::load(&common::repo("scenarios/pivot_twist.toml")).unwrap();
+    let mut w = World::build(&s).unwrap();
+    let tw = 0.44;
+    let roll = |w: &World, a: usize, b: usize| {
+        // Cross-slope of an axle from the terrain under its two wheels (left up positive).
+        let pl = w.robots[0].wheels[a].out.point;
+        let pr = w.robots[0].wheels[b].out.point;
+        let g = &w.terrain.grid;
+        ((g.height(pl[0], pl[1]) - g.height(pr[0], pr[1])) / tw).atan()
+    };
+    let mut worst: f64 = 0.0;
+    let mut max_twist: f64 = 0.0;
+    let mut min_load = f64::INFINITY;
+    for _ in 0..s.ticks() {
+        w.step().unwrap();
+        if w.time() < 1.0 {
+            continue; // placement settles onto the saddles
+        }
+        let expected = roll(&w, 2, 3) - roll(&w, 0, 1);
+        let pivot = w.pivot_angles(0)[0];
+        worst = worst.max((pivot - expected).abs());
+        max_twist = max_twist.max(expected.abs());
+        for x in &w.robots[0].wheels {
+            min_load = min_load.min(x.out.fz);
+        }
+    }
+    println!(
+        "max twist {:.2} deg, worst pivot error {:.2} deg, min load {:.2} N",
+        max_twist.to_degrees(),
+        worst.to_degrees(),
+        min_load
+    );
+    assert!(
+        max_twist.to_degrees() > 8.0,
+        "the terrain must twist the robot"
+    );
+    // 1.5 deg: the axle roll from two contact points ignores the tyres' unequal
+    // deflection (1-2 mm over 0.44 m = 0.2-0.3 deg) and the chassis' own roll
+    // dynamics at 0.35 m/s over 1.4 m waves.
+    assert!(
+        worst.to_degrees() < 1.5,
+        "pivot tracks the twist within 1.5 deg, worst {:.2}",
+        worst.to_degrees()
+    );
+    assert!(min_load > 0.0, "every wheel keeps load");
+}
+
+#[test]
+fn pivot_stops_at_its_60_degree_limit() {
+    // An internal torque on the joint (+ on the rear unit, - on the chassis,
+    // like a motor in the bushing) drives it to its stop; no real terrain
+    // needs 60 deg here.
+    let s = common::scenario(
+        "pivot_limit",
+        r#"
+name = "pivot_limit"
+duration = 3.0
+solver_iterations = 4
+surface_library = "../terrain/surfaces.toml"
+[terrain]
+kind = "flat"
+size = [20.0, 20.0]
+[surface]
+default = "robot_dry"
+[[robot]]
+name = "r0"
+urdf = "../robot.urdf"
+position = [0.0, 0.0]
+drive = { mode = "torque", torque = [0.0, 0.0, 0.0, 0.0] }
+[[disturbance]]
+robot = "r0"
+link = "rear_unit"
+torque = [30.0, 0.0, 0.0]
+window = [0.5, 3.0]
+[[disturbance]]
+robot = "r0"
+link = "base_link"
+torque = [-30.0, 0.0, 0.0]
+window = [0.5, 3.0]
+"#,
+    );
+    let mut w = World::build(&s).unwrap();
+    let mut peak: f64 = 0.0;
+    for _ in 0..s.ticks() {
+        w.step().unwrap();
+        peak = peak.max(w.pivot_angles(0)[0].abs());
+    }
+    let end = w.pivot_angles(0)[0].abs().to_degrees();
+    println!("end {end:.3} deg, peak {:.3} deg", peak.to_degrees());
+    // The issue's criterion: it stops at 60 +- 1 deg (also while it gets there).
+    assert!((end - 60.0).abs() < 1.0, "rests at {end}");
+    assert!(
+        peak.to_degrees() < 61.0,
+        "overshoot to {}",
+        peak.to_degrees()
+    );
+}
