@@ -102,13 +102,13 @@ pub fn patch(
         // Slice centres spread evenly across the width (midpoints of equal strips).
         let off = t.width * ((k as f64 + 0.5) / n_s as f64 - 0.5);
         let c = w.centre + w.axis * off;
-        let (_, mut n) = normal_of(grid, c.x, c.y);
-        let mut p = c - plane_dir(n, w.axis) * t.radius;
-        for _ in 0..2 {
-            n = normal_of(grid, p.x, p.y).1;
-            p = c - plane_dir(n, w.axis) * t.radius;
-        }
-        let h_p = grid.height(p.x, p.y);
+        // Tangent-point search: the rim point deepest below the local terrain
+        // plane, refined twice; the last lookup gives height and normal there.
+        let (_, n0) = normal_of(grid, c.x, c.y);
+        let p1 = c - plane_dir(n0, w.axis) * t.radius;
+        let (_, n1) = normal_of(grid, p1.x, p1.y);
+        let p = c - plane_dir(n1, w.axis) * t.radius;
+        let (h_p, n) = normal_of(grid, p.x, p.y);
         let depth = (h_p - p.z) * n.z;
         if depth > deepest.0 {
             deepest = (depth, p, n);

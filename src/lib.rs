@@ -5,6 +5,7 @@
 //! Conventions: SI units, world z-up (x east, y north), body frame REP-103
 //! (x forward, y left, z up). See `DESIGN.md` of the project for the data flow.
 
+pub mod bench;
 pub mod cli;
 pub mod contact;
 pub mod drive;

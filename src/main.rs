@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
+use terrasim::bench::{self, Case};
 use terrasim::cli::{self, Checked, RunOptions};
 use terrasim::scenario::Scenario;
 
@@ -34,6 +35,31 @@ enum Cmd {
         #[arg(long)]
         no_mcap: bool,
     },
+    /// Speed benchmark on the peer bench's cases (a: 1 robot flat, b: 1 on
+    /// terrain_256, c: 10 on terrain_256, d: 100 flat), recording off and on.
+    Bench {
+        /// Cases to run, e.g. "abcd".
+        #[arg(long, default_value = "abcd")]
+        cases: String,
+        /// Robot variant: 4wd or 2wd.
+        #[arg(long, default_value = "4wd")]
+        robot: String,
+        /// Runs per case (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Simulated seconds per run.
+        #[arg(long, default_value_t = 20.0)]
+        seconds: f64,
+        /// Also append the results as JSON lines to this file.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Internal: run one case in this process and print its JSON.
+        #[arg(long, hide = true)]
+        one: Option<String>,
+        /// Internal: with --one, record MCAP.
+        #[arg(long, hide = true)]
+        record: bool,
+    },
     /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
     Check {
         /// File to check.
@@ -48,6 +74,116 @@ fn default_scenario() -> PathBuf {
     } else {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/straight_dry.toml")
     }
+}
+
+fn repo_root() -> PathBuf {
+    if PathBuf::from("robot.urdf").exists() {
+        PathBuf::from(".")
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bench(
+    cases: &str,
+    robot: &str,
+    runs: usize,
+    seconds: f64,
+    json: Option<PathBuf>,
+    one: Option<String>,
+    record: bool,
+) -> anyhow::Result<()> {
+    let four_wd = match robot {
+        "4wd" => true,
+        "2wd" => false,
+        other => anyhow::bail!("--robot: expected 4wd or 2wd, got {other}"),
+    };
+    let repo = repo_root();
+    if let Some(c) = one {
+        let case =
+            Case::parse(&c).with_context(|| format!("--one: expected a, b, c or d, got {c}"))?;
+        let r = bench::run_case(
+            case,
+            four_wd,
+            record,
+            runs,
+            seconds,
+            &repo,
+            &std::env::temp_dir(),
+        )?;
+        println!("{}", serde_json::to_string(&r)?);
+        return Ok(());
+    }
+    // Each case runs in its own process so its peak memory is its own.
+    let exe = std::env::current_exe()?;
+    println!(
+        "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs}, one thread"
+    );
+    println!(
+        "{:<5} {:>6} {:>10} {:>10} {:>9} {:>13} {:>13} {:>9} {:>8}",
+        "case",
+        "robots",
+        "rtf (off)",
+        "rtf (rec)",
+        "terrasim",
+        "us/wheel",
+        "rapier us/rb",
+        "dist m",
+        "peak MB"
+    );
+    for c in cases.chars() {
+        let case =
+            Case::parse(&c.to_string()).with_context(|| format!("--cases: unknown case {c}"))?;
+        let mut res = Vec::new();
+        for rec in [false, true] {
+            let mut cmd = std::process::Command::new(&exe);
+            cmd.args([
+                "bench",
+                "--one",
+                case.letter(),
+                "--robot",
+                robot,
+                "--runs",
+                &runs.to_string(),
+                "--seconds",
+                &seconds.to_string(),
+            ]);
+            if rec {
+                cmd.arg("--record");
+            }
+            let out = cmd.output()?;
+            anyhow::ensure!(
+                out.status.success(),
+                "case {c}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let line = String::from_utf8(out.stdout)?;
+            if let Some(j) = &json {
+                use std::io::Write;
+                let mut f = std::fs::OpenOptions::new()
+                    .create(true)
+                    .append(true)
+                    .open(j)?;
+                write!(f, "{line}")?;
+            }
+            res.push(serde_json::from_str::<serde_json::Value>(line.trim())?);
+        }
+        let (off, on) = (&res[0], &res[1]);
+        println!(
+            "{:<5} {:>6} {:>10.2} {:>10.2} {:>8.0}% {:>13.2} {:>13.2} {:>9.2} {:>8.1}",
+            c,
+            off["robots"],
+            off["rtf"].as_f64().unwrap_or(f64::NAN),
+            on["rtf"].as_f64().unwrap_or(f64::NAN),
+            100.0 * off["terrasim_share"].as_f64().unwrap_or(f64::NAN),
+            off["terrasim_us_per_wheel"].as_f64().unwrap_or(f64::NAN),
+            off["rapier_us_per_robot"].as_f64().unwrap_or(f64::NAN),
+            off["distance_mean_m"].as_f64().unwrap_or(f64::NAN),
+            on["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
+        );
+    }
+    Ok(())
 }
 
 fn main() -> anyhow::Result<()> {
@@ -75,6 +211,15 @@ fn main() -> anyhow::Result<()> {
             print!("{}", cli::describe(&summary));
             println!("outputs in {}", out.display());
         }
+        Cmd::Bench {
+            cases,
+            robot,
+            runs,
+            seconds,
+            json,
+            one,
+            record,
+        } => bench(&cases, &robot, runs, seconds, json, one, record)?,
         Cmd::Check { file } => match cli::check(&file)? {
             Checked::Robot(d) => println!(
                 "{}: robot '{}' OK: {} bodies, {} wheels ({} driven), {} pivots, {} casters, mass {:.3} kg",

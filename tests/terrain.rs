@@ -5,7 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use rapier3d::parry::query::{Ray, RayCast};
+use rapier3d::parry::query::Ray;
 use rapier3d::prelude::*;
 use terrasim::terrain::{HeightFormat, HeightGrid, HeightSource, heightfield_collider};
 

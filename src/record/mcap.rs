@@ -55,16 +55,18 @@ const STATE_SCHEMA: &str = r#"{"title":"terrasim.BodyState","type":"object","pro
 "yaw_rate":{"type":"number","description":"rad/s"},
 "pivot":{"type":"array","items":{"type":"number"},"description":"pivot angles, rad"}}}"#;
 
+/// Per-wheel message. f32 keeps 7 significant digits, plenty for plots, and
+/// halves the JSON (and compression) work against f64's 17.
 #[derive(Serialize)]
 struct WheelMsg<'a> {
-    slip: f64,
-    slip_angle: f64,
-    fx: f64,
-    fy: f64,
-    fz: f64,
-    sinkage: f64,
-    torque: f64,
-    omega: f64,
+    slip: f32,
+    slip_angle: f32,
+    fx: f32,
+    fy: f32,
+    fz: f32,
+    sinkage: f32,
+    torque: f32,
+    omega: f32,
     surface: &'a str,
 }
 
@@ -79,8 +81,17 @@ pub struct McapRecorder {
     _ctx: Arc<Context>,
     handle: Option<McapWriterHandle<BufWriter<File>>>,
     tf: Channel<FrameTransforms>,
+    /// The /tf message, built once and updated in place (frame ids are fixed).
+    tf_msg: FrameTransforms,
     robots: Vec<RobotChannels>,
     buf: Vec<u8>,
+}
+
+fn record_err(file: &Path, e: impl std::fmt::Display) -> RecordError {
+    RecordError {
+        file: file.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 fn v3(v: DVec3) -> Vector3 {
@@ -123,8 +134,10 @@ impl McapRecorder {
             message,
         };
         let ctx = Context::new();
+        // zstd level 1: ~2x faster than the default level for a few % more bytes.
+        let options = foxglove::McapWriteOptions::new().compression_level(1);
         let handle = ctx
-            .mcap_writer()
+            .mcap_writer_with_options(options)
             .create_new_buffered_file(path)
             .map_err(|e| err(e.to_string()))?;
         let tf = ctx.channel_builder("/tf").build::<FrameTransforms>();
@@ -158,11 +171,30 @@ impl McapRecorder {
             robots.push(RobotChannels { state, wheels });
         }
         scene.log_with_time(&scene_update(w), 0u64);
+        let mut transforms = Vec::new();
+        for r in &w.robots {
+            for bd in &r.desc.bodies {
+                transforms.push(FrameTransform {
+                    parent_frame_id: "world".into(),
+                    child_frame_id: format!("{}/{}", r.name, bd.name),
+                    ..Default::default()
+                });
+            }
+            for wd in &r.desc.wheels {
+                transforms.push(FrameTransform {
+                    parent_frame_id: format!("{}/{}", r.name, r.desc.bodies[wd.body].name),
+                    child_frame_id: format!("{}/{}", r.name, wd.link),
+                    translation: Some(v3(wd.centre)),
+                    ..Default::default()
+                });
+            }
+        }
         Ok(Self {
             file: path.to_path_buf(),
             _ctx: ctx,
             handle: Some(handle),
             tf,
+            tf_msg: FrameTransforms { transforms },
             robots,
             buf: Vec::with_capacity(512),
         })
@@ -172,59 +204,49 @@ impl McapRecorder {
     pub fn record(&mut self, w: &World) -> Result<(), RecordError> {
         let ns = w.tick * (w.dt * 1e9).round() as u64;
         let ts = Some(stamp(ns));
-        let mut transforms = Vec::new();
+        let mut tf = self.tf_msg.transforms.iter_mut();
         for (k, r) in w.robots.iter().enumerate() {
-            for (b, bd) in r.desc.bodies.iter().enumerate() {
+            for b in 0..r.desc.bodies.len() {
                 let (p, q) = w.body_pose(k, b);
-                transforms.push(FrameTransform {
-                    timestamp: ts,
-                    parent_frame_id: "world".into(),
-                    child_frame_id: format!("{}/{}", r.name, bd.name),
-                    translation: Some(v3(p)),
-                    rotation: Some(quat(q)),
-                });
+                let t = tf.next().expect("one transform per body");
+                t.timestamp = ts;
+                t.translation = Some(v3(p));
+                t.rotation = Some(quat(q));
             }
             for (wd, ws) in r.desc.wheels.iter().zip(&r.wheels) {
-                let spin = DQuat::from_axis_angle(wd.axis, ws.spin.angle);
-                transforms.push(FrameTransform {
-                    timestamp: ts,
-                    parent_frame_id: format!("{}/{}", r.name, r.desc.bodies[wd.body].name),
-                    child_frame_id: format!("{}/{}", r.name, wd.link),
-                    translation: Some(v3(wd.centre)),
-                    rotation: Some(quat(spin)),
-                });
+                let t = tf.next().expect("one transform per wheel");
+                t.timestamp = ts;
+                t.rotation = Some(quat(DQuat::from_axis_angle(wd.axis, ws.spin.angle)));
             }
             let meta = PartialMetadata { log_time: Some(ns) };
             self.buf.clear();
-            serde_json::to_writer(&mut self.buf, &BodyState::of(w, k)).map_err(|e| self.err(e))?;
+            serde_json::to_writer(&mut self.buf, &BodyState::of(w, k))
+                .map_err(|e| record_err(&self.file, e))?;
             self.robots[k].state.log_with_meta(&self.buf, meta);
             for (ch, ws) in self.robots[k].wheels.iter().zip(&r.wheels) {
                 let o = &ws.out;
                 let m = WheelMsg {
-                    slip: o.slip,
-                    slip_angle: o.slip_angle,
-                    fx: o.fx,
-                    fy: o.fy,
-                    fz: o.fz,
-                    sinkage: o.sinkage,
-                    torque: o.torque,
-                    omega: o.omega,
+                    slip: o.slip as f32,
+                    slip_angle: o.slip_angle as f32,
+                    fx: o.fx as f32,
+                    fy: o.fy as f32,
+                    fz: o.fz as f32,
+                    sinkage: o.sinkage as f32,
+                    torque: o.torque as f32,
+                    omega: o.omega as f32,
                     surface: &w.terrain.surfaces.names[o.surface as usize],
                 };
                 self.buf.clear();
-                serde_json::to_writer(&mut self.buf, &m).map_err(|e| self.err(e))?;
+                serde_json::to_writer(&mut self.buf, &m).map_err(|e| record_err(&self.file, e))?;
                 ch.log_with_meta(&self.buf, meta);
             }
         }
-        self.tf.log_with_time(&FrameTransforms { transforms }, ns);
+        self.tf.log_with_time(&self.tf_msg, ns);
         Ok(())
     }
 
     fn err(&self, e: impl std::fmt::Display) -> RecordError {
-        RecordError {
-            file: self.file.clone(),
-            message: e.to_string(),
-        }
+        record_err(&self.file, e)
     }
 
     /// Finish the file (index, footer) and return its size in bytes.
@@ -307,6 +329,7 @@ fn scene_update(w: &World) -> SceneUpdate {
     ];
     let mut points = Vec::new();
     let mut colors = Vec::new();
+    let several = w.terrain.surfaces.names.len() > 1;
     for &i in &rows {
         for &j in &cols {
             let (x, y) = (g.x0 + j as f64 * g.dx, g.y0 + i as f64 * g.dy);
@@ -315,7 +338,9 @@ fn scene_update(w: &World) -> SceneUpdate {
                 y,
                 z: g.at(i, j),
             });
-            colors.push(palette[w.terrain.surfaces.surface_at(x, y) as usize % palette.len()]);
+            if several {
+                colors.push(palette[w.terrain.surfaces.surface_at(x, y) as usize % palette.len()]);
+            }
         }
     }
     let nc = cols.len() as u32;
@@ -333,7 +358,7 @@ fn scene_update(w: &World) -> SceneUpdate {
         triangles: vec![TriangleListPrimitive {
             pose: Some(pose(&Frame::IDENTITY)),
             points,
-            color: None,
+            color: (!several).then_some(palette[0]),
             colors,
             indices,
         }],

@@ -14,8 +14,9 @@ use rapier3d::glamx::{DQuat, DVec3};
 
 use crate::sim::World;
 
-/// Body-level state of one robot at one instant (what `/NAME/state` carries).
-#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+/// Body-level state of one robot at one instant (what `/NAME/state` carries;
+/// serialised as f32 in the MCAP).
+#[derive(Clone, Debug, PartialEq)]
 pub struct BodyState {
     /// Root position [x, y, z], m.
     pub position: [f64; 3],
@@ -48,6 +49,21 @@ impl BodyState {
             yaw_rate: om.dot(q * DVec3::Z),
             pivot: w.pivot_angles(k),
         }
+    }
+}
+
+impl serde::Serialize for BodyState {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let f = |v: &[f64]| v.iter().map(|x| *x as f32).collect::<Vec<f32>>();
+        let mut st = s.serialize_struct("BodyState", 6)?;
+        st.serialize_field("position", &f(&self.position))?;
+        st.serialize_field("rpy", &f(&self.rpy))?;
+        st.serialize_field("velocity_body", &f(&self.velocity_body))?;
+        st.serialize_field("speed", &(self.speed as f32))?;
+        st.serialize_field("yaw_rate", &(self.yaw_rate as f32))?;
+        st.serialize_field("pivot", &f(&self.pivot))?;
+        st.end()
     }
 }
 

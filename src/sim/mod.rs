@@ -16,7 +16,7 @@ pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 
 use crate::robot::{Frame, RobotDesc, UrdfError};
 use crate::scenario::{DriveSpec, ObstacleSpec, Scenario};
-use crate::terrain::{SurfaceMap, Terrain, TerrainError, heightfield_collider};
+use crate::terrain::{BlockMax, SurfaceMap, Terrain, TerrainError, heightfield_collider};
 use crate::tyre::{SurfaceLibrary, SurfaceLibraryError, TyreModel};
 
 /// Why a world could not be built or stepped.
@@ -72,6 +72,17 @@ pub struct World {
     /// Extra torques from the scenario: (robot, body, torque in body axes, start tick, end tick).
     disturbances: Vec<(usize, usize, DVec3, u64, u64)>,
     hooks: ContactFilter,
+    /// Wall time spent per stage so far.
+    pub profile: StepProfile,
+}
+
+/// Wall time spent in each stage of the tick (for the benchmark).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepProfile {
+    /// terrasim's contact, tyre and drivetrain work, s.
+    pub terrasim_s: f64,
+    /// rapier's step, s.
+    pub rapier_s: f64,
 }
 
 impl World {
@@ -204,6 +215,7 @@ impl World {
             let t1 = (dspec.window[1] / s.dt).round() as u64;
             disturbances.push((ri, bi, DVec3::from_array(dspec.torque), t0, t1));
         }
+        let block_max = BlockMax::new(&terrain.grid);
         Ok(Self {
             physics,
             terrain,
@@ -212,7 +224,8 @@ impl World {
             dt: s.dt,
             tick: 0,
             disturbances,
-            hooks: ContactFilter,
+            hooks: ContactFilter { terrain: block_max },
+            profile: StepProfile::default(),
         })
     }
 
@@ -224,6 +237,7 @@ impl World {
     /// Advance one physics tick.
     pub fn step(&mut self) -> Result<(), SimError> {
         let t = self.time();
+        let t0 = std::time::Instant::now();
         for r in &mut self.robots {
             r.apply_forces(
                 &mut self.physics.bodies,
@@ -240,7 +254,10 @@ impl World {
                 rb.add_torque(robot::f(w), false);
             }
         }
+        let t1 = std::time::Instant::now();
         self.physics.step_with_events(&self.hooks, &());
+        self.profile.terrasim_s += (t1 - t0).as_secs_f64();
+        self.profile.rapier_s += t1.elapsed().as_secs_f64();
         self.tick += 1;
         self.check()
     }

@@ -130,3 +130,87 @@ mod tests {
         }
     }
 }
+
+/// Highest terrain sample over blocks of the grid, for a cheap "could this
+/// box touch the ground?" test.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BlockMax {
+    x0: f64,
+    y0: f64,
+    bx: f64,
+    by: f64,
+    nbx: usize,
+    nby: usize,
+    max: Vec<f64>,
+}
+
+/// Samples per block side.
+const BLOCK: usize = 8;
+
+impl BlockMax {
+    /// Block maxima of a grid (blocks overlap by one sample so a cell is
+    /// always inside one block).
+    pub fn new(g: &HeightGrid) -> Self {
+        let nbx = (g.cols - 1).div_ceil(BLOCK);
+        let nby = (g.rows - 1).div_ceil(BLOCK);
+        let mut max = vec![f64::NEG_INFINITY; nbx * nby];
+        for i in 0..g.rows {
+            for j in 0..g.cols {
+                let h = g.at(i, j);
+                // Sample (i, j) belongs to the blocks whose closed range holds it.
+                for bi in (i.saturating_sub(1) / BLOCK)..=((i / BLOCK).min(nby - 1)) {
+                    for bj in (j.saturating_sub(1) / BLOCK)..=((j / BLOCK).min(nbx - 1)) {
+                        let m = &mut max[bi * nbx + bj];
+                        *m = m.max(h);
+                    }
+                }
+            }
+        }
+        Self {
+            x0: g.x0,
+            y0: g.y0,
+            bx: g.dx * BLOCK as f64,
+            by: g.dy * BLOCK as f64,
+            nbx,
+            nby,
+            max,
+        }
+    }
+
+    /// Highest terrain height over the rectangle [x0, x1] x [y0, y1] (clamped
+    /// to the grid, where the edge extends flat), m.
+    pub fn max_over(&self, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
+        let cx = |x: f64| (((x - self.x0) / self.bx).floor().max(0.0) as usize).min(self.nbx - 1);
+        let cy = |y: f64| (((y - self.y0) / self.by).floor().max(0.0) as usize).min(self.nby - 1);
+        let mut m = f64::NEG_INFINITY;
+        for bi in cy(y0)..=cy(y1) {
+            for bj in cx(x0)..=cx(x1) {
+                m = m.max(self.max[bi * self.nbx + bj]);
+            }
+        }
+        m
+    }
+}
+
+#[cfg(test)]
+mod block_tests {
+    use super::*;
+
+    #[test]
+    fn block_max_bounds_every_bilinear_height() {
+        let (rows, cols) = (37, 29);
+        let h: Vec<f64> = (0..rows * cols)
+            .map(|k| ((k * 7919) % 101) as f64 / 100.0)
+            .collect();
+        let g = HeightGrid::centred(rows, cols, 7.0, 9.0, h);
+        let b = BlockMax::new(&g);
+        for k in 0..2000 {
+            let x = -3.6 + 7.2 * ((k * 37) % 1000) as f64 / 1000.0;
+            let y = -4.6 + 9.2 * ((k * 91) % 1000) as f64 / 1000.0;
+            let m = b.max_over(x - 0.1, x + 0.1, y - 0.1, y + 0.1);
+            assert!(m >= g.height(x, y) - 1e-12, "({x}, {y})");
+        }
+        // and is tight: the global max is found over the whole extent
+        assert_eq!(b.max_over(-10.0, 10.0, -10.0, 10.0), g.range().1);
+    }
+}

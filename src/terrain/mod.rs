@@ -9,7 +9,7 @@ mod source;
 mod surface_map;
 
 pub use collider::heightfield_collider;
-pub use grid::HeightGrid;
+pub use grid::{BlockMax, HeightGrid};
 pub use source::{HeightFormat, HeightSource, TerrainError};
 pub use surface_map::{RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
 

@@ -1,0 +1,240 @@
+//! The speed benchmark of the plant issue, on the peer benchmark's robot,
+//! terrain and start poses (`../shared/peer-bench/params.py`), so figures
+//! compare directly with MuJoCo's and PyBullet's: every driven wheel tracks
+//! 10 rad/s with the torque capped at 0.5 N m, dt = 1 ms, 20 s simulated,
+//! one thread.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::record::McapRecorder;
+use crate::scenario::{DriveSpec, RecordSpec, RobotSpec, Scenario};
+use crate::sim::World;
+use crate::terrain::{HeightFormat, HeightSource, SurfaceMapSpec};
+
+/// One benchmark case: a, b, c or d of the peer bench.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Case {
+    /// 1 robot on flat ground.
+    A,
+    /// 1 robot on terrain_256.
+    B,
+    /// 10 robots on terrain_256.
+    C,
+    /// 100 robots on flat ground.
+    D,
+}
+
+impl Case {
+    /// Parse "a".."d".
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "a" => Some(Self::A),
+            "b" => Some(Self::B),
+            "c" => Some(Self::C),
+            "d" => Some(Self::D),
+            _ => None,
+        }
+    }
+
+    /// Letter.
+    pub fn letter(self) -> &'static str {
+        match self {
+            Self::A => "a",
+            Self::B => "b",
+            Self::C => "c",
+            Self::D => "d",
+        }
+    }
+
+    fn robots(self) -> usize {
+        match self {
+            Self::A | Self::B => 1,
+            Self::C => 10,
+            Self::D => 100,
+        }
+    }
+
+    fn terrain(self) -> bool {
+        matches!(self, Self::B | Self::C)
+    }
+
+    /// Start positions of params.start_poses.
+    fn positions(self) -> Vec<[f64; 2]> {
+        match self.robots() {
+            1 => vec![[-8.0, 0.0]],
+            10 => (0..10).map(|k| [-8.0, -9.0 + 2.0 * k as f64]).collect(),
+            n => (0..n)
+                .map(|k| [-20.0 + 2.0 * (k / 10) as f64, -9.0 + 2.0 * (k % 10) as f64])
+                .collect(),
+        }
+    }
+}
+
+/// Result of one case.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseResult {
+    /// Case letter.
+    pub case: String,
+    /// Robot variant.
+    pub robot: String,
+    /// Robots simulated.
+    pub robots: usize,
+    /// Whether MCAP recording (100 Hz) was on.
+    pub recording: bool,
+    /// Simulated seconds per wall second, median of the runs.
+    pub rtf: f64,
+    /// Each run's figure.
+    pub rtf_runs: Vec<f64>,
+    /// Share of the step spent in terrasim's contact + tyre + drivetrain code.
+    pub terrasim_share: f64,
+    /// terrasim's cost per wheel and tick, microseconds.
+    pub terrasim_us_per_wheel: f64,
+    /// rapier's cost per robot and tick, microseconds.
+    pub rapier_us_per_robot: f64,
+    /// Mean distance driven, m (an honesty figure: the robots really move).
+    pub distance_mean_m: f64,
+    /// Peak resident memory of the process, MB (Linux VmHWM).
+    pub peak_rss_mb: f64,
+}
+
+/// Build the scenario of a case. `repo` is the repository root (for the URDFs, library and terrain).
+pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenario {
+    let urdf: PathBuf = if four_wd {
+        "robot.urdf".into()
+    } else {
+        "robot_2wd.urdf".into()
+    };
+    let n_driven = if four_wd { 4 } else { 2 };
+    let terrain = if case.terrain() {
+        HeightSource::File {
+            path: "terrain/terrain_256.f32".into(),
+            format: HeightFormat::RawF32,
+            size: [50.0, 50.0],
+            shape: Some([256, 256]),
+            height_range: None,
+        }
+    } else {
+        HeightSource::Flat { size: [50.0, 50.0] }
+    };
+    Scenario {
+        name: format!("bench_{}", case.letter()),
+        description: String::new(),
+        duration: seconds,
+        dt: 1e-3,
+        seed: 0,
+        surface_library: "terrain/surfaces.toml".into(),
+        solver_iterations: 2,
+        terrain,
+        surface: SurfaceMapSpec {
+            default: "robot_dry".into(),
+            region: vec![],
+        },
+        record: RecordSpec::default(),
+        robot: case
+            .positions()
+            .into_iter()
+            .enumerate()
+            .map(|(k, p)| RobotSpec {
+                name: format!("r{k}"),
+                urdf: urdf.clone(),
+                position: p,
+                yaw_deg: 0.0,
+                drive: DriveSpec::Speed {
+                    target: vec![10.0; n_driven],
+                    kp: 10.0,
+                    ki: 0.0,
+                    cap: 0.5,
+                },
+            })
+            .collect(),
+        obstacle: vec![],
+        disturbance: vec![],
+        file: repo.join("bench.toml"),
+    }
+}
+
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .and_then(|v| v.parse::<f64>().ok())
+            })
+        })
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+/// Run one case `runs` times and report the median.
+pub fn run_case(
+    case: Case,
+    four_wd: bool,
+    recording: bool,
+    runs: usize,
+    seconds: f64,
+    repo: &Path,
+    scratch: &Path,
+) -> Result<CaseResult, crate::cli::RunError> {
+    let s = scenario(case, four_wd, seconds, repo);
+    let mut rtfs = Vec::new();
+    let mut last = None;
+    for k in 0..runs.max(1) {
+        let mut w = World::build(&s)?;
+        let x0: Vec<f64> = (0..w.robots.len()).map(|i| w.root_pose(i).0.x).collect();
+        let path = scratch.join(format!("bench_{}_{k}.mcap", case.letter()));
+        let _ = std::fs::remove_file(&path);
+        let mut rec = if recording {
+            Some(McapRecorder::create(&path, &w)?)
+        } else {
+            None
+        };
+        let every = s.record_every();
+        let t0 = Instant::now();
+        for _ in 0..s.ticks() {
+            w.step()?;
+            if let Some(r) = &mut rec
+                && w.tick.is_multiple_of(every)
+            {
+                r.record(&w)?;
+            }
+        }
+        if let Some(r) = rec {
+            r.finish()?;
+        }
+        let wall = t0.elapsed().as_secs_f64();
+        let _ = std::fs::remove_file(&path);
+        rtfs.push(w.time() / wall);
+        let dist = (0..w.robots.len())
+            .map(|i| w.root_pose(i).0.x - x0[i])
+            .sum::<f64>()
+            / w.robots.len() as f64;
+        last = Some((
+            w.profile,
+            dist,
+            w.robots.iter().map(|r| r.wheels.len()).sum::<usize>(),
+            w.robots.len(),
+            w.tick,
+        ));
+    }
+    let (profile, dist, wheels, robots, ticks) = last.expect("one run");
+    let mut sorted = rtfs.clone();
+    sorted.sort_by(f64::total_cmp);
+    let step = profile.terrasim_s + profile.rapier_s;
+    Ok(CaseResult {
+        case: case.letter().into(),
+        robot: if four_wd { "4wd".into() } else { "2wd".into() },
+        robots,
+        recording,
+        rtf: sorted[sorted.len() / 2],
+        rtf_runs: rtfs,
+        terrasim_share: profile.terrasim_s / step,
+        terrasim_us_per_wheel: profile.terrasim_s / (ticks as f64 * wheels as f64) * 1e6,
+        rapier_us_per_robot: profile.rapier_s / (ticks as f64 * robots as f64) * 1e6,
+        distance_mean_m: dist,
+        peak_rss_mb: peak_rss_mb(),
+    })
+}
