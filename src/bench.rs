@@ -130,6 +130,7 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
         terrain,
         surface: SurfaceMapSpec {
             default: "robot_dry".into(),
+            label_image: None,
             region: vec![],
         },
         record: RecordSpec::default(),

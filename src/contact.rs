@@ -159,6 +159,7 @@ mod tests {
             HeightGrid::centred(2, 2, 10.0, 10.0, vec![0.0; 4]),
             SurfaceMap::new(&SurfaceMapSpec {
                 default: "x".into(),
+                label_image: None,
                 region: vec![],
             }),
         )

@@ -272,3 +272,63 @@ fn generated_terrains_match_their_formulas() {
     .to_string();
     assert!(e.contains("gen.toml") && e.contains("terrain.size"), "{e}");
 }
+
+#[test]
+fn surface_map_from_regions_and_a_label_image() {
+    use terrasim::terrain::{LabelImageSpec, RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
+    // 4 x 2 label image over a 4 x 2 m terrain at (-2, -1): north up, so the
+    // top image row covers y in [0, 1]. Grey 10 = wet, 20 = snow.
+    let px: [u8; 8] = [10, 10, 20, 20, 20, 20, 10, 10];
+    {
+        let f = std::fs::File::create(tmp("labels.png")).unwrap();
+        let mut e = png::Encoder::new(f, 4, 2);
+        e.set_color(png::ColorType::Grayscale);
+        e.set_depth(png::BitDepth::Eight);
+        e.write_header().unwrap().write_image_data(&px).unwrap();
+    }
+    let labels = [
+        ("10".to_string(), "robot_wet".to_string()),
+        ("20".to_string(), "snow".to_string()),
+    ]
+    .into_iter()
+    .collect();
+    let spec = SurfaceMapSpec {
+        default: "robot_dry".into(),
+        label_image: Some(LabelImageSpec {
+            path: "labels.png".into(),
+            labels,
+        }),
+        region: vec![RegionSpec {
+            shape: RegionShape::Circle {
+                centre: [1.5, 0.5],
+                radius: 0.2,
+            },
+            surface: "ice".into(),
+        }],
+    };
+    let m =
+        SurfaceMap::with_labels(&spec, &tmp("scenario.toml"), [-2.0, -1.0], [4.0, 2.0]).unwrap();
+    let name = |x, y| m.names[m.surface_at(x, y) as usize].as_str();
+    assert_eq!(name(-1.5, 0.5), "robot_wet"); // top-left pixel
+    assert_eq!(name(0.5, 0.5), "snow"); // top row, third pixel
+    assert_eq!(name(-1.5, -0.5), "snow"); // bottom-left pixel
+    assert_eq!(name(1.5, -0.5), "robot_wet");
+    assert_eq!(name(1.5, 0.5), "ice", "regions lie over the label image");
+    // A grey level the table does not name is an error naming the pixel.
+    let spec2 = SurfaceMapSpec {
+        label_image: Some(LabelImageSpec {
+            path: "labels.png".into(),
+            labels: [("10".to_string(), "robot_wet".to_string())]
+                .into_iter()
+                .collect(),
+        }),
+        ..spec
+    };
+    let e = SurfaceMap::with_labels(&spec2, &tmp("scenario.toml"), [-2.0, -1.0], [4.0, 2.0])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("labels.png") && e.contains("row 0, col 2") && e.contains("found 20"),
+        "{e}"
+    );
+}

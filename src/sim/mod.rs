@@ -89,7 +89,12 @@ impl World {
     /// Build the world a scenario describes.
     pub fn build(s: &Scenario) -> Result<Self, SimError> {
         let grid = s.terrain.build(&s.file)?;
-        let surfaces = SurfaceMap::new(&s.surface);
+        let surfaces = SurfaceMap::with_labels(
+            &s.surface,
+            &s.file,
+            [grid.x0, grid.y0],
+            [grid.size_x(), grid.size_y()],
+        )?;
         let lib = SurfaceLibrary::load(&s.resolve(&s.surface_library))?;
         let models = surfaces
             .names

@@ -11,7 +11,7 @@ mod surface_map;
 pub use collider::heightfield_collider;
 pub use grid::{BlockMax, HeightGrid};
 pub use source::{HeightFormat, HeightSource, TerrainError};
-pub use surface_map::{RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
+pub use surface_map::{LabelImageSpec, RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
 
 /// A built terrain: heights plus which surface lies where.
 #[derive(Clone, Debug)]

@@ -1,0 +1,174 @@
+//! Bad scenarios stop with an error naming the file and the field; a run
+//! that diverges stops with a report and leaves a readable MCAP.
+
+mod common;
+
+use terrasim::cli::{self, RunError, RunOptions};
+use terrasim::scenario::Scenario;
+use terrasim::sim::World;
+
+const GOOD: &str = r#"
+name = "t"
+duration = 1.0
+surface_library = "../terrain/surfaces.toml"
+[terrain]
+kind = "flat"
+size = [20.0, 20.0]
+[surface]
+default = "robot_dry"
+[[robot]]
+name = "r0"
+urdf = "../robot.urdf"
+position = [0.0, 0.0]
+drive = { mode = "torque", torque = [0.1, 0.1, 0.1, 0.1] }
+"#;
+
+fn path() -> std::path::PathBuf {
+    common::repo("scenarios/bad_case.toml")
+}
+
+/// Parse (and build, which checks names against URDFs and the library) a mutated scenario.
+fn error_of(from: &str, to: &str) -> String {
+    assert_eq!(GOOD.matches(from).count(), 1, "pattern {from:?}");
+    let text = GOOD.replacen(from, to, 1);
+    match Scenario::parse(&text, &path()) {
+        Err(e) => e.to_string(),
+        Ok(s) => match World::build(&s) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("scenario with {to:?} was accepted"),
+        },
+    }
+}
+
+fn check(from: &str, to: &str, words: &[&str]) {
+    let e = error_of(from, to);
+    for w in words {
+        assert!(e.contains(w), "{w:?} missing in: {e}");
+    }
+}
+
+#[test]
+fn the_good_scenario_builds() {
+    let s = Scenario::parse(GOOD, &path()).unwrap();
+    World::build(&s).unwrap();
+}
+
+#[test]
+fn nan_and_out_of_range_values_name_the_field() {
+    check(
+        "duration = 1.0",
+        "duration = nan",
+        &["bad_case.toml", "`duration`", "finite"],
+    );
+    check(
+        "duration = 1.0",
+        "duration = -1.0",
+        &["bad_case.toml", "`duration`", "positive"],
+    );
+    check(
+        "position = [0.0, 0.0]",
+        "position = [0.0, inf]",
+        &["bad_case.toml", "robot[0].position[1]"],
+    );
+    check(
+        "torque = [0.1, 0.1, 0.1, 0.1]",
+        "torque = [0.1, nan, 0.1, 0.1]",
+        &["robot[0].drive.torque[1]"],
+    );
+    check(
+        "duration = 1.0",
+        "duration = 1.0\ndt = 0.5",
+        &["`dt`", "[1e-5, 0.01]"],
+    );
+}
+
+#[test]
+fn schema_errors_name_the_key() {
+    check(
+        "duration = 1.0",
+        "duration = \"long\"",
+        &["bad_case.toml", "duration"],
+    );
+    check(
+        "name = \"t\"",
+        "name = \"t\"\nspeed_of_light = 3",
+        &["bad_case.toml", "speed_of_light"],
+    );
+    check(
+        "kind = \"flat\"",
+        "kind = \"lunar\"",
+        &["bad_case.toml", "lunar"],
+    );
+    check(
+        "drive = { mode = \"torque\", torque = [0.1, 0.1, 0.1, 0.1] }",
+        "",
+        &["bad_case.toml", "drive"],
+    );
+}
+
+#[test]
+fn unknown_surface_is_named_with_the_library() {
+    check(
+        "default = \"robot_dry\"",
+        "default = \"moon_dust\"",
+        &["surfaces.toml", "moon_dust", "robot_wet"],
+    );
+}
+
+#[test]
+fn drive_must_match_the_robots_driven_wheels() {
+    check(
+        "torque = [0.1, 0.1, 0.1, 0.1]",
+        "torque = [0.1, 0.1]",
+        &["bad_case.toml", "robot[0].drive.torque", "4", "found 2"],
+    );
+}
+
+#[test]
+fn missing_urdf_and_overlapping_robots() {
+    check(
+        "urdf = \"../robot.urdf\"",
+        "urdf = \"../nope.urdf\"",
+        &["nope.urdf", "cannot read"],
+    );
+    check(
+        "drive = { mode = \"torque\", torque = [0.1, 0.1, 0.1, 0.1] }",
+        "drive = { mode = \"torque\", torque = [0.1, 0.1, 0.1, 0.1] }\n[[robot]]\nname = \"r1\"\nurdf = \"../robot.urdf\"\nposition = [0.3, 0.0]\ndrive = { mode = \"torque\", torque = [0.1, 0.1, 0.1, 0.1] }",
+        &["robot[1].position", "0.7 m apart"],
+    );
+}
+
+#[test]
+fn a_diverging_run_stops_with_a_report_and_a_readable_mcap() {
+    // A huge external torque spins the chassis past 100 m/s at its corners.
+    let text = GOOD.replacen(
+        "drive = { mode = \"torque\", torque = [0.1, 0.1, 0.1, 0.1] }",
+        "drive = { mode = \"torque\", torque = [0.1, 0.1, 0.1, 0.1] }\n[[disturbance]]\nrobot = \"r0\"\nlink = \"base_link\"\ntorque = [0.0, 0.0, 1e7]\nwindow = [0.2, 1.0]",
+        1,
+    );
+    let s = Scenario::parse(&text, &path()).unwrap();
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("diverge");
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = RunOptions {
+        out: out.clone(),
+        mcap: true,
+        ..Default::default()
+    };
+    match cli::run(&s, &opts) {
+        Err(RunError::Diverged { error, summary, .. }) => {
+            let msg = error.to_string();
+            assert!(msg.contains("diverged") && msg.contains("r0"), "{msg}");
+            assert!(summary.simulated_s > 0.19 && summary.simulated_s < 1.0);
+        }
+        other => panic!("expected divergence, got {other:?}"),
+    }
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let n = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .count();
+    assert!(n > 100, "the MCAP so far is readable ({n} messages)");
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(js["diverged"].as_str().unwrap().contains("diverged"));
+}
