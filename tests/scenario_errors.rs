@@ -165,8 +165,9 @@ fn a_diverging_run_stops_with_a_report_and_a_readable_mcap() {
     let bytes = std::fs::read(out.join("run.mcap")).unwrap();
     let n = mcap::MessageStream::new(&bytes)
         .unwrap()
-        .map(|m| m.unwrap())
-        .count();
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap()
+        .len();
     assert!(n > 100, "the MCAP so far is readable ({n} messages)");
     let js: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
