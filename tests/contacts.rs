@@ -7,29 +7,12 @@ use terrasim::sim::World;
 
 #[test]
 fn two_robots_meeting_head_on_collide_and_do_not_pass_through() {
+    let drive = "{ mode = \"torque\", torque = [0.3, 0.3, 0.3, 0.3] }";
+    let robots = common::robot_entry("a", -2.0, 0.0, 0.0, drive)
+        + &common::robot_entry("b", 2.0, 0.0, 180.0, drive);
     let s = common::scenario(
         "head_on",
-        r#"
-name = "head_on"
-duration = 4.0
-surface_library = "../terrain/surfaces.toml"
-[terrain]
-kind = "flat"
-size = [40.0, 40.0]
-[surface]
-default = "robot_dry"
-[[robot]]
-name = "a"
-urdf = "../robot.urdf"
-position = [-2.0, 0.0]
-drive = { mode = "torque", torque = [0.3, 0.3, 0.3, 0.3] }
-[[robot]]
-name = "b"
-urdf = "../robot.urdf"
-position = [2.0, 0.0]
-yaw_deg = 180.0
-drive = { mode = "torque", torque = [0.3, 0.3, 0.3, 0.3] }
-"#,
+        &common::flat_text("head_on", "robot_dry", 40.0, 4.0, 1e-3, 2, &robots),
     );
     let mut w = World::build(&s).unwrap();
     let mut min_gap = f64::INFINITY;
@@ -52,27 +35,12 @@ drive = { mode = "torque", torque = [0.3, 0.3, 0.3, 0.3] }
 
 #[test]
 fn a_box_obstacle_stops_a_robot() {
+    let drive = "{ mode = \"torque\", torque = [0.3, 0.3, 0.3, 0.3] }";
+    let rest = common::robot_entry("a", 0.0, 0.0, 0.0, drive)
+        + "[[obstacle]]\nshape = \"box\"\nposition = [3.0, 0.0]\nsize = [0.4, 4.0, 0.5]\n";
     let s = common::scenario(
         "wall",
-        r#"
-name = "wall"
-duration = 5.0
-surface_library = "../terrain/surfaces.toml"
-[terrain]
-kind = "flat"
-size = [40.0, 40.0]
-[surface]
-default = "robot_dry"
-[[robot]]
-name = "a"
-urdf = "../robot.urdf"
-position = [0.0, 0.0]
-drive = { mode = "torque", torque = [0.3, 0.3, 0.3, 0.3] }
-[[obstacle]]
-shape = "box"
-position = [3.0, 0.0]
-size = [0.4, 4.0, 0.5]
-"#,
+        &common::flat_text("wall", "robot_dry", 40.0, 5.0, 1e-3, 2, &rest),
     );
     let mut w = World::build(&s).unwrap();
     let mut max_x = f64::NEG_INFINITY;

@@ -60,34 +60,21 @@ fn pivot_stops_at_its_60_degree_limit() {
     // An internal torque on the joint (+ on the rear unit, - on the chassis,
     // like a motor in the bushing) drives it to its stop; no real terrain
     // needs 60 deg here.
+    let mut rest = common::robot_entry(
+        "r0",
+        0.0,
+        0.0,
+        0.0,
+        "{ mode = \"torque\", torque = [0.0, 0.0, 0.0, 0.0] }",
+    );
+    for (link, t) in [("rear_unit", 30.0), ("base_link", -30.0)] {
+        rest += &format!(
+            "[[disturbance]]\nrobot = \"r0\"\nlink = \"{link}\"\ntorque = [{t}, 0.0, 0.0]\nwindow = [0.5, 3.0]\n"
+        );
+    }
     let s = common::scenario(
         "pivot_limit",
-        r#"
-name = "pivot_limit"
-duration = 3.0
-solver_iterations = 4
-surface_library = "../terrain/surfaces.toml"
-[terrain]
-kind = "flat"
-size = [20.0, 20.0]
-[surface]
-default = "robot_dry"
-[[robot]]
-name = "r0"
-urdf = "../robot.urdf"
-position = [0.0, 0.0]
-drive = { mode = "torque", torque = [0.0, 0.0, 0.0, 0.0] }
-[[disturbance]]
-robot = "r0"
-link = "rear_unit"
-torque = [30.0, 0.0, 0.0]
-window = [0.5, 3.0]
-[[disturbance]]
-robot = "r0"
-link = "base_link"
-torque = [-30.0, 0.0, 0.0]
-window = [0.5, 3.0]
-"#,
+        &common::flat_text("pivot_limit", "robot_dry", 20.0, 3.0, 1e-3, 4, &rest),
     );
     let mut w = World::build(&s).unwrap();
     let mut peak: f64 = 0.0;

@@ -333,22 +333,21 @@ impl World {
 fn place(desc: &RobotDesc, terrain: &Terrain, xy: [f64; 2], yaw: f64) -> Frame {
     let rot = DQuat::from_rotation_z(yaw);
     let base = DVec3::new(xy[0], xy[1], 0.0);
+    // (carrier body, centre in its frame, radius) of every ground contact.
+    let contacts: Vec<(usize, DVec3, f64)> = desc
+        .wheels
+        .iter()
+        .map(|w| (w.body, w.centre, w.radius))
+        .chain(desc.casters.iter().map(|c| (c.body, c.centre, c.radius)))
+        .collect();
     let mut z: f64 = f64::NEG_INFINITY;
-    let mut contacts = 0.0;
-    for w in &desc.wheels {
-        let b = &desc.bodies[w.body];
-        let c = rot * (b.frame.pos + b.frame.rot * w.centre);
+    for &(body, centre, radius) in &contacts {
+        let b = &desc.bodies[body];
+        let c = rot * (b.frame.pos + b.frame.rot * centre);
         let p = base + c;
-        z = z.max(terrain.grid.height(p.x, p.y) + w.radius - c.z);
-        contacts += 1.0;
+        z = z.max(terrain.grid.height(p.x, p.y) + radius - c.z);
     }
-    for cs in &desc.casters {
-        let b = &desc.bodies[cs.body];
-        let c = rot * (b.frame.pos + b.frame.rot * cs.centre);
-        let p = base + c;
-        z = z.max(terrain.grid.height(p.x, p.y) + cs.radius - c.z);
-        contacts += 1.0;
-    }
+    let contacts = contacts.len() as f64;
     let deflection = desc.total_mass() * GRAVITY / (contacts * desc.tyre.radial_stiffness);
     Frame {
         rot,

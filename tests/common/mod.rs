@@ -15,6 +15,41 @@ pub fn scenario(name: &str, text: &str) -> Scenario {
     Scenario::parse(text, &repo(&format!("scenarios/{name}.toml"))).unwrap()
 }
 
+/// Scenario text on flat ground (`size` m square, one surface) with the
+/// given run settings; `rest` adds robots, obstacles and disturbances.
+pub fn flat_text(
+    name: &str,
+    surface: &str,
+    size: f64,
+    duration: f64,
+    dt: f64,
+    iterations: usize,
+    rest: &str,
+) -> String {
+    format!(
+        r#"
+name = "{name}"
+duration = {duration}
+dt = {dt}
+solver_iterations = {iterations}
+surface_library = "../terrain/surfaces.toml"
+[terrain]
+kind = "flat"
+size = [{size}, {size}]
+[surface]
+default = "{surface}"
+{rest}
+"#
+    )
+}
+
+/// A `[[robot]]` entry of robot.urdf.
+pub fn robot_entry(name: &str, x: f64, y: f64, yaw_deg: f64, drive: &str) -> String {
+    format!(
+        "[[robot]]\nname = \"{name}\"\nurdf = \"../robot.urdf\"\nposition = [{x}, {y}]\nyaw_deg = {yaw_deg}\ndrive = {drive}\n"
+    )
+}
+
 /// A one-robot scenario on flat ground with the given surface, drive table and duration.
 pub fn flat_one_robot(
     name: &str,
@@ -26,24 +61,14 @@ pub fn flat_one_robot(
 ) -> Scenario {
     scenario(
         name,
-        &format!(
-            r#"
-name = "{name}"
-duration = {duration}
-dt = {dt}
-solver_iterations = {iterations}
-surface_library = "../terrain/surfaces.toml"
-[terrain]
-kind = "flat"
-size = [400.0, 400.0]
-[surface]
-default = "{surface}"
-[[robot]]
-name = "r0"
-urdf = "../robot.urdf"
-position = [-150.0, 0.0]
-drive = {drive}
-"#
+        &flat_text(
+            name,
+            surface,
+            400.0,
+            duration,
+            dt,
+            iterations,
+            &robot_entry("r0", -150.0, 0.0, 0.0, drive),
         ),
     )
 }
