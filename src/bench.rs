@@ -127,6 +127,7 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
         seed: 0,
         surface_library: "terrain/surfaces.toml".into(),
         solver_iterations: 2,
+        control_rate_hz: 100.0,
         terrain,
         surface: SurfaceMapSpec {
             default: "robot_dry".into(),

@@ -57,6 +57,10 @@ pub struct Scenario {
     pub seed: u64,
     /// Surface library, relative to the scenario file.
     pub surface_library: PathBuf,
+    /// Control rate, Hz: drive commands are sampled at this rate and held
+    /// (a divisor of the physics rate; default 100 Hz).
+    #[serde(default = "default_control_rate")]
+    pub control_rate_hz: f64,
     /// Rapier solver iterations per step.
     #[serde(default = "default_iterations")]
     pub solver_iterations: usize,
@@ -82,6 +86,10 @@ pub struct Scenario {
 
 fn default_dt() -> f64 {
     1e-3
+}
+
+fn default_control_rate() -> f64 {
+    100.0
 }
 
 fn default_iterations() -> usize {
@@ -241,6 +249,11 @@ impl Scenario {
         ((1.0 / self.record.rate_hz) / self.dt).round().max(1.0) as u64
     }
 
+    /// Number of physics ticks between control ticks.
+    pub fn control_every(&self) -> u64 {
+        ((1.0 / self.control_rate_hz) / self.dt).round().max(1.0) as u64
+    }
+
     /// Total physics ticks.
     pub fn ticks(&self) -> u64 {
         (self.duration / self.dt).round() as u64
@@ -269,6 +282,21 @@ impl Scenario {
                 "record.rate_hz",
                 format!("a rate in (0, {}] Hz, got {rate}", 1.0 / dt),
             ));
+        }
+        for (field, rate) in [
+            ("control_rate_hz", self.control_rate_hz),
+            ("record.rate_hz", self.record.rate_hz),
+        ] {
+            let ticks = 1.0 / (self.finite(field, rate)? * dt);
+            if !(rate > 0.0 && ticks >= 1.0 - 1e-9 && (ticks - ticks.round()).abs() < 1e-6) {
+                return Err(self.err(
+                    field,
+                    format!(
+                        "a rate that divides the physics rate {} Hz, got {rate}",
+                        1.0 / dt
+                    ),
+                ));
+            }
         }
         if self.robot.is_empty() {
             return Err(self.err("robot", "at least one [[robot]]"));

@@ -69,6 +69,8 @@ pub struct World {
     pub dt: f64,
     /// Ticks done.
     pub tick: u64,
+    /// Physics ticks per control tick.
+    pub control_every: u64,
     /// Extra torques from the scenario: (robot, body, torque in body axes, start tick, end tick).
     disturbances: Vec<(usize, usize, DVec3, u64, u64)>,
     hooks: ContactFilter,
@@ -228,6 +230,7 @@ impl World {
             robots,
             dt: s.dt,
             tick: 0,
+            control_every: s.control_every(),
             disturbances,
             hooks: ContactFilter { terrain: block_max },
             profile: StepProfile::default(),
@@ -243,12 +246,15 @@ impl World {
     pub fn step(&mut self) -> Result<(), SimError> {
         let t = self.time();
         let t0 = std::time::Instant::now();
+        let control = self.tick.is_multiple_of(self.control_every);
         for r in &mut self.robots {
+            if control {
+                r.control(t);
+            }
             r.apply_forces(
                 &mut self.physics.bodies,
                 &self.terrain,
                 &self.models,
-                t,
                 self.dt,
             );
         }

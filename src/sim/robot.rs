@@ -71,6 +71,8 @@ pub struct RobotSim {
     pub caster_loads: Vec<f64>,
     /// Open-loop drive.
     pub drive: DriveSpec,
+    /// Motor command per wheel, held between control ticks.
+    held: Vec<DriveCommand>,
     motor: Motor,
     slip_params: SlipParams,
     radial: Vec<RadialTyre>,
@@ -225,12 +227,27 @@ impl RobotSim {
             },
             static_load: desc.total_mass() * GRAVITY / contacts,
             wheels: vec![WheelSim::default(); desc.wheels.len()],
+            held: vec![DriveCommand::Torque(0.0); desc.wheels.len()],
             caster_loads: vec![0.0; desc.casters.len()],
             radial,
             bodies,
             desc,
             drive,
             energy: 0.0,
+        }
+    }
+
+    /// Control tick at time `t` (s): sample the drive for every driven wheel
+    /// and hold it until the next control tick.
+    pub fn control(&mut self, t: f64) {
+        let mut driven = 0;
+        for k in 0..self.desc.wheels.len() {
+            self.held[k] = if self.desc.wheels[k].driven {
+                driven += 1;
+                self.command(driven - 1, t)
+            } else {
+                DriveCommand::Torque(0.0)
+            };
         }
     }
 
@@ -270,13 +287,12 @@ impl RobotSim {
     }
 
     /// Compute and apply every wheel and caster force of this tick, advance
-    /// wheel spins and slip states. `t` is the time at the start of the tick.
+    /// wheel spins and slip states.
     pub fn apply_forces(
         &mut self,
         bodies: &mut RigidBodySet,
         terrain: &Terrain,
         models: &[Arc<dyn TyreModel>],
-        t: f64,
         dt: f64,
     ) {
         for &h in &self.bodies {
@@ -286,7 +302,6 @@ impl RobotSim {
         }
         let tyre = self.desc.tyre;
         let b_visc = self.desc.drive.viscous_damping;
-        let mut driven = 0;
         for (k, wd) in self.desc.wheels.iter().enumerate() {
             let h = self.bodies[wd.body];
             let rb = &bodies[h];
@@ -304,12 +319,7 @@ impl RobotSim {
             };
             let cp: ContactPatch =
                 contact::patch(&terrain.grid, &terrain.surfaces, &wp, &self.radial[k]);
-            let cmd = if wd.driven {
-                driven += 1;
-                self.command(driven - 1, t)
-            } else {
-                DriveCommand::Torque(0.0)
-            };
+            let cmd = self.held[k];
             let ws = &mut self.wheels[k];
             let wr = ws.spin.omega * wd.radius;
             ws.slip

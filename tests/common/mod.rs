@@ -17,6 +17,7 @@ pub fn scenario(name: &str, text: &str) -> Scenario {
 
 /// Scenario text on flat ground (`size` m square, one surface) with the
 /// given run settings; `rest` adds robots, obstacles and disturbances.
+/// Control runs at the physics rate, so plant tests see the drive exactly.
 pub fn flat_text(
     name: &str,
     surface: &str,
@@ -26,11 +27,13 @@ pub fn flat_text(
     iterations: usize,
     rest: &str,
 ) -> String {
+    let control = 1.0 / dt;
     format!(
         r#"
 name = "{name}"
 duration = {duration}
 dt = {dt}
+control_rate_hz = {control}
 solver_iterations = {iterations}
 surface_library = "../terrain/surfaces.toml"
 [terrain]
