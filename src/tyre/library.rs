@@ -9,11 +9,11 @@ use serde::Deserialize;
 
 use super::{Burckhardt, MagicFormulaBnp, TyreModel};
 
-/// Errors reading a surface library.
+/// Errors reading a surface or soil library.
 #[derive(Debug, thiserror::Error)]
 pub enum SurfaceLibraryError {
     /// The file could not be read.
-    #[error("{file}: cannot read surface library: {source}")]
+    #[error("{file}: cannot read library: {source}")]
     Io {
         /// Path of the library file.
         file: PathBuf,
@@ -29,12 +29,12 @@ pub enum SurfaceLibraryError {
         message: String,
     },
     /// A value is outside its physical range.
-    #[error("{file}: surface `{surface}`, field `{field}`: {expected}, got {value}")]
+    #[error("{file}: entry `{entry}`, field `{field}`: {expected}, got {value}")]
     Value {
         /// Path of the library file.
         file: PathBuf,
-        /// Surface name.
-        surface: String,
+        /// Entry (surface or soil) name.
+        entry: String,
         /// Field name.
         field: String,
         /// What was expected.
@@ -42,8 +42,8 @@ pub enum SurfaceLibraryError {
         /// Value found.
         value: f64,
     },
-    /// A scenario asked for a surface the library does not have.
-    #[error("{file}: unknown surface `{name}`; the library has: {known}")]
+    /// A scenario asked for an entry the library does not have.
+    #[error("{file}: unknown name `{name}`; the library has: {known}")]
     Unknown {
         /// Path of the library file.
         file: PathBuf,
@@ -126,7 +126,7 @@ impl SurfaceLibrary {
                 } else {
                     Err(SurfaceLibraryError::Value {
                         file: path.to_path_buf(),
-                        surface: name.clone(),
+                        entry: name.clone(),
                         field: field.into(),
                         expected: expected.into(),
                         value: v,

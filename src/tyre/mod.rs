@@ -7,10 +7,14 @@
 pub mod hard;
 pub mod library;
 pub mod slip;
+pub mod soil;
+pub mod soil_library;
 
 pub use hard::{Burckhardt, MagicFormulaBnp};
 pub use library::{SurfaceLibrary, SurfaceLibraryError};
 pub use slip::SlipState;
+pub use soil::{Soil, WheelSoil, WongReece};
+pub use soil_library::SoilLibrary;
 
 /// What a tyre model is told about one wheel's contact, in the contact frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -1,0 +1,153 @@
+//! The soil library: named Bekker-Wong parameter sets read from
+//! `terrain/soils.toml` (published units in the field names, SI on load).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::SurfaceLibraryError as LibraryError;
+use super::soil::Soil;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct SoilSpec {
+    n: f64,
+    kc_kN: f64,
+    kphi_kN: f64,
+    c_kPa: f64,
+    phi_deg: f64,
+    K_m: f64,
+    Ky_m: f64,
+    c1: f64,
+    c2: f64,
+    #[allow(dead_code)]
+    source: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SoilFile {
+    soil: BTreeMap<String, SoilSpec>,
+}
+
+/// All soils of one library file.
+#[derive(Clone, Debug)]
+pub struct SoilLibrary {
+    /// Where it came from.
+    pub file: PathBuf,
+    soils: BTreeMap<String, Soil>,
+}
+
+impl SoilLibrary {
+    /// Read and validate a soil library.
+    pub fn load(path: &Path) -> Result<Self, LibraryError> {
+        let text = std::fs::read_to_string(path).map_err(|source| LibraryError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parse library text; `path` names it in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, LibraryError> {
+        let f: SoilFile = toml::from_str(text).map_err(|e| LibraryError::Parse {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut soils = BTreeMap::new();
+        for (name, s) in f.soil {
+            let check = |field: &str, v: f64, ok: bool, expected: &str| {
+                if ok && v.is_finite() {
+                    Ok(())
+                } else {
+                    Err(LibraryError::Value {
+                        file: path.to_path_buf(),
+                        entry: name.clone(),
+                        field: field.into(),
+                        expected: expected.into(),
+                        value: v,
+                    })
+                }
+            };
+            check("n", s.n, s.n > 0.0, "a sinkage exponent > 0")?;
+            check(
+                "kc_kN",
+                s.kc_kN,
+                s.kc_kN >= 0.0,
+                "a cohesive modulus >= 0 in kN/m^(n+1)",
+            )?;
+            check(
+                "kphi_kN",
+                s.kphi_kN,
+                s.kphi_kN > 0.0,
+                "a frictional modulus > 0 in kN/m^(n+2)",
+            )?;
+            check("c_kPa", s.c_kPa, s.c_kPa >= 0.0, "a cohesion >= 0 in kPa")?;
+            check(
+                "phi_deg",
+                s.phi_deg,
+                (0.0..=60.0).contains(&s.phi_deg),
+                "a friction angle in 0-60 deg",
+            )?;
+            check(
+                "K_m",
+                s.K_m,
+                s.K_m > 0.0,
+                "a shear deformation modulus > 0 in m",
+            )?;
+            check(
+                "Ky_m",
+                s.Ky_m,
+                s.Ky_m > 0.0,
+                "a shear deformation modulus > 0 in m",
+            )?;
+            check(
+                "c1",
+                s.c1,
+                (0.0..=1.0).contains(&s.c1),
+                "a coefficient in 0-1",
+            )?;
+            check(
+                "c2",
+                s.c2,
+                (0.0..=1.0).contains(&s.c2),
+                "a coefficient in 0-1",
+            )?;
+            soils.insert(
+                name.clone(),
+                Soil {
+                    name,
+                    n: s.n,
+                    kc: s.kc_kN * 1e3,
+                    kphi: s.kphi_kN * 1e3,
+                    cohesion: s.c_kPa * 1e3,
+                    phi: s.phi_deg.to_radians(),
+                    k_shear: s.K_m,
+                    k_lateral: s.Ky_m,
+                    c1: s.c1,
+                    c2: s.c2,
+                },
+            );
+        }
+        Ok(Self {
+            file: path.to_path_buf(),
+            soils,
+        })
+    }
+
+    /// Look a soil up by name.
+    pub fn get(&self, name: &str) -> Result<&Soil, LibraryError> {
+        self.soils.get(name).ok_or_else(|| LibraryError::Unknown {
+            file: self.file.clone(),
+            name: name.into(),
+            known: self.names().collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// Names, sorted.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.soils.keys().map(String::as_str)
+    }
+}

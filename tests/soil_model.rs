@@ -1,0 +1,329 @@
+//! The Wong-Reece soil model against the check cases of
+//! ../shared/reference/terramechanics.md §5, a plain quadrature written here,
+//! and the behaviour the soil issue requires of every library soil.
+
+mod common;
+
+use terrasim::tyre::{Soil, SoilLibrary, WongReece};
+
+const R: f64 = 0.075;
+const B: f64 = 0.076;
+/// Static wheel load of the 10 kg robot, N.
+const W: f64 = 10.0 * 9.81 / 4.0;
+
+fn library() -> SoilLibrary {
+    SoilLibrary::load(&common::repo("terrain/soils.toml")).unwrap()
+}
+
+fn model(name: &str) -> WongReece {
+    WongReece::new(library().get(name).unwrap().clone(), R, B)
+}
+
+#[test]
+fn janosi_identity() {
+    // tau(j = K) / tau_max = 1 - 1/e exactly (§5.1), tol 1e-9.
+    assert!((WongReece::janosi(0.01, 0.01) - 0.632121).abs() < 1e-6);
+    assert!((WongReece::janosi(0.01, 0.01) - (1.0 - (-1f64).exp())).abs() < 1e-12);
+    assert!((WongReece::janosi(-0.02, 0.01) + (1.0 - (-2f64).exp())).abs() < 1e-12);
+}
+
+fn n1_soil() -> Soil {
+    Soil {
+        name: "n1".into(),
+        n: 1.0,
+        kc: 990.0,
+        kphi: 1.52843e6,
+        cohesion: 0.0,
+        phi: 0.0,
+        k_shear: 0.01,
+        k_lateral: 0.01,
+        c1: 0.0,
+        c2: 0.0,
+    }
+}
+
+#[test]
+fn n_equal_one_load_and_compaction_integrals_are_analytic() {
+    // §5.2: r = 0.075, b = 0.0762, theta1 = 20 deg, sigma = k_eq (cos t - cos t1),
+    // no shear, theta2 = 0: W = r b k_eq (t1 - sin t1 cos t1) / 2 = 9.14135 N (tol 1e-4 rel).
+    let m = WongReece::new(n1_soil(), 0.075, 0.0762);
+    let t1 = 20f64.to_radians();
+    let z = 0.075 * (1.0 - t1.cos());
+    let f = m.forces_at(z, 0.0, 0.0);
+    assert!((f.load - 9.14135).abs() / 9.14135 < 1e-4, "{}", f.load);
+    // Compaction resistance of the same stress: DP = -r b k_eq (1 - cos t1)^2 / 2.
+    let k_eq = (990.0 / 0.0762 + 1.52843e6) * 0.075;
+    let dp = -0.075 * 0.0762 * k_eq * (1.0 - t1.cos()).powi(2) / 2.0;
+    assert!(
+        (f.drawbar_pull - dp).abs() / dp.abs() < 1e-6,
+        "{} vs {dp}",
+        f.drawbar_pull
+    );
+}
+
+/// A deliberately plain integration of the same formulas: composite Simpson
+/// on theta in [0, theta1], no substitution, many points.
+fn plain(s: &Soil, z: f64, slip: f64) -> (f64, f64, f64) {
+    let t1 = (1.0 - z / R).acos();
+    let tm = ((s.c1 + s.c2 * slip.abs()) * t1).clamp(0.0, t1);
+    let q = if slip >= 0.0 {
+        1.0 - slip
+    } else {
+        1.0 / (1.0 + slip)
+    };
+    let k_eq = (s.kc / B + s.kphi) * R.powf(s.n);
+    let f = |t: f64| {
+        let a = if t >= tm {
+            t.cos() - t1.cos()
+        } else {
+            (t1 - t * (t1 - tm) / tm).cos() - t1.cos()
+        };
+        let sigma = k_eq * a.max(0.0).powf(s.n);
+        let j = R * ((t1 - t) - q * (t1.sin() - t.sin()));
+        let tau =
+            (s.cohesion + sigma * s.phi.tan()) * (1.0 - (-j.abs() / s.k_shear).exp()) * j.signum();
+        (
+            sigma * t.cos() + tau * t.sin(),
+            tau * t.cos() - sigma * t.sin(),
+            tau,
+        )
+    };
+    let n = 200_000;
+    let h = t1 / n as f64;
+    let mut acc = (0.0, 0.0, 0.0);
+    for k in 0..=n {
+        let w = if k == 0 || k == n {
+            1.0
+        } else if k % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        let (a, b, c) = f(k as f64 * h);
+        acc.0 += w * a;
+        acc.1 += w * b;
+        acc.2 += w * c;
+    }
+    (
+        R * B * acc.0 * h / 3.0,
+        R * B * acc.1 * h / 3.0,
+        R * R * B * acc.2 * h / 3.0,
+    )
+}
+
+#[test]
+fn production_quadrature_matches_a_plain_one_for_every_soil() {
+    // Within 0.1 % (the issue's bound): load and torque relative to
+    // themselves, drawbar pull (which crosses zero) relative to the load.
+    let lib = library();
+    for name in lib.names() {
+        let s = lib.get(name).unwrap();
+        let m = WongReece::new(s.clone(), R, B);
+        let z0 = m
+            .sinkage_for_load(W.min(0.5 * m.capacity(0.2)), 0.2)
+            .unwrap();
+        for z in [0.5 * z0, z0, 2.0 * z0] {
+            for slip in [-0.3, 0.1, 0.5, 1.0] {
+                let f = m.forces_at(z, slip, 0.0);
+                let (w, dp, t) = plain(s, z, slip);
+                assert!(
+                    (f.load - w).abs() <= 1e-3 * w.abs(),
+                    "{name} z={z} s={slip}: W {} vs {w}",
+                    f.load
+                );
+                assert!(
+                    (f.drawbar_pull - dp).abs() <= 1e-3 * w.abs(),
+                    "{name} z={z} s={slip}: DP {} vs {dp}",
+                    f.drawbar_pull
+                );
+                assert!(
+                    (f.torque - t).abs() <= 1e-3 * t.abs().max(1e-9),
+                    "{name} z={z} s={slip}: T {} vs {t}",
+                    f.torque
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn sinkage_round_trip() {
+    let lib = library();
+    for name in lib.names() {
+        let m = WongReece::new(lib.get(name).unwrap().clone(), R, B);
+        for (load, slip) in [(W, 0.0), (W, 0.4), (2.0 * W, 0.8), (0.3 * W, -0.5)] {
+            let Some(z) = m.sinkage_for_load(load, slip) else {
+                // Past the soil's capacity the wheel sinks to its axle.
+                assert!(
+                    m.capacity(slip) < load,
+                    "{name}: no sinkage found below capacity"
+                );
+                continue;
+            };
+            let back = m.forces_at(z, slip, 0.0).load;
+            assert!(
+                (back - load).abs() / load < 1e-6,
+                "{name}: {load} -> z {z} -> {back}"
+            );
+        }
+    }
+}
+
+#[test]
+fn drawbar_pull_and_torque_rise_with_slip_and_braking_pulls_back() {
+    let lib = library();
+    for name in lib.names() {
+        let m = WongReece::new(lib.get(name).unwrap().clone(), R, B);
+        // Soils too soft for the robot's weight (fresh snow sinks the wheel to
+        // its axle) are checked at half their capacity instead.
+        let cap = [-0.5, -0.1, 0.05, 0.5, 1.0]
+            .iter()
+            .map(|&s| m.capacity(s))
+            .fold(f64::INFINITY, f64::min);
+        let load = W.min(0.5 * cap);
+        let at = |slip: f64| m.forces_at(m.sinkage_for_load(load, slip).unwrap(), slip, 0.0);
+        let mut last = at(0.05);
+        for k in 2..=20 {
+            let f = at(0.05 * k as f64);
+            assert!(
+                f.drawbar_pull > last.drawbar_pull,
+                "{name}: DP falls at slip {}",
+                0.05 * k as f64
+            );
+            assert!(
+                f.torque > last.torque,
+                "{name}: T falls at slip {}",
+                0.05 * k as f64
+            );
+            last = f;
+        }
+        // Braking up to a 50 % skid. A fully locked wheel (s = -1) on a
+        // cohesive soil is outside the shortcut braking law (theta_m with |s|,
+        // sign-aware shear): there the backward shear outweighs the normal
+        // stress and the load no longer rises with sinkage. (At light braking
+        // a deeply sunk wheel still shears forward at the front of its contact,
+        // where the rim moves mostly downward: j > 0 there for s = -0.1 in
+        // fresh snow, as the kinematics say, and its net torque can stay
+        // positive; the drawbar pull is negative from 30 % skid on.)
+        for s in [-0.3, -0.5] {
+            let f = at(s);
+            assert!(
+                f.drawbar_pull < 0.0,
+                "{name}: braking at {s}: DP {} T {}",
+                f.drawbar_pull,
+                f.torque
+            );
+        }
+    }
+}
+
+#[test]
+fn fresh_snow_cannot_carry_the_robot() {
+    // U.S. snow: p(z = r) = (kc / b + kphi) r^n = 4.05 kPa over a contact of
+    // ~r b -> ~20 N < 24.5 N: the 10 kg robot sinks to its axles.
+    let m = model("snow_us");
+    assert!(
+        m.capacity(0.0) < W && m.capacity(0.0) > 10.0,
+        "{}",
+        m.capacity(0.0)
+    );
+    assert!(m.sinkage_for_load(W, 0.0).is_none());
+}
+
+#[test]
+fn large_vehicle_soils_reproduce_the_small_wheel_pitfall() {
+    // terramechanics.md §1.6 [computed there]: dry sand sinks 13-16 mm with
+    // DP/W ~ -0.14 at i = 0.1; WES lean clay sinks ~0.02 mm with DP/W ~ 0.01 at
+    // i = 0.2. Tolerance 15 %: the note gives two digits.
+    let sand = model("dry_sand");
+    let z = sand.sinkage_for_load(W, 0.1).unwrap();
+    assert!((0.013..=0.016).contains(&z), "{z}");
+    let r = sand.forces_at(z, 0.1, 0.0).drawbar_pull / W;
+    assert!((r + 0.14).abs() < 0.15 * 0.14, "{r}");
+    let clay = model("lean_clay_22");
+    let z = clay.sinkage_for_load(W, 0.2).unwrap();
+    assert!((z - 2e-5).abs() < 0.15 * 2e-5, "{z}");
+    let r = clay.forces_at(z, 0.2, 0.0).drawbar_pull / W;
+    assert!((r - 0.01).abs() < 0.15 * 0.01, "{r}");
+}
+
+#[test]
+fn robot_calibrations_meet_the_papers_fig_3b() {
+    // NOTES.md: lean clay net Fx to roughly 20-25 N by slip 1, dry sand less,
+    // resistive torque up to ~2 N m, and DP r <= T at every driving slip.
+    let at = |m: &WongReece, s: f64| m.forces_at(m.sinkage_for_load(W, s).unwrap(), s, 0.0);
+    let clay = model("lean_clay_robot");
+    let sand = model("dry_sand_robot");
+    let (c1, s1) = (at(&clay, 1.0), at(&sand, 1.0));
+    assert!(
+        (20.0..=25.0).contains(&c1.drawbar_pull),
+        "clay DP(1) {}",
+        c1.drawbar_pull
+    );
+    assert!(c1.torque <= 2.2, "clay T(1) {}", c1.torque);
+    assert!(
+        s1.drawbar_pull > 0.0 && s1.drawbar_pull < c1.drawbar_pull,
+        "sand {}",
+        s1.drawbar_pull
+    );
+    for m in [&clay, &sand] {
+        for k in 1..=10 {
+            let f = at(m, 0.1 * k as f64);
+            assert!(
+                f.drawbar_pull * R <= f.torque,
+                "{}: DP r {} > T {}",
+                m.soil.name,
+                f.drawbar_pull * R,
+                f.torque
+            );
+        }
+    }
+}
+
+#[test]
+fn lateral_force_opposes_the_slip_angle() {
+    let m = model("lean_clay_robot");
+    let z = m.sinkage_for_load(W, 0.2).unwrap();
+    let f = m.forces_at(z, 0.2, 0.2);
+    let g = m.forces_at(z, 0.2, -0.2);
+    assert!(
+        f.lateral < 0.0 && (f.lateral + g.lateral).abs() < 1e-9,
+        "{} {}",
+        f.lateral,
+        g.lateral
+    );
+    assert!(m.forces_at(z, 0.2, 0.4).lateral < f.lateral);
+}
+
+#[test]
+fn bad_soil_values_name_file_entry_and_field() {
+    let p = std::path::Path::new("bad_soils.toml");
+    let good = "[soil.x]\nn = 0.5\nkc_kN = 1.0\nkphi_kN = 100.0\nc_kPa = 1.0\nphi_deg = 20.0\nK_m = 0.01\nKy_m = 0.01\nc1 = 0.4\nc2 = 0.3\nsource = \"t\"\n";
+    assert!(SoilLibrary::parse(good, p).is_ok());
+    for (from, to, field) in [
+        ("n = 0.5", "n = 0.0", "`n`"),
+        ("n = 0.5", "n = -1.0", "`n`"),
+        ("K_m = 0.01", "K_m = 0.0", "`K_m`"),
+        ("phi_deg = 20.0", "phi_deg = 75.0", "`phi_deg`"),
+        ("phi_deg = 20.0", "phi_deg = -1.0", "`phi_deg`"),
+        ("c_kPa = 1.0", "c_kPa = -3.0", "`c_kPa`"),
+        ("kphi_kN = 100.0", "kphi_kN = nan", "`kphi_kN`"),
+    ] {
+        let e = SoilLibrary::parse(&good.replace(from, to), p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("bad_soils.toml") && e.contains("`x`") && e.contains(field),
+            "{e}"
+        );
+    }
+    let e = SoilLibrary::parse(&good.replace("Ky_m = 0.01\n", ""), p)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bad_soils.toml") && e.contains("Ky_m"), "{e}");
+    let e = library().get("moon_dust").unwrap_err().to_string();
+    assert!(
+        e.contains("soils.toml") && e.contains("moon_dust") && e.contains("lean_clay_robot"),
+        "{e}"
+    );
+}
