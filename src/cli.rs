@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::record::{CsvWriter, McapRecorder, RunSummary, SummaryTracker};
+use crate::record::{CsvWriter, History, McapRecorder, RunSummary, SummaryTracker};
 use crate::robot::RobotDesc;
 use crate::scenario::Scenario;
 use crate::sim::{SimError, World};
@@ -22,6 +22,8 @@ pub struct RunOptions {
     pub csv: bool,
     /// Show a progress bar.
     pub progress: bool,
+    /// Write PNG/SVG plots (trajectory, time histories).
+    pub plots: bool,
 }
 
 /// Errors of a run.
@@ -36,6 +38,9 @@ pub enum RunError {
     /// Recording failed.
     #[error(transparent)]
     Record(#[from] crate::record::RecordError),
+    /// A plot could not be written.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
     /// Output I/O failed.
     #[error("{file}: {source}")]
     Io {
@@ -112,10 +117,13 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunErro
     let mut tracker = SummaryTracker::new(&world);
     let t0 = Instant::now();
     let mut diverged = None;
+    let mut history = History::new(&world);
     let record = |w: &World,
                   rec: &mut Option<McapRecorder>,
-                  csv: &mut Option<CsvWriter>|
+                  csv: &mut Option<CsvWriter>,
+                  hist: &mut History|
      -> Result<(), RunError> {
+        hist.record(w);
         if let Some(r) = rec {
             r.record(w)?;
         }
@@ -124,7 +132,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunErro
         }
         Ok(())
     };
-    record(&world, &mut rec, &mut csv)?;
+    record(&world, &mut rec, &mut csv, &mut history)?;
     for k in 0..ticks {
         if let Err(e) = world.step() {
             diverged = Some(e);
@@ -132,7 +140,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunErro
         }
         tracker.update(&world);
         if world.tick.is_multiple_of(every) {
-            record(&world, &mut rec, &mut csv)?;
+            record(&world, &mut rec, &mut csv, &mut history)?;
         }
         if let Some(b) = &bar
             && k % 256 == 0
@@ -150,6 +158,9 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunErro
     };
     if let Some(c) = csv {
         c.finish().map_err(io(&csv_path))?;
+    }
+    if opts.plots {
+        crate::plot::run_plots(&history, &s.name, &opts.out)?;
     }
     let summary = RunSummary {
         scenario: s.name.clone(),

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod cli;
 pub mod contact;
 pub mod drive;
+pub mod plot;
 pub mod record;
 pub mod robot;
 pub mod scenario;

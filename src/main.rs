@@ -34,6 +34,9 @@ enum Cmd {
         /// Do not write the MCAP.
         #[arg(long)]
         no_mcap: bool,
+        /// Do not draw the PNG/SVG plots.
+        #[arg(long)]
+        no_plots: bool,
     },
     /// Speed benchmark on the peer bench's cases (a: 1 robot flat, b: 1 on
     /// terrain_256, c: 10 on terrain_256, d: 100 flat), recording off and on.
@@ -195,6 +198,7 @@ fn main() -> anyhow::Result<()> {
             seed,
             csv,
             no_mcap,
+            no_plots,
         } => {
             let path = scenario.unwrap_or_else(default_scenario);
             let s = Scenario::load(&path)?;
@@ -204,6 +208,7 @@ fn main() -> anyhow::Result<()> {
                 seed,
                 mcap: !no_mcap,
                 csv,
+                plots: !no_plots,
                 progress: s.duration * s.robot.len() as f64 > 20.0,
             };
             let summary =

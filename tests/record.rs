@@ -25,6 +25,7 @@ fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::reco
             mcap: true,
             csv: true,
             progress: false,
+            plots: true,
         },
     )
     .unwrap();

@@ -3,10 +3,12 @@
 //! time series, and `summary.json`.
 
 mod csv;
+mod history;
 mod mcap;
 mod summary;
 
 pub use csv::CsvWriter;
+pub use history::{History, RobotHistory, WheelHistory};
 pub use mcap::{McapRecorder, RecordError};
 pub use summary::{RobotSummary, RunSummary, SummaryTracker};
 

@@ -1,0 +1,265 @@
+//! PNG and SVG figures of a run: X-Y trajectories and time histories.
+//! Text uses the DejaVu Sans font shipped in `assets/` (no system fonts needed).
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::record::History;
+
+/// A figure that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: cannot write plot: {message}")]
+pub struct PlotError {
+    /// Output file.
+    pub file: PathBuf,
+    /// What failed.
+    pub message: String,
+}
+
+static FONT: Once = Once::new();
+
+fn font() {
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../assets/DejaVuSans.ttf"),
+        );
+    });
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn colour(k: usize) -> RGBColor {
+    PALETTE[k % PALETTE.len()]
+}
+
+fn bounds<'a>(series: impl Iterator<Item = &'a f64>) -> (f64, f64) {
+    let (lo, hi) = series.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+fn trajectories<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &History,
+    title: &str,
+) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let (x0, x1) = bounds(h.robots.iter().flat_map(|r| r.x.iter()));
+    let (y0, y1) = bounds(h.robots.iter().flat_map(|r| r.y.iter()));
+    // Equal axis scales: widen the shorter span.
+    let (w, hgt) = root.dim_in_pixel();
+    let aspect = w as f64 / hgt as f64;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let span = (x1 - x0).max((y1 - y0) * aspect);
+    let (x0, x1, y0, y1) = (
+        cx - span / 2.0,
+        cx + span / 2.0,
+        cy - span / aspect / 2.0,
+        cy + span / aspect / 2.0,
+    );
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("{title}: trajectories"), ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()?;
+    for (k, r) in h.robots.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(
+                r.x.iter().copied().zip(r.y.iter().copied()),
+                c.stroke_width(2),
+            ))?
+            .label(r.name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+        if let (Some(&x), Some(&y)) = (r.x.last(), r.y.last()) {
+            chart.draw_series(std::iter::once(Circle::new((x, y), 4, c.filled())))?;
+        }
+    }
+    if h.robots.len() <= 12 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &[f64],
+    series: &[(String, &[f64])],
+    y_desc: &str,
+    x_desc: &str,
+) -> DrawResult<DB> {
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(1.0).max(1e-6),
+    );
+    let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter()));
+    let mut chart = ChartBuilder::on(area)
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(56)
+        .build_cartesian_2d(t0..t1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()?;
+    for (k, (name, v)) in series.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(
+                t.iter().copied().zip(v.iter().copied()),
+                c.stroke_width(1),
+            ))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    if series.len() <= 8 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    Ok(())
+}
+
+fn time_histories<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &History,
+    title: &str,
+) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let root = root.titled(&format!("{title}: time histories"), ("sans-serif", 22))?;
+    let panels = root.split_evenly((4, 1));
+    let many = h.robots.len() > 1;
+    let per_robot =
+        |f: &dyn Fn(&crate::record::RobotHistory) -> Vec<f64>| -> Vec<(String, Vec<f64>)> {
+            h.robots.iter().map(|r| (r.name.clone(), f(r))).collect()
+        };
+    let speed = per_robot(&|r| r.speed.clone());
+    let yaw = per_robot(&|r| r.yaw_rate.clone());
+    let pivot = per_robot(&|r| r.pivot.iter().map(|a| a.to_degrees()).collect());
+    // Per-wheel slip of the first robot (all robots would be unreadable).
+    let slip: Vec<(String, Vec<f64>)> = h
+        .robots
+        .first()
+        .map(|r| {
+            r.wheels
+                .iter()
+                .map(|w| {
+                    (
+                        if many {
+                            format!("{} {}", r.name, w.name)
+                        } else {
+                            w.name.clone()
+                        },
+                        w.slip.clone(),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    fn refs(v: &[(String, Vec<f64>)]) -> Vec<(String, &[f64])> {
+        v.iter().map(|(n, s)| (n.clone(), s.as_slice())).collect()
+    }
+    panel(&panels[0], &h.t, &refs(&speed), "speed (m/s)", "")?;
+    panel(&panels[1], &h.t, &refs(&yaw), "yaw rate (rad/s)", "")?;
+    panel(&panels[2], &h.t, &refs(&pivot), "pivot (deg)", "")?;
+    panel(&panels[3], &h.t, &refs(&slip), "wheel slip (-)", "t (s)")?;
+    root.present()
+}
+
+fn write_png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Result<(), String>,
+) -> Result<(), PlotError> {
+    let err = |m: String| PlotError {
+        file: path.to_path_buf(),
+        message: m,
+    };
+    let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        draw(&root).map_err(err)?;
+    }
+    let f = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(f), size.0, size.1);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.write_header()
+        .and_then(|mut w| w.write_image_data(&buf))
+        .map_err(|e| err(e.to_string()))
+}
+
+fn write_svg(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Result<(), String>,
+) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    draw(&root).map_err(|m| PlotError {
+        file: path.to_path_buf(),
+        message: m,
+    })
+}
+
+/// Write `trajectory.{png,svg}` and `timeseries.{png,svg}` into `dir`; returns the files written.
+pub fn run_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    font();
+    let mut out = Vec::new();
+    let traj = (900, 800);
+    let ts = (1000, 1100);
+    let p = dir.join("trajectory.png");
+    write_png(&p, traj, |r| {
+        trajectories(r, h, title).map_err(|e| e.to_string())
+    })?;
+    out.push(p);
+    let p = dir.join("trajectory.svg");
+    write_svg(&p, traj, |r| {
+        trajectories(r, h, title).map_err(|e| e.to_string())
+    })?;
+    out.push(p);
+    let p = dir.join("timeseries.png");
+    write_png(&p, ts, |r| {
+        time_histories(r, h, title).map_err(|e| e.to_string())
+    })?;
+    out.push(p);
+    let p = dir.join("timeseries.svg");
+    write_svg(&p, ts, |r| {
+        time_histories(r, h, title).map_err(|e| e.to_string())
+    })?;
+    out.push(p);
+    Ok(out)
+}
