@@ -126,6 +126,7 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
         dt: 1e-3,
         seed: 0,
         surface_library: "terrain/surfaces.toml".into(),
+        soil_library: None,
         solver_iterations: 2,
         control_rate_hz: 100.0,
         terrain,

@@ -57,6 +57,9 @@ pub struct Scenario {
     pub seed: u64,
     /// Surface library, relative to the scenario file.
     pub surface_library: PathBuf,
+    /// Soil library, relative to the scenario file (needed when a surface names a soil).
+    #[serde(default)]
+    pub soil_library: Option<PathBuf>,
     /// Control rate, Hz: drive commands are sampled at this rate and held
     /// (a divisor of the physics rate; default 100 Hz).
     #[serde(default = "default_control_rate")]

@@ -17,7 +17,7 @@ pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 use crate::robot::{Frame, RobotDesc, UrdfError};
 use crate::scenario::{DriveSpec, ObstacleSpec, Scenario};
 use crate::terrain::{BlockMax, SurfaceMap, Terrain, TerrainError, heightfield_collider};
-use crate::tyre::{SurfaceLibrary, SurfaceLibraryError, TyreModel};
+use crate::tyre::{Soil, SoilLibrary, SoilWheel, SurfaceLibrary, SurfaceLibraryError, TyreModel};
 
 /// Why a world could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
@@ -55,14 +55,64 @@ pub enum SimError {
     },
 }
 
+/// What a surface of the run is: a hard-surface tyre law, or a soil (whose
+/// Wong-Reece model depends on the wheel's size, so each robot builds its own).
+#[derive(Clone, Debug)]
+pub enum SurfaceKind {
+    /// Hard ground.
+    Hard(Arc<dyn TyreModel>),
+    /// Deformable ground.
+    Soil(Soil),
+}
+
+/// A soil model built for one wheel size: (soil name, radius, width, model).
+type SoilCache = Vec<(String, f64, f64, Arc<dyn TyreModel>)>;
+
+/// The tyre model of every surface for one robot's wheels.
+fn models_for(
+    kinds: &[SurfaceKind],
+    desc: &RobotDesc,
+    cache: &mut SoilCache,
+) -> Result<Vec<Arc<dyn TyreModel>>, String> {
+    let w0 = &desc.wheels[0];
+    kinds
+        .iter()
+        .map(|k| match k {
+            SurfaceKind::Hard(m) => Ok(m.clone()),
+            SurfaceKind::Soil(soil) => {
+                if desc
+                    .wheels
+                    .iter()
+                    .any(|w| w.radius != w0.radius || w.width != w0.width)
+                {
+                    return Err(format!(
+                        "{}: wheels of one size on soil (terrasim builds one soil table per robot)",
+                        desc.file.display()
+                    ));
+                }
+                if let Some(m) = cache
+                    .iter()
+                    .find(|c| c.0 == soil.name && c.1 == w0.radius && c.2 == w0.width)
+                {
+                    return Ok(m.3.clone());
+                }
+                let m: Arc<dyn TyreModel> =
+                    Arc::new(SoilWheel::new(soil.clone(), w0.radius, w0.width));
+                cache.push((soil.name.clone(), w0.radius, w0.width, m.clone()));
+                Ok(m)
+            }
+        })
+        .collect()
+}
+
 /// A built world ready to step.
 pub struct World {
     /// Rapier state.
     pub physics: PhysicsWorld,
     /// Terrain.
     pub terrain: Terrain,
-    /// Tyre model per surface index of `terrain.surfaces`.
-    pub models: Vec<Arc<dyn TyreModel>>,
+    /// What each surface index of `terrain.surfaces` is.
+    pub surfaces: Vec<SurfaceKind>,
     /// Robots.
     pub robots: Vec<RobotSim>,
     /// Physics step, s.
@@ -98,10 +148,31 @@ impl World {
             [grid.size_x(), grid.size_y()],
         )?;
         let lib = SurfaceLibrary::load(&s.resolve(&s.surface_library))?;
-        let models = surfaces
+        let soils = match &s.soil_library {
+            Some(p) => Some(SoilLibrary::load(&s.resolve(p))?),
+            None => None,
+        };
+        let kinds = surfaces
             .names
             .iter()
-            .map(|n| lib.get(n).map(|x| x.model.clone()))
+            .map(|n| match (lib.get(n), &soils) {
+                (Ok(x), _) => Ok(SurfaceKind::Hard(x.model.clone())),
+                (Err(_), Some(sl)) if sl.get(n).is_ok() => {
+                    Ok(SurfaceKind::Soil(sl.get(n).expect("checked").clone()))
+                }
+                (Err(e), None) => Err(SimError::from(e)),
+                (Err(_), Some(sl)) => Err(SimError::Field {
+                    file: s.file.clone(),
+                    field: "surface".into(),
+                    expected: format!(
+                        "names from {} ({}) or {} ({}), got `{n}`",
+                        lib.file.display(),
+                        lib.names().collect::<Vec<_>>().join(", "),
+                        sl.file.display(),
+                        sl.names().collect::<Vec<_>>().join(", ")
+                    ),
+                }),
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let terrain = Terrain { grid, surfaces };
 
@@ -124,6 +195,7 @@ impl World {
         };
         let mut robots = Vec::new();
         let mut cache: Vec<(PathBuf, Arc<RobotDesc>)> = Vec::new();
+        let mut soil_cache = Vec::new();
         for (k, r) in s.robot.iter().enumerate() {
             let path = s.resolve(&r.urdf);
             let desc = match cache.iter().find(|(p, _)| *p == path) {
@@ -150,12 +222,15 @@ impl World {
                 ));
             }
             let root = place(&desc, &terrain, r.position, r.yaw_deg.to_radians());
+            let models = models_for(&kinds, &desc, &mut soil_cache)
+                .map_err(|e| field(format!("robot[{k}].urdf"), e))?;
             robots.push(RobotSim::insert(
                 k as u32,
                 &r.name,
                 desc,
                 root,
                 r.drive.clone(),
+                models,
                 &mut physics,
             ));
         }
@@ -226,7 +301,7 @@ impl World {
         Ok(Self {
             physics,
             terrain,
-            models,
+            surfaces: kinds,
             robots,
             dt: s.dt,
             tick: 0,
@@ -251,12 +326,7 @@ impl World {
             if control {
                 r.control(t);
             }
-            r.apply_forces(
-                &mut self.physics.bodies,
-                &self.terrain,
-                &self.models,
-                self.dt,
-            );
+            r.apply_forces(&mut self.physics.bodies, &self.terrain, self.dt);
         }
         for &(ri, bi, torque, t0, t1) in &self.disturbances {
             if (t0..t1).contains(&self.tick) {

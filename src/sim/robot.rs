@@ -33,7 +33,7 @@ pub struct WheelOutput {
     pub fy: f64,
     /// Normal load, N.
     pub fz: f64,
-    /// Soil sinkage (0 on hard ground) or tyre penetration, m.
+    /// Soil sinkage, m (0 on hard ground).
     pub sinkage: f64,
     /// Motor torque, N m.
     pub torque: f64,
@@ -71,6 +71,8 @@ pub struct RobotSim {
     pub caster_loads: Vec<f64>,
     /// Open-loop drive.
     pub drive: DriveSpec,
+    /// Tyre model per surface index, for this robot's wheel size.
+    models: Vec<Arc<dyn TyreModel>>,
     /// Motor command per wheel, held between control ticks.
     held: Vec<DriveCommand>,
     motor: Motor,
@@ -132,6 +134,7 @@ impl RobotSim {
         desc: Arc<RobotDesc>,
         root: Frame,
         drive: DriveSpec,
+        models: Vec<Arc<dyn TyreModel>>,
         world: &mut PhysicsWorld,
     ) -> Self {
         let mut bodies = Vec::new();
@@ -233,6 +236,7 @@ impl RobotSim {
             bodies,
             desc,
             drive,
+            models,
             energy: 0.0,
         }
     }
@@ -288,13 +292,7 @@ impl RobotSim {
 
     /// Compute and apply every wheel and caster force of this tick, advance
     /// wheel spins and slip states.
-    pub fn apply_forces(
-        &mut self,
-        bodies: &mut RigidBodySet,
-        terrain: &Terrain,
-        models: &[Arc<dyn TyreModel>],
-        dt: f64,
-    ) {
+    pub fn apply_forces(&mut self, bodies: &mut RigidBodySet, terrain: &Terrain, dt: f64) {
         for &h in &self.bodies {
             let rb = &mut bodies[h];
             rb.reset_forces(false);
@@ -324,29 +322,40 @@ impl RobotSim {
             let wr = ws.spin.omega * wd.radius;
             ws.slip
                 .update(&self.slip_params, cp.v_long, cp.v_lat, wr, dt);
+            let model = &self.models[cp.surface as usize];
+            // On soil the penetration splits into tyre deflection and sinkage;
+            // the tyre spring then carries k (d - z) = W_soil(z).
+            let sinkage = model.sinkage(cp.penetration, tyre.radial_stiffness, ws.slip.slip);
+            let normal_load = (cp.normal_load - tyre.radial_stiffness * sinkage).max(0.0);
             let input = TyreContact {
                 slip: ws.slip.slip,
                 slip_angle: ws.slip.slip_angle(),
-                normal_load: cp.normal_load,
-                sinkage: 0.0,
+                normal_load,
+                sinkage,
                 speed: cp.v_long,
                 radius: wd.radius,
                 width: wd.width,
             };
-            let mut tf = models[cp.surface as usize].forces(&input);
+            let mut tf = model.forces(&input);
             // Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
             // relaxation spring), load-scaled and faded out by `low_speed`.
             let speed = cp.v_long.abs().max(wr.abs());
-            if speed < tyre.low_speed && cp.normal_load > 0.0 {
+            if speed < tyre.low_speed && normal_load > 0.0 {
                 let fade = 0.5 * (1.0 + (PI * speed / tyre.low_speed).cos());
-                let c = tyre.low_speed_damping * fade * cp.normal_load / self.static_load;
-                tf.fx += c * self.slip_params.sigma_long * ws.slip.slip_rate;
+                let c = tyre.low_speed_damping * fade * normal_load / self.static_load;
+                let dfx = c * self.slip_params.sigma_long * ws.slip.slip_rate;
+                tf.fx += dfx;
                 tf.fy -= c * self.slip_params.sigma_lat * ws.slip.tan_alpha_rate;
-                tf.resistive_torque = tf.fx * wd.radius;
+                tf.resistive_torque += dfx * wd.radius;
             }
+            // Hard ground: the tyre's rolling resistance; on soil the
+            // compaction resistance is already in the drawbar pull.
             let rr_speed = 0.1 * tyre.low_speed;
-            let t_rr =
-                tyre.rolling_resistance * cp.normal_load * wd.radius * (wr / rr_speed).tanh();
+            let t_rr = if model.deformable() {
+                0.0
+            } else {
+                tyre.rolling_resistance * normal_load * wd.radius * (wr / rr_speed).tanh()
+            };
             let step = ws.spin.step(
                 cmd,
                 &self.motor,
@@ -356,7 +365,7 @@ impl RobotSim {
                 dt,
             );
             self.energy += (step.torque * ws.spin.omega).max(0.0) * dt;
-            let force = cp.forward * tf.fx + cp.lateral * tf.fy + cp.normal * cp.normal_load;
+            let force = cp.forward * tf.fx + cp.lateral * tf.fy + cp.normal * normal_load;
             // Ground force at the contact point, minus its moment about the
             // axle (that moment is the wheel's resistive torque), plus the
             // motor's and the drivetrain damper's reaction on the carrier.
@@ -372,8 +381,8 @@ impl RobotSim {
                 slip_angle: ws.slip.slip_angle(),
                 fx: tf.fx,
                 fy: tf.fy,
-                fz: cp.normal_load,
-                sinkage: cp.penetration,
+                fz: normal_load,
+                sinkage,
                 torque: step.torque,
                 omega: ws.spin.omega,
                 surface: cp.surface,

@@ -13,7 +13,7 @@ pub mod soil_library;
 pub use hard::{Burckhardt, MagicFormulaBnp};
 pub use library::{SurfaceLibrary, SurfaceLibraryError};
 pub use slip::SlipState;
-pub use soil::{Soil, WheelSoil, WongReece};
+pub use soil::{Soil, SoilWheel, WheelSoil, WongReece};
 pub use soil_library::SoilLibrary;
 
 /// What a tyre model is told about one wheel's contact, in the contact frame.
@@ -57,4 +57,18 @@ pub trait TyreModel: std::fmt::Debug + Send + Sync {
     /// Longitudinal slip of the force peak at the given load (the slip
     /// controller's natural set-point), or `None` if the curve has no peak.
     fn peak_slip(&self, normal_load: f64) -> Option<f64>;
+
+    /// Deformable ground only: how a rim penetration `penetration` (m) splits
+    /// between tyre deflection and soil sinkage, for a tyre of radial
+    /// stiffness `tyre_stiffness` (N/m) at slip `slip`: returns the sinkage z
+    /// with k (penetration - z) = W_soil(z). Hard ground does not sink: 0.
+    fn sinkage(&self, _penetration: f64, _tyre_stiffness: f64, _slip: f64) -> f64 {
+        0.0
+    }
+
+    /// Whether this is deformable ground (its compaction resistance replaces
+    /// the tyre's hard-surface rolling resistance).
+    fn deformable(&self) -> bool {
+        false
+    }
 }

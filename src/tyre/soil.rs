@@ -243,6 +243,112 @@ impl WongReece {
     }
 }
 
+/// A Wong-Reece wheel with a precomputed load-sinkage table W(z, s), for
+/// the series split of penetration into tyre deflection and soil sinkage
+/// at every physics tick (DESIGN.md: the contact is never stiffer than the
+/// tyre, and the sinkage is the soil's own).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoilWheel {
+    /// The model.
+    pub model: WongReece,
+    ln_z: Vec<f64>,
+    slips: Vec<f64>,
+    load: Vec<f64>,
+}
+
+/// Sinkage grid: log-spaced from this fraction of the radius up to the radius.
+const Z_MIN_FRACTION: f64 = 1e-7;
+const NZ: usize = 64;
+/// Slip grid over [-0.9, 1] (a locked wheel, s = -1, is outside the braking law).
+const NS: usize = 20;
+
+impl SoilWheel {
+    /// Build the model and its load table.
+    pub fn new(soil: Soil, radius: f64, width: f64) -> Self {
+        let model = WongReece::new(soil, radius, width);
+        let (a, b) = ((Z_MIN_FRACTION * radius).ln(), radius.ln());
+        let ln_z: Vec<f64> = (0..NZ)
+            .map(|k| a + (b - a) * k as f64 / (NZ - 1) as f64)
+            .collect();
+        let slips: Vec<f64> = (0..NS)
+            .map(|k| -0.9 + 1.9 * k as f64 / (NS - 1) as f64)
+            .collect();
+        let mut load = Vec::with_capacity(NZ * NS);
+        for &s in &slips {
+            let mut last: f64 = 0.0;
+            for &lz in &ln_z {
+                // Keep the table monotone in z (the inversion relies on it).
+                last = last.max(model.forces_at(lz.exp(), s, 0.0).load);
+                load.push(last);
+            }
+        }
+        Self {
+            model,
+            ln_z,
+            slips,
+            load,
+        }
+    }
+
+    /// Tabulated soil load at sinkage `z` (m) and slip `slip`, N.
+    pub fn load_at(&self, z: f64, slip: f64) -> f64 {
+        if z <= 0.0 {
+            return 0.0;
+        }
+        let lz0 = self.ln_z[0];
+        let dz = self.ln_z[1] - lz0;
+        let lz = z.max(lz0.exp()).ln();
+        let fz = ((lz - lz0) / dz).clamp(0.0, (NZ - 1) as f64);
+        let iz = (fz as usize).min(NZ - 2);
+        let tz = fz - iz as f64;
+        let ds = self.slips[1] - self.slips[0];
+        let fs = ((slip.clamp(-0.9, 1.0) - self.slips[0]) / ds).clamp(0.0, (NS - 1) as f64);
+        let is = (fs as usize).min(NS - 2);
+        let ts = fs - is as f64;
+        let at = |s: usize, k: usize| self.load[s * NZ + k];
+        let a = at(is, iz) + (at(is, iz + 1) - at(is, iz)) * tz;
+        let b = at(is + 1, iz) + (at(is + 1, iz + 1) - at(is + 1, iz)) * tz;
+        // Below the first grid point the load scales like z^n towards 0.
+        let scale = if z < lz0.exp() {
+            (z / lz0.exp()).powf(self.model.soil.n)
+        } else {
+            1.0
+        };
+        (a + (b - a) * ts) * scale
+    }
+}
+
+impl TyreModel for SoilWheel {
+    fn forces(&self, c: &TyreContact) -> TyreForces {
+        self.model.forces(c)
+    }
+
+    fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
+        None
+    }
+
+    fn sinkage(&self, penetration: f64, tyre_stiffness: f64, slip: f64) -> f64 {
+        if penetration <= 0.0 {
+            return 0.0;
+        }
+        // k (d - z) - W(z) falls monotonically in z on [0, d]: bisect.
+        let (mut lo, mut hi) = (0.0, penetration);
+        for _ in 0..40 {
+            let z = 0.5 * (lo + hi);
+            if tyre_stiffness * (penetration - z) > self.load_at(z, slip) {
+                lo = z;
+            } else {
+                hi = z;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    fn deformable(&self) -> bool {
+        true
+    }
+}
+
 impl TyreModel for WongReece {
     fn forces(&self, c: &TyreContact) -> TyreForces {
         let f = self.forces_at(c.sinkage, c.slip, c.slip_angle);
