@@ -241,3 +241,73 @@ pub fn run_case(
         peak_rss_mb: peak_rss_mb(),
     })
 }
+
+/// Cost figures of the soil tables.
+#[derive(Clone, Debug, Serialize)]
+pub struct SoilFigures {
+    /// Soil name.
+    pub soil: String,
+    /// Table build time without the disk cache, s.
+    pub build_s: f64,
+    /// Table load time from the disk cache, s.
+    pub cached_s: f64,
+    /// Cost of one tabulated force evaluation, microseconds.
+    pub eval_us: f64,
+    /// Cost of one series split (sinkage solve on the table), microseconds.
+    pub split_us: f64,
+    /// Cost of one direct Wong-Reece integration, microseconds.
+    pub direct_us: f64,
+}
+
+/// Time the soil tables of one soil for the robot's wheel (r 0.075, b 0.076).
+pub fn soil_figures(soil: &crate::tyre::Soil) -> SoilFigures {
+    use crate::tyre::{SoilWheel, TyreContact, TyreModel};
+    let t0 = Instant::now();
+    let t = SoilWheel::new_uncached(soil.clone(), 0.075, 0.076);
+    let build_s = t0.elapsed().as_secs_f64();
+    let _ = SoilWheel::new(soil.clone(), 0.075, 0.076);
+    let t0 = Instant::now();
+    let _ = SoilWheel::new(soil.clone(), 0.075, 0.076);
+    let cached_s = t0.elapsed().as_secs_f64();
+    let z0 = t.model.sinkage_for_load(24.5, 0.2).unwrap_or(0.01);
+    let n = 200_000;
+    let mut acc = 0.0;
+    let t0 = Instant::now();
+    for k in 0..n {
+        let f = t.forces(&TyreContact {
+            slip: (k % 97) as f64 / 97.0,
+            slip_angle: (k % 13) as f64 * 0.05,
+            sinkage: z0 * (0.5 + (k % 7) as f64 / 7.0),
+            ..Default::default()
+        });
+        acc += f.fx;
+    }
+    let eval_us = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
+    let t0 = Instant::now();
+    for k in 0..n {
+        acc += t.sinkage(
+            z0 * (1.0 + (k % 11) as f64 / 11.0) + 1e-3,
+            30_000.0,
+            (k % 97) as f64 / 97.0,
+        );
+    }
+    let split_us = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
+    let m = 2000;
+    let t0 = Instant::now();
+    for k in 0..m {
+        acc += t
+            .model
+            .forces_at(z0, (k % 97) as f64 / 97.0, 0.1)
+            .drawbar_pull;
+    }
+    let direct_us = t0.elapsed().as_secs_f64() / m as f64 * 1e6;
+    std::hint::black_box(acc);
+    SoilFigures {
+        soil: soil.name.clone(),
+        build_s,
+        cached_s,
+        eval_us,
+        split_us,
+        direct_us,
+    }
+}

@@ -62,6 +62,9 @@ enum Cmd {
         /// Internal: with --one, record MCAP.
         #[arg(long, hide = true)]
         record: bool,
+        /// Instead of the robot cases: the soil tables' build time and per-evaluation cost.
+        #[arg(long)]
+        soil: bool,
     },
     /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
     Check {
@@ -189,6 +192,23 @@ fn bench(
     Ok(())
 }
 
+fn bench_soil() -> anyhow::Result<()> {
+    let lib = terrasim::tyre::SoilLibrary::load(&repo_root().join("terrain/soils.toml"))?;
+    println!("soil tables for the robot's wheel (r 0.075 m, b 0.076 m), one thread");
+    println!(
+        "{:<26} {:>9} {:>10} {:>10} {:>10} {:>11}",
+        "soil", "build s", "cached s", "eval us", "split us", "direct us"
+    );
+    for name in lib.names() {
+        let f = bench::soil_figures(lib.get(name)?);
+        println!(
+            "{:<26} {:>9.2} {:>10.4} {:>10.3} {:>10.3} {:>11.2}",
+            f.soil, f.build_s, f.cached_s, f.eval_us, f.split_us, f.direct_us
+        );
+    }
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     match args.cmd {
@@ -224,7 +244,14 @@ fn main() -> anyhow::Result<()> {
             json,
             one,
             record,
-        } => bench(&cases, &robot, runs, seconds, json, one, record)?,
+            soil,
+        } => {
+            if soil {
+                bench_soil()?;
+            } else {
+                bench(&cases, &robot, runs, seconds, json, one, record)?;
+            }
+        }
         Cmd::Check { file } => match cli::check(&file)? {
             Checked::Robot(d) => println!(
                 "{}: robot '{}' OK: {} bodies, {} wheels ({} driven), {} pivots, {} casters, mass {:.3} kg",

@@ -327,3 +327,71 @@ fn bad_soil_values_name_file_entry_and_field() {
         "{e}"
     );
 }
+
+#[test]
+fn cached_tables_equal_freshly_built_ones() {
+    use terrasim::tyre::SoilWheel;
+    let soil = library().get("lean_clay_robot").unwrap().clone();
+    let a = SoilWheel::new(soil.clone(), R, B); // builds or reads the cache
+    let b = SoilWheel::new(soil.clone(), R, B); // reads the cache
+    let c = SoilWheel::new_uncached(soil, R, B);
+    assert!(
+        a == c && b == c,
+        "cached tables must be bit-identical to built ones"
+    );
+}
+
+/// Picks one force of a wheel result.
+type Quantity = dyn Fn(&terrasim::tyre::WheelSoil) -> f64;
+
+#[test]
+fn force_tables_match_direct_integration_within_half_a_percent_of_peak() {
+    // The bound: over the whole table range, table error <= 0.5 % of
+    // the curve's peak (per quantity and soil), at points between grid nodes.
+    use terrasim::tyre::SoilWheel;
+    let lib = library();
+    for name in [
+        "lean_clay_robot",
+        "dry_sand_robot",
+        "lean_clay_22",
+        "dry_sand",
+    ] {
+        let t = SoilWheel::new(lib.get(name).unwrap().clone(), R, B);
+        let m = &t.model;
+        // Sinkages from a tenth to four times the static one, within the
+        // table's range (up to half the radius).
+        let z0 = m.sinkage_for_load(W, 0.2).unwrap();
+        let mut pts = Vec::new();
+        for kz in 0..7 {
+            let z = (z0 * 0.1 * 40f64.powf(kz as f64 / 6.0 + 0.037)).min(0.499 * R);
+            for ks in 0..9 {
+                let s = -0.87 + 1.85 * (ks as f64 + 0.31) / 9.0;
+                for b in [0.0, 0.07, 0.33, 0.9] {
+                    pts.push((z, s, b));
+                }
+            }
+        }
+        let direct: Vec<_> = pts.iter().map(|&(z, s, b)| m.forces_at(z, s, b)).collect();
+        let table: Vec<_> = pts.iter().map(|&(z, s, b)| t.forces_at(z, s, b)).collect();
+        let peak = |f: &Quantity| direct.iter().map(|d| f(d).abs()).fold(0.0, f64::max);
+        let quantities: [(&str, &Quantity); 4] = [
+            ("W", &|f| f.load),
+            ("DP", &|f| f.drawbar_pull),
+            ("T", &|f| f.torque),
+            ("Fy", &|f| f.lateral),
+        ];
+        for (q, f) in quantities {
+            let p = peak(f);
+            for (k, (d, tb)) in direct.iter().zip(&table).enumerate() {
+                let e = (f(d) - f(tb)).abs();
+                assert!(
+                    e <= 0.005 * p,
+                    "{name} {q} at {:?}: table {} vs direct {} (peak {p})",
+                    pts[k],
+                    f(tb),
+                    f(d)
+                );
+            }
+        }
+    }
+}

@@ -243,51 +243,247 @@ impl WongReece {
     }
 }
 
-/// A Wong-Reece wheel with a precomputed load-sinkage table W(z, s), for
-/// the series split of penetration into tyre deflection and soil sinkage
-/// at every physics tick (DESIGN.md: the contact is never stiffer than the
-/// tyre, and the sinkage is the soil's own).
+/// A Wong-Reece wheel with precomputed force tables, for the physics tick:
+/// load W, drawbar pull DP and resistive torque T over (sinkage, slip), and
+/// the lateral force over (sinkage, slip, slip angle) (the longitudinal
+/// integrals do not depend on the slip angle in this model). The load table
+/// also drives the series split of penetration into tyre deflection and soil
+/// sinkage (DESIGN.md: the contact is never stiffer than the tyre, and the
+/// sinkage is the soil's own).
+///
+/// Grids: sinkage through the entry angle, log-spaced in theta1 from
+/// acos(1 - 1e-6) to 60 deg (a sinkage of half the radius, beyond which a
+/// rigid-wheel model is no guide; larger sinkages are clamped to it), dense
+/// at small sinkage, where clays sit; slip uniform over [-0.9, 1]; slip angle b = 1.4 v^2 (dense near 0, where the lateral shear mobilises) over
+/// [0, 1.4] rad (odd symmetry for negative angles).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SoilWheel {
     /// The model.
     pub model: WongReece,
     ln_z: Vec<f64>,
-    slips: Vec<f64>,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    /// [s][z] tables.
     load: Vec<f64>,
+    dp: Vec<f64>,
+    torque: Vec<f64>,
+    /// [b][s][z] table.
+    lateral: Vec<f64>,
 }
 
-/// Sinkage grid: log-spaced from this fraction of the radius up to the radius.
-const Z_MIN_FRACTION: f64 = 1e-7;
-const NZ: usize = 64;
-/// Slip grid over [-0.9, 1] (a locked wheel, s = -1, is outside the braking law).
-const NS: usize = 20;
+/// Smallest tabulated sinkage, as a fraction of the radius.
+const Z_MIN_FRACTION: f64 = 1e-6;
+const NZ: usize = 128;
+/// Largest tabulated entry angle (sinkage r / 2), rad.
+const THETA1_MAX: f64 = std::f64::consts::FRAC_PI_3;
+const NS: usize = 81;
+const NB: usize = 25;
+const S_MIN: f64 = -0.9;
+const B_MAX: f64 = 1.4;
+
+/// Slip from the grid coordinate (uniform: braking at large sinkage bends
+/// the curves as much as the small-slip rise does).
+fn slip_of(u: f64) -> f64 {
+    u
+}
+
+fn u_of(s: f64) -> f64 {
+    s
+}
+
+/// Index and fraction of `x` on a uniform grid `g`.
+fn cell(g: &[f64], x: f64) -> (usize, f64) {
+    let d = g[1] - g[0];
+    let f = ((x - g[0]) / d).clamp(0.0, (g.len() - 1) as f64);
+    let i = (f as usize).min(g.len() - 2);
+    (i, f - i as f64)
+}
+
+/// Where built tables are cached: `$TERRASIM_CACHE`, else
+/// `$XDG_CACHE_HOME/terrasim`, else `~/.cache/terrasim`; `None` turns it off
+/// (`TERRASIM_CACHE=off`).
+fn cache_dir() -> Option<std::path::PathBuf> {
+    match std::env::var_os("TERRASIM_CACHE") {
+        Some(v) if v == "off" => None,
+        Some(v) => Some(v.into()),
+        None => std::env::var_os("XDG_CACHE_HOME")
+            .map(std::path::PathBuf::from)
+            .or_else(|| {
+                std::env::var_os("HOME").map(|h| std::path::PathBuf::from(h).join(".cache"))
+            })
+            .map(|d| d.join("terrasim")),
+    }
+}
+
+/// FNV-1a over the bits of everything a table depends on (parameters, wheel
+/// size, grid layout, quadrature), so a changed input never reads a stale file.
+fn cache_key(model: &WongReece) -> u64 {
+    let s = &model.soil;
+    let words = [
+        s.n,
+        s.kc,
+        s.kphi,
+        s.cohesion,
+        s.phi,
+        s.k_shear,
+        s.k_lateral,
+        s.c1,
+        s.c2,
+        model.radius,
+        model.width,
+        Z_MIN_FRACTION,
+        THETA1_MAX,
+        S_MIN,
+        B_MAX,
+        NZ as f64,
+        NS as f64,
+        NB as f64,
+        model.gauss.x.len() as f64,
+        TABLE_VERSION,
+    ];
+    let mut h: u64 = 0xcbf29ce484222325;
+    for w in words {
+        for b in w.to_bits().to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x100000001b3);
+        }
+    }
+    h
+}
+
+/// Bump when the table's formulas change.
+const TABLE_VERSION: f64 = 1.0;
+
+fn read_cache(path: &std::path::Path, n: usize) -> Option<Vec<f64>> {
+    let bytes = std::fs::read(path).ok()?;
+    (bytes.len() == n * 8).then(|| {
+        bytes
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect()
+    })
+}
 
 impl SoilWheel {
-    /// Build the model and its load table.
+    /// Build the model and its tables: ~270k integrations (about 1-2 s on
+    /// one core), so they are cached on disk, keyed by every input (see
+    /// `cache_dir`); a cache that cannot be read or written is rebuilt.
     pub fn new(soil: Soil, radius: f64, width: f64) -> Self {
         let model = WongReece::new(soil, radius, width);
-        let (a, b) = ((Z_MIN_FRACTION * radius).ln(), radius.ln());
-        let ln_z: Vec<f64> = (0..NZ)
+        let n = NZ * NS * (3 + NB);
+        let path = cache_dir().map(|d| d.join(format!("soil-{:016x}.f64", cache_key(&model))));
+        if let Some(v) = path.as_deref().and_then(|p| read_cache(p, n)) {
+            return Self::from_flat(model, &v);
+        }
+        let t = Self::new_uncached_from(model);
+        if let Some(p) = path {
+            let flat: Vec<u8> = [&t.load, &t.dp, &t.torque, &t.lateral]
+                .into_iter()
+                .flatten()
+                .flat_map(|x| x.to_le_bytes())
+                .collect();
+            let tmp = p.with_extension(format!("tmp{}", std::process::id()));
+            // Write then rename, so a concurrent reader never sees half a file.
+            if p.parent()
+                .is_some_and(|d| std::fs::create_dir_all(d).is_ok())
+                && std::fs::write(&tmp, flat).is_ok()
+            {
+                let _ = std::fs::rename(&tmp, &p);
+            }
+        }
+        t
+    }
+
+    /// The (ln theta1, slip, slip-angle) grid coordinates.
+    fn grids() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (a, b) = ((1.0 - Z_MIN_FRACTION).acos().ln(), THETA1_MAX.ln());
+        let ln_z = (0..NZ)
             .map(|k| a + (b - a) * k as f64 / (NZ - 1) as f64)
             .collect();
-        let slips: Vec<f64> = (0..NS)
-            .map(|k| -0.9 + 1.9 * k as f64 / (NS - 1) as f64)
+        let u0 = u_of(S_MIN);
+        let u = (0..NS)
+            .map(|k| u0 + (1.0 - u0) * k as f64 / (NS - 1) as f64)
             .collect();
+        let v = (0..NB).map(|k| k as f64 / (NB - 1) as f64).collect();
+        (ln_z, u, v)
+    }
+
+    fn from_flat(model: WongReece, v: &[f64]) -> Self {
+        let (ln_z, u, vv) = Self::grids();
+        let m = NZ * NS;
+        Self {
+            model,
+            ln_z,
+            u,
+            v: vv,
+            load: v[..m].to_vec(),
+            dp: v[m..2 * m].to_vec(),
+            torque: v[2 * m..3 * m].to_vec(),
+            lateral: v[3 * m..].to_vec(),
+        }
+    }
+
+    /// Build the tables without touching the disk cache.
+    pub fn new_uncached(soil: Soil, radius: f64, width: f64) -> Self {
+        Self::new_uncached_from(WongReece::new(soil, radius, width))
+    }
+
+    fn new_uncached_from(model: WongReece) -> Self {
+        let radius = model.radius;
+        let (ln_z, u, v) = Self::grids();
         let mut load = Vec::with_capacity(NZ * NS);
-        for &s in &slips {
+        let mut dp = Vec::with_capacity(NZ * NS);
+        let mut torque = Vec::with_capacity(NZ * NS);
+        let mut lateral = vec![0.0; NZ * NS * NB];
+        for (is, &us) in u.iter().enumerate() {
+            let s = slip_of(us);
             let mut last: f64 = 0.0;
-            for &lz in &ln_z {
-                // Keep the table monotone in z (the inversion relies on it).
-                last = last.max(model.forces_at(lz.exp(), s, 0.0).load);
+            for (iz, &lt) in ln_z.iter().enumerate() {
+                let z = radius * (1.0 - lt.exp().cos());
+                let f = model.forces_at(z, s, 0.0);
+                // Keep the load monotone in z (the series split relies on it).
+                last = last.max(f.load);
                 load.push(last);
+                dp.push(f.drawbar_pull);
+                torque.push(f.torque);
+                for (ib, &vb) in v.iter().enumerate().skip(1) {
+                    lateral[(ib * NS + is) * NZ + iz] =
+                        model.forces_at(z, s, B_MAX * vb * vb).lateral;
+                }
             }
         }
         Self {
             model,
             ln_z,
-            slips,
+            u,
+            v,
             load,
+            dp,
+            torque,
+            lateral,
         }
+    }
+
+    /// Grid position of (z, s): (z cell, z fraction, s cell, s fraction, scale below the grid).
+    fn locate(&self, z: f64, slip: f64) -> (usize, f64, usize, f64, f64) {
+        let r = self.model.radius;
+        let z0 = r * Z_MIN_FRACTION;
+        let (iz, tz) = cell(&self.ln_z, self.model.entry_angle(z.max(z0)).ln());
+        let (is, ts) = cell(&self.u, u_of(slip.clamp(S_MIN, 1.0)));
+        // Below the first sinkage point the stresses scale like z^n towards 0.
+        let scale = if z < z0 {
+            (z.max(0.0) / z0).powf(self.model.soil.n)
+        } else {
+            1.0
+        };
+        (iz, tz, is, ts, scale)
+    }
+
+    fn bilinear(t: &[f64], iz: usize, tz: f64, is: usize, ts: f64) -> f64 {
+        let at = |s: usize, k: usize| t[s * NZ + k];
+        let a = at(is, iz) + (at(is, iz + 1) - at(is, iz)) * tz;
+        let b = at(is + 1, iz) + (at(is + 1, iz + 1) - at(is + 1, iz)) * tz;
+        a + (b - a) * ts
     }
 
     /// Tabulated soil load at sinkage `z` (m) and slip `slip`, N.
@@ -295,32 +491,51 @@ impl SoilWheel {
         if z <= 0.0 {
             return 0.0;
         }
-        let lz0 = self.ln_z[0];
-        let dz = self.ln_z[1] - lz0;
-        let lz = z.max(lz0.exp()).ln();
-        let fz = ((lz - lz0) / dz).clamp(0.0, (NZ - 1) as f64);
-        let iz = (fz as usize).min(NZ - 2);
-        let tz = fz - iz as f64;
-        let ds = self.slips[1] - self.slips[0];
-        let fs = ((slip.clamp(-0.9, 1.0) - self.slips[0]) / ds).clamp(0.0, (NS - 1) as f64);
-        let is = (fs as usize).min(NS - 2);
-        let ts = fs - is as f64;
-        let at = |s: usize, k: usize| self.load[s * NZ + k];
-        let a = at(is, iz) + (at(is, iz + 1) - at(is, iz)) * tz;
-        let b = at(is + 1, iz) + (at(is + 1, iz + 1) - at(is + 1, iz)) * tz;
-        // Below the first grid point the load scales like z^n towards 0.
-        let scale = if z < lz0.exp() {
-            (z / lz0.exp()).powf(self.model.soil.n)
-        } else {
-            1.0
+        let (iz, tz, is, ts, k) = self.locate(z, slip);
+        Self::bilinear(&self.load, iz, tz, is, ts) * k
+    }
+
+    /// Tabulated forces at sinkage `z` (m), slip and slip angle `beta` (rad).
+    pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> WheelSoil {
+        if z <= 0.0 {
+            return WheelSoil {
+                load: 0.0,
+                drawbar_pull: 0.0,
+                lateral: 0.0,
+                torque: 0.0,
+            };
+        }
+        let (iz, tz, is, ts, k) = self.locate(z, slip);
+        let (ib, tb) = cell(&self.v, (beta.abs().min(B_MAX) / B_MAX).sqrt());
+        let plane = |b: usize| {
+            Self::bilinear(
+                &self.lateral[b * NS * NZ..(b + 1) * NS * NZ],
+                iz,
+                tz,
+                is,
+                ts,
+            )
         };
-        (a + (b - a) * ts) * scale
+        let lat = plane(ib) + (plane(ib + 1) - plane(ib)) * tb;
+        WheelSoil {
+            load: Self::bilinear(&self.load, iz, tz, is, ts) * k,
+            drawbar_pull: Self::bilinear(&self.dp, iz, tz, is, ts) * k,
+            // Tabulated for |b|; the lateral force is odd in the slip angle.
+            lateral: lat * beta.signum() * k,
+            torque: Self::bilinear(&self.torque, iz, tz, is, ts) * k,
+        }
     }
 }
 
 impl TyreModel for SoilWheel {
     fn forces(&self, c: &TyreContact) -> TyreForces {
-        self.model.forces(c)
+        let f = self.forces_at(c.sinkage, c.slip, c.slip_angle);
+        TyreForces {
+            fx: f.drawbar_pull,
+            fy: f.lateral,
+            fz: f.load,
+            resistive_torque: f.torque,
+        }
     }
 
     fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
@@ -331,17 +546,39 @@ impl TyreModel for SoilWheel {
         if penetration <= 0.0 {
             return 0.0;
         }
-        // k (d - z) - W(z) falls monotonically in z on [0, d]: bisect.
-        let (mut lo, mut hi) = (0.0, penetration);
-        for _ in 0..40 {
-            let z = 0.5 * (lo + hi);
-            if tyre_stiffness * (penetration - z) > self.load_at(z, slip) {
-                lo = z;
+        // f(z) = k (d - z) - W(z) falls monotonically on [0, d] from k d > 0:
+        // Illinois regula falsi (bracketed, superlinear; ~6-10 evaluations).
+        let f = |z: f64| tyre_stiffness * (penetration - z) - self.load_at(z, slip);
+        let (mut a, mut fa) = (0.0, tyre_stiffness * penetration);
+        let (mut b, mut fb) = (penetration, f(penetration));
+        if fb >= 0.0 {
+            return penetration;
+        }
+        let tol = 1e-9 * tyre_stiffness * penetration;
+        let mut side = 0;
+        for _ in 0..60 {
+            let c = (a * fb - b * fa) / (fb - fa);
+            let fc = f(c);
+            if fc.abs() <= tol || (b - a).abs() < 1e-13 {
+                return c;
+            }
+            if fc > 0.0 {
+                a = c;
+                fa = fc;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
             } else {
-                hi = z;
+                b = c;
+                fb = fc;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
             }
         }
-        0.5 * (lo + hi)
+        0.5 * (a + b)
     }
 
     fn deformable(&self) -> bool {
