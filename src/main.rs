@@ -66,6 +66,20 @@ enum Cmd {
         #[arg(long)]
         soil: bool,
     },
+    /// Force-slip curves at the 10 kg robot's static wheel load, as PNG, SVG
+    /// and CSV. With no surface or soil named: the paper's Fig. 3 (robot_dry,
+    /// robot_wet; lean_clay_robot, dry_sand_robot).
+    Curves {
+        /// Hard surface from terrain/surfaces.toml (repeatable).
+        #[arg(long)]
+        surface: Vec<String>,
+        /// Soil from terrain/soils.toml (repeatable).
+        #[arg(long)]
+        soil: Vec<String>,
+        /// Output folder.
+        #[arg(long, default_value = "out/curves")]
+        out: PathBuf,
+    },
     /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
     Check {
         /// File to check.
@@ -250,6 +264,30 @@ fn main() -> anyhow::Result<()> {
                 bench_soil()?;
             } else {
                 bench(&cases, &robot, runs, seconds, json, one, record)?;
+            }
+        }
+        Cmd::Curves { surface, soil, out } => {
+            let repo = repo_root();
+            let (surface, soil) = if surface.is_empty() && soil.is_empty() {
+                (
+                    vec!["robot_dry".into(), "robot_wet".into()],
+                    vec!["lean_clay_robot".into(), "dry_sand_robot".into()],
+                )
+            } else {
+                (surface, soil)
+            };
+            let req = terrasim::curves::CurvesRequest {
+                surfaces: surface,
+                soils: soil,
+                load: 10.0 * 9.81 / 4.0,
+                wheel: (0.075, 0.076),
+                out,
+            };
+            let surfaces =
+                terrasim::tyre::SurfaceLibrary::load(&repo.join("terrain/surfaces.toml"))?;
+            let soils = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
+            for f in terrasim::curves::curves(&req, &surfaces, &soils)? {
+                println!("wrote {}", f.display());
             }
         }
         Cmd::Check { file } => match cli::check(&file)? {

@@ -263,3 +263,81 @@ pub fn run_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, P
     out.push(p);
     Ok(out)
 }
+
+/// One curve: name and (x, y) points.
+pub type Curve = (String, Vec<(f64, f64)>);
+
+fn curve_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    curves: &[Curve],
+) -> DrawResult<DB> {
+    let (x0, x1) = bounds(curves.iter().flat_map(|c| c.1.iter().map(|p| &p.0)));
+    let (y0, y1) = bounds(curves.iter().flat_map(|c| c.1.iter().map(|p| &p.1)));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(54)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()?;
+    for (k, (name, pts)) in curves.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// A figure of several curve panels side by side or stacked: (title, x label, y label, curves).
+pub type Panels = [(String, String, String, Vec<Curve>)];
+
+fn curve_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    panels: &Panels,
+) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let root = root.titled(title, ("sans-serif", 22))?;
+    let cols = if panels.len() > 1 { 2 } else { 1 };
+    let rows = panels.len().div_ceil(cols);
+    let areas = root.split_evenly((rows, cols));
+    for (a, (t, xd, yd, c)) in areas.iter().zip(panels) {
+        curve_panel(a, t, xd, yd, c)?;
+    }
+    root.present()
+}
+
+/// Write a curve figure as `STEM.png` and `STEM.svg` in `dir`.
+pub fn curve_plots(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    panels: &Panels,
+) -> Result<Vec<PathBuf>, PlotError> {
+    font();
+    let rows = panels.len().div_ceil(2).max(1) as u32;
+    let size = (1200, 480 * rows);
+    let png = dir.join(format!("{stem}.png"));
+    write_png(&png, size, |r| {
+        curve_figure(r, title, panels).map_err(|e| e.to_string())
+    })?;
+    let svg = dir.join(format!("{stem}.svg"));
+    write_svg(&svg, size, |r| {
+        curve_figure(r, title, panels).map_err(|e| e.to_string())
+    })?;
+    Ok(vec![png, svg])
+}

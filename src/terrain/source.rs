@@ -101,6 +101,18 @@ pub enum HeightSource {
         /// Step height, m.
         height: f64,
     },
+    /// Level up to `x`, then a ramp whose grade grows linearly with distance:
+    /// z = rate (x' - x)^2 / 2 for x' > x, so the grade at x' is rate (x' - x).
+    Ramp {
+        /// Extent [x, y], m.
+        size: [f64; 2],
+        /// Samples per side.
+        resolution: usize,
+        /// Foot of the ramp, m.
+        x: f64,
+        /// Grade increase per metre, 1/m.
+        rate: f64,
+    },
     /// A heightmap file.
     File {
         /// Path, relative to the scenario file.
@@ -295,6 +307,22 @@ impl HeightSource {
                     },
                 ))
             }
+            Self::Ramp {
+                size,
+                resolution,
+                x,
+                rate,
+            } => {
+                check_size(*size, base)?;
+                check_resolution(*resolution, base)?;
+                check_finite("terrain.x", *x, base)?;
+                check_finite("terrain.rate", *rate, base)?;
+                let (x0, k) = (*x, *rate);
+                Ok(sample(*size, *resolution, move |px, _| {
+                    let d = (px - x0).max(0.0);
+                    0.5 * k * d * d
+                }))
+            }
             Self::File {
                 path,
                 format,
@@ -317,6 +345,7 @@ impl HeightSource {
             | Self::Bumps { size, .. }
             | Self::Fractal { size, .. }
             | Self::Step { size, .. }
+            | Self::Ramp { size, .. }
             | Self::File { size, .. } => *size,
         }
     }
