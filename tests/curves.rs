@@ -42,8 +42,7 @@ fn fig3_curves_are_written_and_carry_the_model_values() {
     let csv = std::fs::read_to_string(out.join("soil_dp_vs_slip.csv")).unwrap();
     let last = csv
         .lines()
-        .filter(|l| l.starts_with("lean_clay_robot,1,"))
-        .next()
+        .find(|l| l.starts_with("lean_clay_robot,1,"))
         .unwrap();
     let dp: f64 = last.split(',').nth(2).unwrap().parse().unwrap();
     assert!((20.0..=25.0).contains(&dp), "{dp}");
