@@ -53,3 +53,69 @@ fn a_box_obstacle_stops_a_robot() {
     assert!(max_x < 2.56, "robot went into the wall: x = {max_x}");
     assert!(max_x > 2.3, "robot reached the wall: x = {max_x}");
 }
+
+#[test]
+fn a_chassis_hitting_a_terrain_step_is_stopped_by_rapier_contact() {
+    // A 0.2 m step (above the 7.5 cm ground clearance): the chassis box must
+    // meet the step's face; the contact-pair cull may only drop chassis-terrain
+    // pairs that are clear of the ground.
+    let text = common::flat_text(
+        "step_wall",
+        "robot_dry",
+        20.0,
+        4.0,
+        1e-3,
+        2,
+        &common::robot_entry(
+            "a",
+            -2.0,
+            0.0,
+            0.0,
+            "{ mode = \"torque\", torque = [0.4, 0.4, 0.4, 0.4] }",
+        ),
+    )
+    .replace(
+        "kind = \"flat\"\nsize = [20, 20]",
+        "kind = \"step\"\nsize = [20, 20]\nresolution = 401\nx = 0.0\nheight = 0.2",
+    );
+    assert!(text.contains("kind = \"step\""), "{text}");
+    let s = common::scenario("step_wall", &text);
+    let mut w = World::build(&s).unwrap();
+    let mut max_x = f64::NEG_INFINITY;
+    for _ in 0..s.ticks() {
+        w.step().unwrap();
+        max_x = max_x.max(w.root_pose(0).0.x);
+    }
+    // Chassis front at +0.25 m: its centre cannot pass x = -0.25 (+5 cm for
+    // the step's 5 cm grid ramp and contact slop) while the step blocks it.
+    assert!(
+        max_x < -0.15,
+        "the chassis went through the step: x = {max_x}"
+    );
+}
+
+#[test]
+fn the_4wd_climbs_a_steeper_sand_grade_than_the_2wd() {
+    // scenarios/sand_slope_*.toml: grade = 0.1 per metre past x = 0.
+    let reach = |f: &str| {
+        let s = terrasim::scenario::Scenario::load(&common::repo(f)).unwrap();
+        let mut w = World::build(&s).unwrap();
+        let mut x: f64 = f64::NEG_INFINITY;
+        for _ in 0..s.ticks() {
+            w.step().unwrap();
+            x = x.max(w.root_pose(0).0.x);
+        }
+        x
+    };
+    let (x4, x2) = (
+        reach("scenarios/sand_slope_4wd.toml"),
+        reach("scenarios/sand_slope_2wd.toml"),
+    );
+    assert!(x4 > 1.0 && x2 > 0.5, "both climb a little: {x4} {x2}");
+    assert!(
+        x4 > x2 + 0.5,
+        "4WD (grade {:.0} %) must beat 2WD (grade {:.0} %)",
+        10.0 * x4,
+        10.0 * x2
+    );
+}

@@ -298,6 +298,7 @@ impl World {
             disturbances.push((ri, bi, DVec3::from_array(dspec.torque), t0, t1));
         }
         let block_max = BlockMax::new(&terrain.grid);
+        let grid_copy = terrain.grid.clone();
         Ok(Self {
             physics,
             terrain,
@@ -307,7 +308,10 @@ impl World {
             tick: 0,
             control_every: s.control_every(),
             disturbances,
-            hooks: ContactFilter { terrain: block_max },
+            hooks: ContactFilter {
+                terrain: block_max,
+                grid: grid_copy,
+            },
             profile: StepProfile::default(),
         })
     }
