@@ -12,6 +12,7 @@ pub mod curves;
 pub mod drive;
 pub mod plot;
 pub mod record;
+pub mod rig;
 pub mod robot;
 pub mod scenario;
 pub mod sim;

@@ -80,6 +80,23 @@ enum Cmd {
         #[arg(long, default_value = "out/curves")]
         out: PathBuf,
     },
+    /// Single-wheel rig: one wheel under a fixed load at a fixed slip on a
+    /// surface or soil, in the full 3D simulation, until steady; prints drawbar
+    /// pull, resistive torque and sinkage beside the direct Wong-Reece solution.
+    Rig {
+        /// Ground (surface or soil name).
+        #[arg(long, default_value = "lean_clay_robot")]
+        ground: String,
+        /// Vertical load, N.
+        #[arg(long, default_value_t = 24.525)]
+        load: f64,
+        /// Slip ratios to hold (repeatable).
+        #[arg(long, default_values_t = [0.1, 0.3, 0.5, 0.8])]
+        slip: Vec<f64>,
+        /// Carriage speed, m/s.
+        #[arg(long, default_value_t = 0.5)]
+        speed: f64,
+    },
     /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
     Check {
         /// File to check.
@@ -288,6 +305,67 @@ fn main() -> anyhow::Result<()> {
             let soils = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
             for f in terrasim::curves::curves(&req, &surfaces, &soils)? {
                 println!("wrote {}", f.display());
+            }
+        }
+        Cmd::Rig {
+            ground,
+            load,
+            slip,
+            speed,
+        } => {
+            let repo = repo_root();
+            let soils = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
+            let direct = soils
+                .get(&ground)
+                .ok()
+                .map(|s| terrasim::tyre::WongReece::new(s.clone(), 0.075, 0.076));
+            println!(
+                "single-wheel rig on {ground}, load {load} N, carriage {speed} m/s, wheel r 0.075 b 0.076"
+            );
+            println!(
+                "{:>6} {:>9} {:>9} {:>10} {:>11} | {:>10} {:>10} {:>11}",
+                "slip",
+                "load N",
+                "DP N",
+                "T N m",
+                "sinkage mm",
+                "direct DP",
+                "direct T",
+                "direct z mm"
+            );
+            for s in slip {
+                anyhow::ensure!(
+                    (0.0..0.95).contains(&s),
+                    "--slip: expected a slip in [0, 0.95), got {s}"
+                );
+                let r = terrasim::rig::run_rig(&terrasim::rig::RigRequest {
+                    ground: ground.clone(),
+                    load,
+                    slip: s,
+                    speed,
+                    wheel: (0.075, 0.076),
+                    duration: 4.0,
+                    repo: repo.clone(),
+                    scratch: std::env::temp_dir().join("terrasim-rig"),
+                })?;
+                let d = direct.as_ref().and_then(|m| {
+                    m.sinkage_for_load(r.load, r.slip)
+                        .map(|z| (z, m.forces_at(z, r.slip, 0.0)))
+                });
+                let (dd, dt, dz) = d.map_or((f64::NAN, f64::NAN, f64::NAN), |(z, f)| {
+                    (f.drawbar_pull, f.torque, z * 1e3)
+                });
+                println!(
+                    "{:>6.3} {:>9.3} {:>9.3} {:>10.4} {:>11.4} | {:>10.3} {:>10.4} {:>11.4}",
+                    r.slip,
+                    r.load,
+                    r.drawbar_pull,
+                    r.torque,
+                    r.sinkage * 1e3,
+                    dd,
+                    dt,
+                    dz
+                );
             }
         }
         Cmd::Check { file } => match cli::check(&file)? {
