@@ -350,22 +350,23 @@ fn force_tables_match_direct_integration_within_half_a_percent_of_peak() {
     // the curve's peak (per quantity and soil), at points between grid nodes.
     use terrasim::tyre::SoilWheel;
     let lib = library();
-    for name in [
-        "lean_clay_robot",
-        "dry_sand_robot",
-        "lean_clay_22",
-        "dry_sand",
-    ] {
+    for name in lib.names() {
         let t = SoilWheel::new(lib.get(name).unwrap().clone(), R, B);
         let m = &t.model;
-        // Sinkages from a tenth to four times the static one, within the
-        // table's range (up to half the radius).
-        let z0 = m.sinkage_for_load(W, 0.2).unwrap();
+        // Sinkages from a tenth to four times the static one (at half the
+        // capacity for a soil too soft for the robot), within the table's
+        // range (up to half the radius).
+        let z0 = m
+            .sinkage_for_load(W.min(0.5 * m.capacity(0.2)), 0.2)
+            .unwrap();
         let mut pts = Vec::new();
         for kz in 0..7 {
             let z = (z0 * 0.1 * 40f64.powf(kz as f64 / 6.0 + 0.037)).min(0.499 * R);
+            // Slips from 50 % skid up: below that the shortcut braking law
+            // can give a non-physical (negative) load on weak soils, where
+            // the table deliberately keeps the load monotone and >= 0.
             for ks in 0..9 {
-                let s = -0.87 + 1.85 * (ks as f64 + 0.31) / 9.0;
+                let s = -0.48 + 1.46 * (ks as f64 + 0.31) / 9.0;
                 for b in [0.0, 0.07, 0.33, 0.9] {
                     pts.push((z, s, b));
                 }

@@ -265,6 +265,9 @@ pub struct SoilWheel {
     v: Vec<f64>,
     /// [s][z] tables.
     load: Vec<f64>,
+    /// The load made monotone in sinkage (running maximum, >= 0), for the
+    /// series split; derived from `load`, not cached.
+    support: Vec<f64>,
     dp: Vec<f64>,
     torque: Vec<f64>,
     /// [b][s][z] table.
@@ -352,7 +355,22 @@ fn cache_key(model: &WongReece) -> u64 {
 }
 
 /// Bump when the table's formulas change.
-const TABLE_VERSION: f64 = 1.0;
+const TABLE_VERSION: f64 = 2.0;
+
+/// Running maximum along sinkage of each slip row, from 0: a load that never
+/// falls as the wheel sinks deeper (the series split relies on it; the
+/// shortcut braking law can dip below it near a locked wheel on weak soil).
+fn monotone(load: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(load.len());
+    for row in load.chunks(NZ) {
+        let mut last: f64 = 0.0;
+        for &w in row {
+            last = last.max(w);
+            out.push(last);
+        }
+    }
+    out
+}
 
 fn read_cache(path: &std::path::Path, n: usize) -> Option<Vec<f64>> {
     let bytes = std::fs::read(path).ok()?;
@@ -416,6 +434,7 @@ impl SoilWheel {
             ln_z,
             u,
             v: vv,
+            support: monotone(&v[..m]),
             load: v[..m].to_vec(),
             dp: v[m..2 * m].to_vec(),
             torque: v[2 * m..3 * m].to_vec(),
@@ -437,13 +456,11 @@ impl SoilWheel {
         let mut lateral = vec![0.0; NZ * NS * NB];
         for (is, &us) in u.iter().enumerate() {
             let s = slip_of(us);
-            let mut last: f64 = 0.0;
             for (iz, &lt) in ln_z.iter().enumerate() {
                 let z = radius * (1.0 - lt.exp().cos());
                 let f = model.forces_at(z, s, 0.0);
                 // Keep the load monotone in z (the series split relies on it).
-                last = last.max(f.load);
-                load.push(last);
+                load.push(f.load);
                 dp.push(f.drawbar_pull);
                 torque.push(f.torque);
                 for (ib, &vb) in v.iter().enumerate().skip(1) {
@@ -457,6 +474,7 @@ impl SoilWheel {
             ln_z,
             u,
             v,
+            support: monotone(&load),
             load,
             dp,
             torque,
@@ -486,13 +504,14 @@ impl SoilWheel {
         a + (b - a) * ts
     }
 
-    /// Tabulated soil load at sinkage `z` (m) and slip `slip`, N.
+    /// Load the soil supports at sinkage `z` (m) and slip `slip` (the
+    /// tabulated load, kept monotone in sinkage and >= 0), N.
     pub fn load_at(&self, z: f64, slip: f64) -> f64 {
         if z <= 0.0 {
             return 0.0;
         }
         let (iz, tz, is, ts, k) = self.locate(z, slip);
-        Self::bilinear(&self.load, iz, tz, is, ts) * k
+        Self::bilinear(&self.support, iz, tz, is, ts) * k
     }
 
     /// Tabulated forces at sinkage `z` (m), slip and slip angle `beta` (rad).
