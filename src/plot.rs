@@ -235,32 +235,29 @@ fn write_svg(
     })
 }
 
+/// Draw one figure into `DIR/STEM.png` and `DIR/STEM.svg` (the drawing code
+/// is generic over the backend, so it is written once and expanded twice).
+macro_rules! png_and_svg {
+    ($dir:expr, $stem:expr, $size:expr, $out:expr, |$r:ident| $body:expr) => {{
+        let p = $dir.join(format!("{}.png", $stem));
+        write_png(&p, $size, |$r| $body.map_err(|e| e.to_string()))?;
+        $out.push(p);
+        let p = $dir.join(format!("{}.svg", $stem));
+        write_svg(&p, $size, |$r| $body.map_err(|e| e.to_string()))?;
+        $out.push(p);
+    }};
+}
+
 /// Write `trajectory.{png,svg}` and `timeseries.{png,svg}` into `dir`; returns the files written.
 pub fn run_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     font();
     let mut out = Vec::new();
-    let traj = (900, 800);
-    let ts = (1000, 1100);
-    let p = dir.join("trajectory.png");
-    write_png(&p, traj, |r| {
-        trajectories(r, h, title).map_err(|e| e.to_string())
-    })?;
-    out.push(p);
-    let p = dir.join("trajectory.svg");
-    write_svg(&p, traj, |r| {
-        trajectories(r, h, title).map_err(|e| e.to_string())
-    })?;
-    out.push(p);
-    let p = dir.join("timeseries.png");
-    write_png(&p, ts, |r| {
-        time_histories(r, h, title).map_err(|e| e.to_string())
-    })?;
-    out.push(p);
-    let p = dir.join("timeseries.svg");
-    write_svg(&p, ts, |r| {
-        time_histories(r, h, title).map_err(|e| e.to_string())
-    })?;
-    out.push(p);
+    png_and_svg!(dir, "trajectory", (900, 800), out, |r| trajectories(
+        r, h, title
+    ));
+    png_and_svg!(dir, "timeseries", (1000, 1100), out, |r| time_histories(
+        r, h, title
+    ));
     Ok(out)
 }
 
@@ -330,14 +327,9 @@ pub fn curve_plots(
 ) -> Result<Vec<PathBuf>, PlotError> {
     font();
     let rows = panels.len().div_ceil(2).max(1) as u32;
-    let size = (1200, 480 * rows);
-    let png = dir.join(format!("{stem}.png"));
-    write_png(&png, size, |r| {
-        curve_figure(r, title, panels).map_err(|e| e.to_string())
-    })?;
-    let svg = dir.join(format!("{stem}.svg"));
-    write_svg(&svg, size, |r| {
-        curve_figure(r, title, panels).map_err(|e| e.to_string())
-    })?;
-    Ok(vec![png, svg])
+    let mut out = Vec::new();
+    png_and_svg!(dir, stem, (1200, 480 * rows), out, |r| curve_figure(
+        r, title, panels
+    ));
+    Ok(out)
 }

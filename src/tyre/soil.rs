@@ -89,6 +89,17 @@ pub struct WheelSoil {
     pub torque: f64,
 }
 
+impl From<WheelSoil> for TyreForces {
+    fn from(f: WheelSoil) -> Self {
+        TyreForces {
+            fx: f.drawbar_pull,
+            fy: f.lateral,
+            fz: f.load,
+            resistive_torque: f.torque,
+        }
+    }
+}
+
 /// The Wong-Reece model for one soil and wheel size.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WongReece {
@@ -548,13 +559,7 @@ impl SoilWheel {
 
 impl TyreModel for SoilWheel {
     fn forces(&self, c: &TyreContact) -> TyreForces {
-        let f = self.forces_at(c.sinkage, c.slip, c.slip_angle);
-        TyreForces {
-            fx: f.drawbar_pull,
-            fy: f.lateral,
-            fz: f.load,
-            resistive_torque: f.torque,
-        }
+        self.forces_at(c.sinkage, c.slip, c.slip_angle).into()
     }
 
     fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
@@ -607,13 +612,7 @@ impl TyreModel for SoilWheel {
 
 impl TyreModel for WongReece {
     fn forces(&self, c: &TyreContact) -> TyreForces {
-        let f = self.forces_at(c.sinkage, c.slip, c.slip_angle);
-        TyreForces {
-            fx: f.drawbar_pull,
-            fy: f.lateral,
-            fz: f.load,
-            resistive_torque: f.torque,
-        }
+        self.forces_at(c.sinkage, c.slip, c.slip_angle).into()
     }
 
     fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
