@@ -153,7 +153,10 @@
          the usual order for solid tyres), rolling resistance 0.015 (hard
          rubber on a hard floor), low-speed damping of the tyre deflection
          150 N s/m below 0.5 m/s (keeps the relaxation spring from ringing at
-         standstill), 3 lateral slices.
+         standstill), 3 lateral slices; the slip lag's rate never falls below
+         that of 0.01 m/s (relaxation 2 s at rest: a tyre deflection that
+         holds the robot), and rolling resistance builds up over 0.05 m/s
+         (tanh of the rim speed, so it does not chatter at standstill).
        motor: 24 V BLDC with 3:1 planetary gearhead, at the wheel: the paper's
          peak-efficiency point 0.27 N m at 1275 rpm (133.5 rad/s) lies on a
          full-voltage line with no-load speed 155 rad/s (11.6 m/s, above
@@ -166,7 +169,8 @@
   <terrasim>
     <tyre radial_stiffness="30000" radial_damping="300" relaxation_length="0.02"
           lateral_relaxation_length="0.02" rolling_resistance="0.015"
-          low_speed_damping="150" low_speed="0.5" slices="3"/>
+          low_speed_damping="150" low_speed="0.5" slices="3"
+          slip_speed_floor="0.01" rolling_speed="0.05"/>
     <motor stall_torque="1.946" no_load_speed="155" torque_limit="1.946"/>
     <drive viscous_damping="1e-4" yaw_damping="0"/>
     <wheel joint="front_left_wheel_joint" driven="true"/>

@@ -98,7 +98,8 @@
   <terrasim>
     <tyre radial_stiffness="30000" radial_damping="300" relaxation_length="0.02"
           lateral_relaxation_length="0.02" rolling_resistance="0.015"
-          low_speed_damping="150" low_speed="0.5" slices="3"/>
+          low_speed_damping="150" low_speed="0.5" slices="3"
+          slip_speed_floor="0.01" rolling_speed="0.05"/>
     <motor stall_torque="1.946" no_load_speed="155" torque_limit="1.946"/>
     <drive viscous_damping="1e-4" yaw_damping="0"/>
     <wheel joint="front_left_wheel_joint" driven="true"/>

@@ -71,7 +71,8 @@ fn rig_urdf(carriage: f64, radius: f64, width: f64) -> String {
   <terrasim>
     <tyre radial_stiffness="30000" radial_damping="300" relaxation_length="0.02"
           lateral_relaxation_length="0.02" rolling_resistance="0.015"
-          low_speed_damping="150" low_speed="0.5" slices="3"/>
+          low_speed_damping="150" low_speed="0.5" slices="3"
+          slip_speed_floor="0.01" rolling_speed="0.05"/>
     <motor stall_torque="50" no_load_speed="2000" torque_limit="50"/>
     <drive viscous_damping="0" yaw_damping="0"/>
     <wheel joint="wheel_joint" driven="true"/>

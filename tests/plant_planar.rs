@@ -32,6 +32,7 @@ struct Planar {
     rr: f64,
     c_low: f64,
     v_low: f64,
+    rr_speed: f64,
     motor: Motor,
     tyre: Arc<dyn TyreModel>,
     torque: [f64; 4],
@@ -70,10 +71,11 @@ impl Planar {
             track: tw,
             sigma: d.tyre.relaxation_length,
             sigma_y: d.tyre.lateral_relaxation_length,
-            v_floor: 0.02 * d.tyre.low_speed,
+            v_floor: d.tyre.slip_speed_floor,
             rr: d.tyre.rolling_resistance,
             c_low: d.tyre.low_speed_damping,
             v_low: d.tyre.low_speed,
+            rr_speed: d.tyre.rolling_speed,
             motor: Motor {
                 stall_torque: d.drive.stall_torque,
                 no_load_speed: d.drive.no_load_speed,
@@ -141,7 +143,7 @@ impl Planar {
                     f.fx += c * self.sigma * s_dot;
                     f.fy -= c * self.sigma_y * ta_dot;
                 }
-                let t_rr = self.rr * fz * self.radius * (wr / (0.1 * self.v_low)).tanh();
+                let t_rr = self.rr * fz * self.radius * (wr / self.rr_speed).tanh();
                 rr_sum += t_rr;
                 let (lo, hi) = self.motor.range(om);
                 let t = (self.torque[i] * (t / self.ramp).min(1.0)).clamp(lo, hi);

@@ -153,6 +153,11 @@ pub struct TyreData {
     pub low_speed_damping: f64,
     /// Speed below which the low-speed damping acts, m/s.
     pub low_speed: f64,
+    /// Speed floor of the slip lag's rate, m/s (keeps it finite at rest).
+    pub slip_speed_floor: f64,
+    /// Speed over which rolling resistance builds up from standstill
+    /// (tanh smoothing of its sign), m/s.
+    pub rolling_speed: f64,
     /// Lateral slices sampled across the wheel width.
     pub slices: usize,
 }
@@ -808,6 +813,15 @@ impl<'a> Builder<'a> {
             low_speed: self
                 .ext
                 .num(t, "low_speed", positive, "a speed > 0 in m/s")?,
+            slip_speed_floor: self.ext.num(
+                t,
+                "slip_speed_floor",
+                positive,
+                "a speed > 0 in m/s",
+            )?,
+            rolling_speed: self
+                .ext
+                .num(t, "rolling_speed", positive, "a speed > 0 in m/s")?,
             slices,
         };
         let m = self.ext.one("motor")?;

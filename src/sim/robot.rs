@@ -226,7 +226,7 @@ impl RobotSim {
             slip_params: SlipParams {
                 sigma_long: t.relaxation_length,
                 sigma_lat: t.lateral_relaxation_length,
-                v_floor: 0.02 * t.low_speed,
+                v_floor: t.slip_speed_floor,
             },
             static_load: desc.total_mass() * GRAVITY / contacts,
             wheels: vec![WheelSim::default(); desc.wheels.len()],
@@ -350,11 +350,10 @@ impl RobotSim {
             }
             // Hard ground: the tyre's rolling resistance; on soil the
             // compaction resistance is already in the drawbar pull.
-            let rr_speed = 0.1 * tyre.low_speed;
             let t_rr = if model.deformable() {
                 0.0
             } else {
-                tyre.rolling_resistance * normal_load * wd.radius * (wr / rr_speed).tanh()
+                tyre.rolling_resistance * normal_load * wd.radius * (wr / tyre.rolling_speed).tanh()
             };
             let step = ws.spin.step(
                 cmd,
@@ -410,7 +409,7 @@ impl RobotSim {
             // A freely swivelling ball: only rolling resistance, opposite the
             // ground velocity, smoothed below `low_speed`.
             let drag = if vs > 1e-9 {
-                -vt / vs * (c.rolling_resistance * load * (vs / (0.1 * tyre.low_speed)).tanh())
+                -vt / vs * (c.rolling_resistance * load * (vs / tyre.rolling_speed).tanh())
             } else {
                 DVec3::ZERO
             };
