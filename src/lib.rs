@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod cli;
 pub mod contact;
+pub mod control;
 pub mod curves;
 pub mod drive;
 pub mod plot;

@@ -1,0 +1,165 @@
+//! The controller stack of the paper, as pure models on plain f64 data (no
+//! rapier types): potential-function formation control with nonlinear
+//! dissipation, steering torque proportioning by a PID on bearing error,
+//! and per-wheel slip set-point control. The scenario wiring and the
+//! paper's figure scenarios are the next slice of the controller issue.
+
+pub mod pid;
+pub mod potential;
+pub mod slip;
+pub mod steering;
+
+pub use pid::Pid;
+pub use potential::{Dissipation, Leader, LogWell, Obstacle, PotentialField};
+pub use slip::SlipController;
+pub use steering::{Steering, wrap_angle};
+
+/// What a controller observes of one robot at a control tick.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Observation {
+    /// Time, s.
+    pub time: f64,
+    /// Planar position [x, y], m.
+    pub position: [f64; 2],
+    /// Planar velocity [vx, vy] (world), m/s.
+    pub velocity: [f64; 2],
+    /// Heading, rad.
+    pub heading: f64,
+    /// Per driven wheel: slip ratio (-).
+    pub slip: Vec<f64>,
+    /// Per driven wheel: normal load, N.
+    pub load: Vec<f64>,
+    /// Per driven wheel: whether it is on the robot's left side.
+    pub left: Vec<bool>,
+    /// Positions of the other robots [x, y], m.
+    pub others: Vec<[f64; 2]>,
+}
+
+/// A controller: observation in, one torque per driven wheel out (N m).
+/// Implement it to plug your own controller into terrasim.
+pub trait Controller {
+    /// Torques for this control tick of length `dt` (s).
+    fn command(&mut self, obs: &Observation, dt: f64) -> Vec<f64>;
+}
+
+/// The paper's controller stack for one robot: potential field -> steering
+/// proportioning -> per-wheel slip control.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FormationController {
+    /// The field.
+    pub field: PotentialField,
+    /// Steering proportioning.
+    pub steering: Steering,
+    /// One slip controller per driven wheel (empty: slip control off).
+    pub slip: Vec<SlipController>,
+    /// Peak adhesion coefficient of the ground (for the torque the ground can transmit).
+    pub adhesion: f64,
+    /// Wheel radius, m.
+    pub radius: f64,
+}
+
+impl Controller for FormationController {
+    fn command(&mut self, obs: &Observation, dt: f64) -> Vec<f64> {
+        let f = self
+            .field
+            .force(obs.position, obs.velocity, &obs.others, obs.time);
+        let (l, r) = self.steering.sides(f, obs.heading, dt);
+        let mut t = Steering::wheels(l, r, &obs.left);
+        for (k, c) in self.slip.iter_mut().enumerate().take(t.len()) {
+            let t_max = self.adhesion * obs.load[k] * self.radius;
+            t[k] = c.torque(t[k], obs.slip[k], t_max, dt);
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn controller(slip_control: bool) -> FormationController {
+        FormationController {
+            field: PotentialField {
+                leaders: vec![Leader {
+                    path: vec![[0.0, 0.0]],
+                    speed: 0.0,
+                }],
+                leader_well: LogWell {
+                    gain: 5000.0,
+                    rest: 10.0,
+                    range: 200.0,
+                },
+                pair_well: LogWell {
+                    gain: 20.0,
+                    rest: 17.3,
+                    range: 17.3,
+                },
+                obstacles: vec![],
+                dissipation: Dissipation {
+                    gain: 1.0,
+                    n: 1.0,
+                    m: 1.0,
+                },
+            },
+            steering: Steering {
+                torque_per_force: 0.1,
+                max_torque: 3.0,
+                pid: Pid::new(2.0, 0.0, 0.0, [-1.0, 1.0]),
+            },
+            slip: if slip_control {
+                (0..4)
+                    .map(|_| SlipController {
+                        set_point: 0.3,
+                        pid: Pid::new(2.0, 40.0, 0.0, [0.0, 2.0]),
+                        active: false,
+                    })
+                    .collect()
+            } else {
+                vec![]
+            },
+            adhesion: 0.556,
+            radius: 0.075,
+        }
+    }
+
+    fn obs(position: [f64; 2], heading: f64, slip: f64) -> Observation {
+        Observation {
+            time: 0.0,
+            position,
+            velocity: [0.0, 0.0],
+            heading,
+            slip: vec![slip; 4],
+            load: vec![24.5; 4],
+            left: vec![true, false, true, false],
+            others: vec![],
+        }
+    }
+
+    #[test]
+    fn drives_towards_the_leader_and_turns_to_face_it() {
+        let mut c = controller(false);
+        // Facing the leader 100 m ahead: equal, positive torques.
+        let t = c.command(&obs([100.0, 0.0], std::f64::consts::PI, 0.0), 0.01);
+        assert!(
+            t.iter().all(|&x| x > 0.0) && (t[0] - t[1]).abs() < 1e-9,
+            "{t:?}"
+        );
+        // Leader to the robot's left (robot at (0, -100) heading +x): right side pushes harder.
+        let t = c.command(&obs([0.0, -100.0], 0.0, 0.0), 0.01);
+        assert!(t[1] > t[0] && t[3] > t[2], "{t:?}");
+    }
+
+    #[test]
+    fn slip_control_caps_torque_on_spinning_wheels() {
+        // Far from the leader the command saturates at 3 N m per side; the
+        // wheels spin at slip 0.6 > 0.3: slip control must cut the torque.
+        let mut off = controller(false);
+        let mut on = controller(true);
+        let o = obs([100.0, 0.0], std::f64::consts::PI, 0.6);
+        let t_off = off.command(&o, 0.01);
+        let t_on = on.command(&o, 0.01);
+        for k in 0..4 {
+            assert!(t_on[k] < t_off[k], "wheel {k}: {} vs {}", t_on[k], t_off[k]);
+        }
+    }
+}
