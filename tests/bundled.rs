@@ -1,0 +1,34 @@
+//! Every bundled scenario and robot file is valid, and every scenario runs
+//! its first simulated second without diverging.
+
+mod common;
+
+use terrasim::cli::{Checked, check};
+use terrasim::sim::World;
+
+#[test]
+fn every_bundled_scenario_validates_builds_and_runs_a_second() {
+    let mut n = 0;
+    for e in std::fs::read_dir(common::repo("scenarios")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let Checked::Scenario(s) = check(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+        else {
+            panic!("{} is not a scenario", p.display());
+        };
+        let mut w = World::build(&s).unwrap();
+        for _ in 0..(1.0 / s.dt) as u64 {
+            w.step().unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        }
+        n += 1;
+    }
+    assert!(n >= 11, "found {n} scenarios");
+    for u in ["robot.urdf", "robot_2wd.urdf"] {
+        assert!(matches!(
+            check(&common::repo(u)).unwrap(),
+            Checked::Robot(_)
+        ));
+    }
+}
