@@ -154,6 +154,7 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
             })
             .collect(),
         obstacle: vec![],
+        formation: None,
         disturbance: vec![],
         file: repo.join("bench.toml"),
     }

@@ -128,6 +128,7 @@ pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
             },
         }],
         obstacle: vec![],
+        formation: None,
         disturbance: vec![],
         file: Path::new("rig.toml").to_path_buf(),
     };

@@ -79,6 +79,9 @@ pub struct Scenario {
     /// Static obstacles.
     #[serde(default)]
     pub obstacle: Vec<ObstacleSpec>,
+    /// The potential-field controller stack for robots with `drive = { mode = "formation" }`.
+    #[serde(default)]
+    pub formation: Option<FormationSpec>,
     /// Test forces: external torques on a robot body (e.g. to drive a pivot to its limit).
     #[serde(default)]
     pub disturbance: Vec<DisturbanceSpec>,
@@ -152,6 +155,8 @@ pub enum DriveSpec {
         /// Rows [t (s), torques (N m)...].
         points: Vec<Vec<f64>>,
     },
+    /// Torques from the scenario's `[formation]` controller stack.
+    Formation {},
     /// Wheel-speed targets with a PI loop and a torque cap.
     Speed {
         /// One target per driven wheel, rad/s.
@@ -164,6 +169,63 @@ pub enum DriveSpec {
         /// Torque cap, N m.
         cap: f64,
     },
+}
+
+/// A log-well potential's parameters: V = gain (ln r + rest / r), flat beyond range.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WellSpec {
+    /// Gain a, N m.
+    pub gain: f64,
+    /// Distance of the minimum, m.
+    pub rest: f64,
+    /// Range beyond which the potential is flat, m.
+    pub range: f64,
+}
+
+/// PID gains.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PidSpec {
+    /// Proportional gain.
+    pub kp: f64,
+    /// Integral gain, 1/s.
+    pub ki: f64,
+    /// Derivative gain, s.
+    pub kd: f64,
+}
+
+/// The `[formation]` table: the paper's controller stack (eqs. 8-11, steering
+/// proportioning, slip control). Every gain is required.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FormationSpec {
+    /// Leader path vertices [x, y], m (one vertex: a fixed leader).
+    pub leader_path: Vec<[f64; 2]>,
+    /// Leader speed along the path, m/s.
+    pub leader_speed: f64,
+    /// Leader potential (h0 = rest, h1 = range, ah = gain).
+    pub leader_well: WellSpec,
+    /// Inter-robot potential (d0 = rest, d1 = range, ad = gain).
+    pub pair_well: WellSpec,
+    /// Dissipation gain f_dis.
+    pub dissipation_gain: f64,
+    /// Dissipation speed exponent n.
+    pub dissipation_n: f64,
+    /// Dissipation distance exponent m.
+    pub dissipation_m: f64,
+    /// Base torque per newton of commanded force, N m/N.
+    pub torque_per_force: f64,
+    /// Cap of the base torque per side, N m.
+    pub max_side_torque: f64,
+    /// Steering PID on bearing error (rad) -> p.
+    pub steering: PidSpec,
+    /// Slip control on or off.
+    pub slip_control: bool,
+    /// Slip PID on slip error -> wheel torque (N m).
+    pub slip_pid: PidSpec,
+    /// Set-point as a fraction of the surface's peak slip (just below the peak).
+    pub set_point_fraction: f64,
 }
 
 /// A static obstacle (a fixed rapier body).
@@ -340,6 +402,7 @@ impl Scenario {
                 }
             }
             match &r.drive {
+                DriveSpec::Formation {} => {}
                 DriveSpec::Torque { torque } => {
                     for (i, t) in torque.iter().enumerate() {
                         self.finite(&f(&format!("drive.torque[{i}]")), *t)?;
@@ -431,6 +494,82 @@ impl Scenario {
                     pos(*radius, "radius")?;
                     pos(*height, "height")?;
                 }
+            }
+        }
+        if let Some(f) = &self.formation {
+            let pos = |field: &str, v: f64| -> Result<(), ScenarioError> {
+                if v.is_finite() && v > 0.0 {
+                    Ok(())
+                } else {
+                    Err(self.err(
+                        format!("formation.{field}"),
+                        format!("a positive number, got {v}"),
+                    ))
+                }
+            };
+            let nonneg = |field: &str, v: f64| -> Result<(), ScenarioError> {
+                if v.is_finite() && v >= 0.0 {
+                    Ok(())
+                } else {
+                    Err(self.err(
+                        format!("formation.{field}"),
+                        format!("a number >= 0, got {v}"),
+                    ))
+                }
+            };
+            if f.leader_path.is_empty() || f.leader_path.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(self.err("formation.leader_path", "at least one finite vertex [x, y]"));
+            }
+            nonneg("leader_speed", f.leader_speed)?;
+            for (name, w) in [("leader_well", &f.leader_well), ("pair_well", &f.pair_well)] {
+                pos(&format!("{name}.gain"), w.gain)?;
+                pos(&format!("{name}.rest"), w.rest)?;
+                pos(&format!("{name}.range"), w.range)?;
+                if w.range < w.rest {
+                    return Err(self.err(
+                        format!("formation.{name}.range"),
+                        format!("range >= rest ({}), got {}", w.rest, w.range),
+                    ));
+                }
+            }
+            for (name, v) in [
+                ("dissipation_gain", f.dissipation_gain),
+                ("dissipation_n", f.dissipation_n),
+                ("dissipation_m", f.dissipation_m),
+            ] {
+                nonneg(name, v)?;
+            }
+            pos("torque_per_force", f.torque_per_force)?;
+            pos("max_side_torque", f.max_side_torque)?;
+            for (name, p) in [("steering", &f.steering), ("slip_pid", &f.slip_pid)] {
+                nonneg(&format!("{name}.kp"), p.kp)?;
+                nonneg(&format!("{name}.ki"), p.ki)?;
+                nonneg(&format!("{name}.kd"), p.kd)?;
+            }
+            if !(f.set_point_fraction > 0.0 && f.set_point_fraction <= 1.0) {
+                return Err(self.err(
+                    "formation.set_point_fraction",
+                    format!("a fraction in (0, 1], got {}", f.set_point_fraction),
+                ));
+            }
+            // h1 must exceed every robot's start distance, or the leader exerts no force.
+            let l0 = f.leader_path[0];
+            for (k, r) in self.robot.iter().enumerate() {
+                let h = (r.position[0] - l0[0]).hypot(r.position[1] - l0[1]);
+                if matches!(r.drive, DriveSpec::Formation {}) && h >= f.leader_well.range {
+                    return Err(self.err(
+                        "formation.leader_well.range",
+                        format!("h1 above robot[{k}]'s start distance {h:.2} m (else the leader exerts no force), got {}", f.leader_well.range),
+                    ));
+                }
+            }
+        }
+        for (k, r) in self.robot.iter().enumerate() {
+            if matches!(r.drive, DriveSpec::Formation {}) && self.formation.is_none() {
+                return Err(self.err(
+                    format!("robot[{k}].drive"),
+                    "a [formation] table for mode = \"formation\"",
+                ));
             }
         }
         for (k, d) in self.disturbance.iter().enumerate() {

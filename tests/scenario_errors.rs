@@ -173,3 +173,29 @@ fn a_diverging_run_stops_with_a_report_and_a_readable_mcap() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(js["diverged"].as_str().unwrap().contains("diverged"));
 }
+
+#[test]
+fn formation_errors_name_the_field() {
+    let text = std::fs::read_to_string(common::repo("scenarios/formation_demo.toml")).unwrap();
+    let p = common::repo("scenarios/formation_bad.toml");
+    let err = |from: &str, to: &str| {
+        assert_eq!(text.matches(from).count(), 1, "{from}");
+        Scenario::parse(&text.replacen(from, to, 1), &p)
+            .unwrap_err()
+            .to_string()
+    };
+    // h1 below the start distance (~102 m): the leader would exert no force.
+    let e = err("range = 150.0", "range = 50.0");
+    assert!(
+        e.contains("formation_bad.toml")
+            && e.contains("formation.leader_well.range")
+            && e.contains("start distance"),
+        "{e}"
+    );
+    let e = err("torque_per_force = 0.0375", "torque_per_force = -0.0375");
+    assert!(e.contains("formation.torque_per_force"), "{e}");
+    let e = err("dissipation_n = 1.0\n", "");
+    assert!(e.contains("dissipation_n"), "{e}");
+    let e = err("rest = 17.32, range = 17.32", "rest = 17.32, range = 10.0");
+    assert!(e.contains("formation.pair_well.range"), "{e}");
+}

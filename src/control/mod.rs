@@ -31,6 +31,12 @@ pub struct Observation {
     pub load: Vec<f64>,
     /// Per driven wheel: whether it is on the robot's left side.
     pub left: Vec<bool>,
+    /// Per driven wheel: torque the ground under it can transmit (peak
+    /// adhesion x load x radius), N m; infinite where it has no peak (soil).
+    pub transmittable: Vec<f64>,
+    /// Per driven wheel: slip set-point from the ground under it (just
+    /// below its force peak), -.
+    pub slip_set_point: Vec<f64>,
     /// Positions of the other robots [x, y], m.
     pub others: Vec<[f64; 2]>,
 }
@@ -52,10 +58,6 @@ pub struct FormationController {
     pub steering: Steering,
     /// One slip controller per driven wheel (empty: slip control off).
     pub slip: Vec<SlipController>,
-    /// Peak adhesion coefficient of the ground (for the torque the ground can transmit).
-    pub adhesion: f64,
-    /// Wheel radius, m.
-    pub radius: f64,
 }
 
 impl Controller for FormationController {
@@ -66,8 +68,8 @@ impl Controller for FormationController {
         let (l, r) = self.steering.sides(f, obs.heading, dt);
         let mut t = Steering::wheels(l, r, &obs.left);
         for (k, c) in self.slip.iter_mut().enumerate().take(t.len()) {
-            let t_max = self.adhesion * obs.load[k] * self.radius;
-            t[k] = c.torque(t[k], obs.slip[k], t_max, dt);
+            c.set_point = obs.slip_set_point[k];
+            t[k] = c.torque(t[k], obs.slip[k], obs.transmittable[k], dt);
         }
         t
     }
@@ -117,8 +119,6 @@ mod tests {
             } else {
                 vec![]
             },
-            adhesion: 0.556,
-            radius: 0.075,
         }
     }
 
@@ -131,6 +131,8 @@ mod tests {
             slip: vec![slip; 4],
             load: vec![24.5; 4],
             left: vec![true, false, true, false],
+            transmittable: vec![0.556 * 24.5 * 0.075; 4],
+            slip_set_point: vec![0.3; 4],
             others: vec![],
         }
     }

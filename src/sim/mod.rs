@@ -14,6 +14,10 @@ use rapier3d::prelude::*;
 pub use hooks::{ContactFilter, Role};
 pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 
+use crate::control::{
+    Controller, Dissipation, FormationController, Leader, LogWell, Observation, Pid,
+    PotentialField, SlipController, Steering,
+};
 use crate::robot::{Frame, RobotDesc, UrdfError};
 use crate::scenario::{DriveSpec, ObstacleSpec, Scenario};
 use crate::terrain::{BlockMax, SurfaceMap, Terrain, TerrainError, heightfield_collider};
@@ -126,6 +130,10 @@ pub struct World {
     hooks: ContactFilter,
     /// Wall time spent per stage so far.
     pub profile: StepProfile,
+    /// Formation controller of each robot with a formation drive.
+    controllers: Vec<Option<FormationController>>,
+    /// Slip set-point as a fraction of the peak slip.
+    set_point_fraction: f64,
 }
 
 /// Wall time spent in each stage of the tick (for the benchmark).
@@ -211,6 +219,7 @@ impl World {
                 DriveSpec::Torque { torque } => ("torque", torque.len()),
                 DriveSpec::Schedule { points } => ("points[0]", points[0].len() - 1),
                 DriveSpec::Speed { target, .. } => ("target", target.len()),
+                DriveSpec::Formation {} => ("mode", n_driven),
             };
             if len != n_driven {
                 return Err(field(
@@ -297,6 +306,16 @@ impl World {
             let t1 = (dspec.window[1] / s.dt).round() as u64;
             disturbances.push((ri, bi, DVec3::from_array(dspec.torque), t0, t1));
         }
+        let controllers = robots
+            .iter()
+            .map(|r| match (&r.drive, &s.formation) {
+                (DriveSpec::Formation {}, Some(f)) => Some(formation_controller(
+                    f,
+                    r.desc.wheels.iter().filter(|w| w.driven).count(),
+                )),
+                _ => None,
+            })
+            .collect();
         let block_max = BlockMax::new(&terrain.grid);
         let grid_copy = terrain.grid.clone();
         Ok(Self {
@@ -313,7 +332,58 @@ impl World {
                 grid: grid_copy,
             },
             profile: StepProfile::default(),
+            controllers,
+            set_point_fraction: s.formation.as_ref().map_or(0.9, |f| f.set_point_fraction),
         })
+    }
+
+    /// Observation of robot `k` from the true state (the estimator issue will
+    /// substitute estimates).
+    pub fn observe(&self, k: usize, fraction: f64) -> Observation {
+        let r = &self.robots[k];
+        let (p, q) = self.root_pose(k);
+        let v = self.robot_velocity(k);
+        let (yaw, _, _) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
+        let mut o = Observation {
+            time: self.time(),
+            position: [p.x, p.y],
+            velocity: [v.x, v.y],
+            heading: yaw,
+            others: (0..self.robots.len())
+                .filter(|&j| j != k)
+                .map(|j| {
+                    let p = self.root_pose(j).0;
+                    [p.x, p.y]
+                })
+                .collect(),
+            ..Default::default()
+        };
+        for (i, wd) in r.desc.wheels.iter().enumerate().filter(|(_, w)| w.driven) {
+            let b = &r.desc.bodies[wd.body];
+            let (t_max, peak) = r.ground_limits(i);
+            o.slip.push(r.wheels[i].out.slip);
+            o.load.push(r.wheels[i].out.fz);
+            o.left.push((b.frame.pos + b.frame.rot * wd.centre).y > 0.0);
+            o.transmittable.push(t_max);
+            o.slip_set_point.push(fraction * peak);
+        }
+        o
+    }
+
+    fn run_controllers(&mut self, _t: f64) {
+        let dt = self.control_every as f64 * self.dt;
+        for k in 0..self.robots.len() {
+            if self.controllers[k].is_none() {
+                continue;
+            }
+            let fraction = self.set_point_fraction;
+            let obs = self.observe(k, fraction);
+            let torques = self.controllers[k]
+                .as_mut()
+                .expect("checked")
+                .command(&obs, dt);
+            self.robots[k].formation_torque = torques;
+        }
     }
 
     /// Simulated time, s.
@@ -326,6 +396,9 @@ impl World {
         let t = self.time();
         let t0 = std::time::Instant::now();
         let control = self.tick.is_multiple_of(self.control_every);
+        if control {
+            self.run_controllers(t);
+        }
         for r in &mut self.robots {
             if control {
                 r.control(t);
@@ -405,6 +478,56 @@ impl World {
     pub fn body_pose(&self, k: usize, b: usize) -> (DVec3, DQuat) {
         let rb = &self.physics.bodies[self.robots[k].bodies[b]];
         (robot::d(rb.translation()), rb.rotation().as_dquat())
+    }
+}
+
+/// The controller stack a `[formation]` table describes, for a robot with
+/// `n_driven` driven wheels.
+fn formation_controller(
+    f: &crate::scenario::FormationSpec,
+    n_driven: usize,
+) -> FormationController {
+    let well = |w: &crate::scenario::WellSpec| LogWell {
+        gain: w.gain,
+        rest: w.rest,
+        range: w.range,
+    };
+    FormationController {
+        field: PotentialField {
+            leaders: vec![Leader {
+                path: f.leader_path.clone(),
+                speed: f.leader_speed,
+            }],
+            leader_well: well(&f.leader_well),
+            pair_well: well(&f.pair_well),
+            obstacles: vec![],
+            dissipation: Dissipation {
+                gain: f.dissipation_gain,
+                n: f.dissipation_n,
+                m: f.dissipation_m,
+            },
+        },
+        steering: Steering {
+            torque_per_force: f.torque_per_force,
+            max_torque: f.max_side_torque,
+            pid: Pid::new(f.steering.kp, f.steering.ki, f.steering.kd, [-1.0, 1.0]),
+        },
+        slip: if f.slip_control {
+            (0..n_driven)
+                .map(|_| SlipController {
+                    set_point: 0.0,
+                    pid: Pid::new(
+                        f.slip_pid.kp,
+                        f.slip_pid.ki,
+                        f.slip_pid.kd,
+                        [0.0, f.max_side_torque],
+                    ),
+                    active: false,
+                })
+                .collect()
+        } else {
+            vec![]
+        },
     }
 }
 

@@ -75,6 +75,8 @@ pub struct RobotSim {
     models: Vec<Arc<dyn TyreModel>>,
     /// Motor command per wheel, held between control ticks.
     held: Vec<DriveCommand>,
+    /// Torques per driven wheel from the formation controller (formation drive).
+    pub formation_torque: Vec<f64>,
     motor: Motor,
     slip_params: SlipParams,
     radial: Vec<RadialTyre>,
@@ -231,6 +233,7 @@ impl RobotSim {
             static_load: desc.total_mass() * GRAVITY / contacts,
             wheels: vec![WheelSim::default(); desc.wheels.len()],
             held: vec![DriveCommand::Torque(0.0); desc.wheels.len()],
+            formation_torque: Vec::new(),
             caster_loads: vec![0.0; desc.casters.len()],
             radial,
             bodies,
@@ -258,6 +261,11 @@ impl RobotSim {
     /// Motor command of driven wheel `k` at time `t` (s).
     fn command(&self, k: usize, t: f64) -> DriveCommand {
         match &self.drive {
+            // Set by the world's formation controller at each control tick.
+            DriveSpec::Formation {} => self
+                .formation_torque
+                .get(k)
+                .map_or(DriveCommand::Torque(0.0), |&t| DriveCommand::Torque(t)),
             DriveSpec::Torque { torque } => DriveCommand::Torque(torque[k]),
             DriveSpec::Schedule { points } => {
                 let i = points.partition_point(|r| r[0] <= t);
@@ -424,6 +432,28 @@ impl RobotSim {
             let z = rb.position().rotation.as_dquat() * DVec3::Z;
             let r = d(rb.angvel()).dot(z);
             rb.add_torque(f(-z * self.desc.drive.yaw_damping * r), false);
+        }
+    }
+
+    /// For wheel `k`, from the ground under it at its current load: the torque
+    /// it can transmit at the force peak (N m; infinite without a peak, as on
+    /// soil) and the slip of the peak (-).
+    pub fn ground_limits(&self, k: usize) -> (f64, f64) {
+        let o = &self.wheels[k].out;
+        let wd = &self.desc.wheels[k];
+        let m = &self.models[o.surface as usize];
+        match m.peak_slip(o.fz) {
+            Some(s) if o.fz > 0.0 => {
+                let f = m.forces(&TyreContact {
+                    slip: s,
+                    normal_load: o.fz,
+                    radius: wd.radius,
+                    width: wd.width,
+                    ..Default::default()
+                });
+                (f.fx * wd.radius, s)
+            }
+            _ => (f64::INFINITY, 1.0),
         }
     }
 
