@@ -112,48 +112,6 @@ fn trajectories<DB: DrawingBackend>(
     root.present()
 }
 
-fn panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    t: &[f64],
-    series: &[(String, &[f64])],
-    y_desc: &str,
-    x_desc: &str,
-) -> DrawResult<DB> {
-    let (t0, t1) = (
-        t.first().copied().unwrap_or(0.0),
-        t.last().copied().unwrap_or(1.0).max(1e-6),
-    );
-    let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter()));
-    let mut chart = ChartBuilder::on(area)
-        .margin(8)
-        .x_label_area_size(30)
-        .y_label_area_size(56)
-        .build_cartesian_2d(t0..t1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .draw()?;
-    for (k, (name, v)) in series.iter().enumerate() {
-        let c = colour(k);
-        chart
-            .draw_series(LineSeries::new(
-                t.iter().copied().zip(v.iter().copied()),
-                c.stroke_width(1),
-            ))?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
-    }
-    if series.len() <= 8 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
-    }
-    Ok(())
-}
-
 fn time_histories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     h: &History,
@@ -190,13 +148,20 @@ fn time_histories<DB: DrawingBackend>(
                 .collect()
         })
         .unwrap_or_default();
-    fn refs(v: &[(String, Vec<f64>)]) -> Vec<(String, &[f64])> {
-        v.iter().map(|(n, s)| (n.clone(), s.as_slice())).collect()
-    }
-    panel(&panels[0], &h.t, &refs(&speed), "speed (m/s)", "")?;
-    panel(&panels[1], &h.t, &refs(&yaw), "yaw rate (rad/s)", "")?;
-    panel(&panels[2], &h.t, &refs(&pivot), "pivot (deg)", "")?;
-    panel(&panels[3], &h.t, &refs(&slip), "wheel slip (-)", "t (s)")?;
+    let curves = |v: &[(String, Vec<f64>)]| -> Vec<Curve> {
+        v.iter()
+            .map(|(n, s)| {
+                (
+                    n.clone(),
+                    h.t.iter().copied().zip(s.iter().copied()).collect(),
+                )
+            })
+            .collect()
+    };
+    curve_panel(&panels[0], "", "", "speed (m/s)", &curves(&speed))?;
+    curve_panel(&panels[1], "", "", "yaw rate (rad/s)", &curves(&yaw))?;
+    curve_panel(&panels[2], "", "", "pivot (deg)", &curves(&pivot))?;
+    curve_panel(&panels[3], "", "t (s)", "wheel slip (-)", &curves(&slip))?;
     root.present()
 }
 
@@ -273,11 +238,14 @@ fn curve_panel<DB: DrawingBackend>(
 ) -> DrawResult<DB> {
     let (x0, x1) = bounds(curves.iter().flat_map(|c| c.1.iter().map(|p| &p.0)));
     let (y0, y1) = bounds(curves.iter().flat_map(|c| c.1.iter().map(|p| &p.1)));
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
+    let mut builder = ChartBuilder::on(area);
+    if !title.is_empty() {
+        builder.caption(title, ("sans-serif", 18));
+    }
+    let mut chart = builder
         .margin(10)
         .x_label_area_size(34)
-        .y_label_area_size(54)
+        .y_label_area_size(56)
         .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
@@ -291,11 +259,14 @@ fn curve_panel<DB: DrawingBackend>(
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    // A legend for more than a handful of curves only hides the plot.
+    if curves.len() <= 8 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
     Ok(())
 }
 
