@@ -76,8 +76,8 @@ impl Gauss {
     }
 }
 
-/// Wong-Reece forces on one rigid wheel.
-#[derive(Clone, Debug, PartialEq)]
+/// Wong-Reece forces on one rigid wheel (default: no contact, all zero).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct WheelSoil {
     /// Normal load, N.
     pub load: f64,
@@ -180,12 +180,7 @@ impl WongReece {
     pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> WheelSoil {
         let theta1 = self.entry_angle(z);
         if theta1 <= 0.0 {
-            return WheelSoil {
-                load: 0.0,
-                drawbar_pull: 0.0,
-                lateral: 0.0,
-                torque: 0.0,
-            };
+            return WheelSoil::default();
         }
         let theta_m = self.theta_m(theta1, slip);
         let q = Self::q(slip);
@@ -528,12 +523,7 @@ impl SoilWheel {
     /// Tabulated forces at sinkage `z` (m), slip and slip angle `beta` (rad).
     pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> WheelSoil {
         if z <= 0.0 {
-            return WheelSoil {
-                load: 0.0,
-                drawbar_pull: 0.0,
-                lateral: 0.0,
-                torque: 0.0,
-            };
+            return WheelSoil::default();
         }
         let (iz, tz, is, ts, k) = self.locate(z, slip);
         let (ib, tb) = cell(&self.v, (beta.abs().min(B_MAX) / B_MAX).sqrt());
