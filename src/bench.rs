@@ -156,6 +156,7 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
         obstacle: vec![],
         formation: None,
         disturbance: vec![],
+        metrics: Default::default(),
         file: repo.join("bench.toml"),
     }
 }

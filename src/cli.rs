@@ -77,6 +77,23 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 /// Run a scenario to its end, writing `run.mcap`, `summary.json` and
 /// optionally `timeseries.csv` into `opts.out`.
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    let (summary, _, diverged) = run_with_history(scenario, opts)?;
+    match diverged {
+        Some(error) => Err(RunError::Diverged {
+            error,
+            out: opts.out.clone(),
+            summary: Box::new(summary),
+        }),
+        None => Ok(summary),
+    }
+}
+
+/// [`run`], also returning the recorded history; a divergence is returned
+/// beside the outputs written up to it rather than as an error.
+pub fn run_with_history(
+    scenario: &Scenario,
+    opts: &RunOptions,
+) -> Result<(RunSummary, History, Option<Box<SimError>>), RunError> {
     let mut s = scenario.clone();
     if let Some(seed) = opts.seed {
         s.seed = seed;
@@ -159,8 +176,18 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunErro
     if let Some(c) = csv {
         c.finish().map_err(io(&csv_path))?;
     }
+    let formation = s.formation.as_ref().map(|f| {
+        let team: Vec<usize> = (0..s.robot.len())
+            .filter(|&k| matches!(s.robot[k].drive, crate::scenario::DriveSpec::Formation {}))
+            .collect();
+        crate::metrics::score(&history, f, &s.metrics, &team)
+    });
     if opts.plots {
         crate::plot::run_plots(&history, &s.name, &opts.out)?;
+        if let (Some(f), Some(m)) = (&s.formation, &formation) {
+            let obstacles: Vec<_> = s.obstacle.iter().map(|o| o.footprint()).collect();
+            crate::plot::formation_plots(&history, f, m, &obstacles, &s.name, &opts.out)?;
+        }
     }
     let summary = RunSummary {
         scenario: s.name.clone(),
@@ -172,17 +199,11 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunErro
         mcap_bytes,
         diverged: diverged.as_ref().map(|e| e.to_string()),
         robots: tracker.finish(&world),
+        formation,
     };
     let sp = opts.out.join("summary.json");
     std::fs::write(&sp, serde_json::to_string_pretty(&summary).expect("json")).map_err(io(&sp))?;
-    match diverged {
-        Some(error) => Err(RunError::Diverged {
-            error: Box::new(error),
-            out: opts.out.clone(),
-            summary: Box::new(summary),
-        }),
-        None => Ok(summary),
-    }
+    Ok((summary, history, diverged.map(Box::new)))
 }
 
 /// What `terrasim check` found valid.
@@ -225,6 +246,9 @@ pub fn describe(s: &RunSummary) -> String {
             r.wheel_unloaded_s,
             r.energy_j
         );
+    }
+    if let Some(m) = &s.formation {
+        out += &crate::metrics::describe(m);
     }
     out
 }

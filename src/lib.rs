@@ -7,15 +7,19 @@
 
 pub mod bench;
 pub mod cli;
+pub mod compare;
 pub mod contact;
 pub mod control;
 pub mod curves;
 pub mod drive;
+pub mod geom;
+pub mod metrics;
 pub mod plot;
 pub mod record;
 pub mod rig;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
+pub mod table3;
 pub mod terrain;
 pub mod tyre;

@@ -97,6 +97,29 @@ enum Cmd {
         #[arg(long, default_value_t = 0.5)]
         speed: f64,
     },
+    /// Run the Fig. 9/10 scenarios (fig9_off, fig9_on, fig10_off, fig10_on)
+    /// and print a Table III-style table beside the paper's decoded values;
+    /// writes table3.md, table3.csv and each run's plots.
+    Table3 {
+        /// Folder holding the four scenario files.
+        #[arg(long)]
+        scenarios: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out/table3")]
+        out: PathBuf,
+    },
+    /// Run one scenario once per robot variant (every robot gets the
+    /// variant's URDF) and print the metrics side by side, with a combined plot.
+    Compare {
+        /// Scenario file.
+        scenario: PathBuf,
+        /// Robot URDF (repeatable; e.g. --urdf robot.urdf --urdf robot_2wd.urdf).
+        #[arg(long, required = true)]
+        urdf: Vec<PathBuf>,
+        /// Output folder (default: out/compare/NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
     Check {
         /// File to check.
@@ -367,6 +390,25 @@ fn main() -> anyhow::Result<()> {
                     dz
                 );
             }
+        }
+        Cmd::Table3 { scenarios, out } => {
+            let dir = scenarios.unwrap_or_else(|| repo_root().join("scenarios"));
+            let rows = terrasim::table3::run(&dir, &out, true)?;
+            print!("{}", terrasim::table3::markdown(&rows));
+            let [md, csv] = terrasim::table3::write(&rows, &out)?;
+            println!("wrote {} and {}", md.display(), csv.display());
+        }
+        Cmd::Compare {
+            scenario,
+            urdf,
+            out,
+        } => {
+            let s = Scenario::load(&scenario)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("out/compare").join(&s.name));
+            let v = terrasim::compare::run(&s, &urdf, &out)?;
+            print!("{}", terrasim::compare::describe(&v));
+            terrasim::compare::plot(&v, &s.name, &out)?;
+            println!("outputs in {}", out.display());
         }
         Cmd::Check { file } => match cli::check(&file)? {
             Checked::Robot(d) => println!(

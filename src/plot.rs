@@ -59,14 +59,35 @@ fn bounds<'a>(series: impl Iterator<Item = &'a f64>) -> (f64, f64) {
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+/// What a trajectory plot draws besides the robots' paths: circles (centre,
+/// radius, palette index or `None` for grey) and polylines (leader paths).
+#[derive(Clone, Debug, Default)]
+struct Overlay {
+    circles: Vec<([f64; 2], f64, Option<usize>)>,
+    paths: Vec<Vec<(f64, f64)>>,
+    /// Obstacle outlines (closed polylines), drawn grey and thick.
+    outlines: Vec<Vec<(f64, f64)>>,
+}
+
 fn trajectories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     h: &History,
     title: &str,
+    overlay: &Overlay,
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    let (x0, x1) = bounds(h.robots.iter().flat_map(|r| r.x.iter()));
-    let (y0, y1) = bounds(h.robots.iter().flat_map(|r| r.y.iter()));
+    let cx: Vec<f64> = overlay
+        .circles
+        .iter()
+        .flat_map(|c| [c.0[0] - c.1, c.0[0] + c.1])
+        .collect();
+    let cy: Vec<f64> = overlay
+        .circles
+        .iter()
+        .flat_map(|c| [c.0[1] - c.1, c.0[1] + c.1])
+        .collect();
+    let (x0, x1) = bounds(h.robots.iter().flat_map(|r| r.x.iter()).chain(&cx));
+    let (y0, y1) = bounds(h.robots.iter().flat_map(|r| r.y.iter()).chain(&cy));
     // Equal axis scales: widen the shorter span.
     let (w, hgt) = root.dim_in_pixel();
     let aspect = w as f64 / hgt as f64;
@@ -89,6 +110,24 @@ fn trajectories<DB: DrawingBackend>(
         .x_desc("x (m)")
         .y_desc("y (m)")
         .draw()?;
+    for &(c, radius, k) in &overlay.circles {
+        let style = k.map_or(RGBColor(110, 110, 110), colour);
+        let ring = (0..=96).map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / 96.0;
+            (c[0] + radius * a.cos(), c[1] + radius * a.sin())
+        });
+        chart.draw_series(LineSeries::new(ring, style.stroke_width(1)))?;
+    }
+    for o in &overlay.outlines {
+        chart.draw_series(LineSeries::new(
+            o.iter().copied(),
+            RGBColor(90, 90, 90).stroke_width(3),
+        ))?;
+    }
+    for p in &overlay.paths {
+        chart.draw_series(LineSeries::new(p.iter().copied(), BLACK.stroke_width(1)))?;
+        chart.draw_series(p.iter().map(|&q| Cross::new(q, 6, BLACK.stroke_width(2))))?;
+    }
     for (k, r) in h.robots.iter().enumerate() {
         let c = colour(k);
         chart
@@ -215,14 +254,128 @@ macro_rules! png_and_svg {
 
 /// Write `trajectory.{png,svg}` and `timeseries.{png,svg}` into `dir`; returns the files written.
 pub fn run_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    run_plots_named(h, title, dir, "")
+}
+
+/// [`run_plots`] with `prefix` in front of the file stems.
+pub fn run_plots_named(
+    h: &History,
+    title: &str,
+    dir: &Path,
+    prefix: &str,
+) -> Result<Vec<PathBuf>, PlotError> {
     font();
     let mut out = Vec::new();
-    png_and_svg!(dir, "trajectory", (900, 800), out, |r| trajectories(
-        r, h, title
+    let none = Overlay::default();
+    png_and_svg!(dir, format!("{prefix}trajectory"), (900, 800), out, |r| {
+        trajectories(r, h, title, &none)
+    });
+    png_and_svg!(dir, format!("{prefix}timeseries"), (1000, 1100), out, |r| {
+        time_histories(r, h, title)
+    });
+    Ok(out)
+}
+
+/// The look of the paper's Figs 9/10 and 4/5 for a formation run:
+/// `formation.{png,svg}` (X-Y paths, each leader's path and its well circle
+/// h0 at the end, each robot's final repulsion circle of radius d0 / 2, so
+/// neighbours at rest distance just touch) and `formation_time.{png,svg}`
+/// (distance to the leader with the h0 +- band lines, and speed, vs time).
+/// Obstacle footprints are drawn as grey outlines.
+pub fn formation_plots(
+    h: &History,
+    f: &crate::scenario::FormationSpec,
+    m: &crate::metrics::FormationMetrics,
+    obstacles: &[crate::control::ObstacleShape],
+    title: &str,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
+    use crate::control::ObstacleShape;
+    font();
+    let t_end = h.t.last().copied().unwrap_or(0.0);
+    let mut overlay = Overlay::default();
+    for o in obstacles {
+        let mut line: Vec<(f64, f64)> = match o {
+            ObstacleShape::Circle { centre, radius } => (0..48)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / 48.0;
+                    (centre[0] + radius * a.cos(), centre[1] + radius * a.sin())
+                })
+                .collect(),
+            ObstacleShape::Polygon { points } => points.iter().map(|v| (v[0], v[1])).collect(),
+            ObstacleShape::Rect { min, max } => {
+                vec![
+                    (min[0], min[1]),
+                    (max[0], min[1]),
+                    (max[0], max[1]),
+                    (min[0], max[1]),
+                ]
+            }
+        };
+        if let Some(&first) = line.first() {
+            line.push(first);
+        }
+        overlay.outlines.push(line);
+    }
+    for l in crate::metrics::leaders(f) {
+        overlay
+            .circles
+            .push((l.position(t_end), f.leader_well.rest, None));
+        overlay
+            .paths
+            .push(l.path.iter().map(|p| (p[0], p[1])).collect());
+    }
+    let team: Vec<usize> = m
+        .robots
+        .iter()
+        .filter_map(|r| h.robots.iter().position(|x| x.name == r.name))
+        .collect();
+    for &k in &team {
+        let r = &h.robots[k];
+        if let (Some(&x), Some(&y)) = (r.x.last(), r.y.last()) {
+            overlay
+                .circles
+                .push(([x, y], 0.5 * f.pair_well.rest, Some(k)));
+        }
+    }
+    let mut out = Vec::new();
+    png_and_svg!(dir, "formation", (900, 800), out, |r| trajectories(
+        r, h, title, &overlay
     ));
-    png_and_svg!(dir, "timeseries", (1000, 1100), out, |r| time_histories(
-        r, h, title
-    ));
+    let series =
+        |v: &[f64]| -> Vec<(f64, f64)> { h.t.iter().copied().zip(v.iter().copied()).collect() };
+    let mut dist: Vec<Curve> = team
+        .iter()
+        .map(|&k| {
+            let d = crate::metrics::leader_distances(h, f, k);
+            (h.robots[k].name.clone(), series(&d))
+        })
+        .collect();
+    for (name, v) in [
+        ("h0 - band", m.h0_m - m.settle_band_m),
+        ("h0 + band", m.h0_m + m.settle_band_m),
+    ] {
+        dist.push((name.to_string(), vec![(0.0, v), (t_end, v)]));
+    }
+    let speed: Vec<Curve> = team
+        .iter()
+        .map(|&k| (h.robots[k].name.clone(), series(&h.robots[k].speed)))
+        .collect();
+    let panels = [
+        (
+            "distance to the leader".to_string(),
+            "t (s)".to_string(),
+            "h (m)".to_string(),
+            dist,
+        ),
+        (
+            "speed".to_string(),
+            "t (s)".to_string(),
+            "speed (m/s)".to_string(),
+            speed,
+        ),
+    ];
+    out.extend(curve_plots(dir, "formation_time", title, &panels)?);
     Ok(out)
 }
 

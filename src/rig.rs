@@ -130,6 +130,7 @@ pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
         obstacle: vec![],
         formation: None,
         disturbance: vec![],
+        metrics: Default::default(),
         file: Path::new("rig.toml").to_path_buf(),
     };
     let mut w = World::build(&s)?;

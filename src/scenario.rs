@@ -85,6 +85,9 @@ pub struct Scenario {
     /// Test forces: external torques on a robot body (e.g. to drive a pivot to its limit).
     #[serde(default)]
     pub disturbance: Vec<DisturbanceSpec>,
+    /// How formation runs are scored (`[metrics]`; defaults documented in the README).
+    #[serde(default)]
+    pub metrics: MetricsSpec,
     /// File this was read from (not part of the TOML).
     #[serde(skip)]
     pub file: PathBuf,
@@ -195,15 +198,57 @@ pub struct PidSpec {
     pub kd: f64,
 }
 
+/// The `[metrics]` table: how formation runs are scored.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSpec {
+    /// A robot has settled from the first time after which |h - h0| stays
+    /// within this band to the end of the run, m (default 1).
+    #[serde(default = "default_settle_band")]
+    pub settle_band: f64,
+}
+
+fn default_settle_band() -> f64 {
+    1.0
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        Self {
+            settle_band: default_settle_band(),
+        }
+    }
+}
+
+/// A real or virtual leader (`[[formation.leader]]`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LeaderSpec {
+    /// Path vertices [x, y], m (one vertex: a fixed leader).
+    pub path: Vec<[f64; 2]>,
+    /// Speed along the path, m/s (it stops at the last vertex).
+    #[serde(default)]
+    pub speed: f64,
+}
+
+/// Obstacle potential parameters: every `[[obstacle]]` repels the robots
+/// with V = gain (1/rho - 1/influence)^2 / 2 within `influence` of its edge.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObstaclePotentialSpec {
+    /// Gain k, N m^2.
+    pub gain: f64,
+    /// Influence distance from the edge, m.
+    pub influence: f64,
+}
+
 /// The `[formation]` table: the paper's controller stack (eqs. 8-11, steering
 /// proportioning, slip control). Every gain is required.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FormationSpec {
-    /// Leader path vertices [x, y], m (one vertex: a fixed leader).
-    pub leader_path: Vec<[f64; 2]>,
-    /// Leader speed along the path, m/s.
-    pub leader_speed: f64,
+    /// Leaders (`[[formation.leader]]`, at least one).
+    pub leader: Vec<LeaderSpec>,
     /// Leader potential (h0 = rest, h1 = range, ah = gain).
     pub leader_well: WellSpec,
     /// Inter-robot potential (d0 = rest, d1 = range, ad = gain).
@@ -220,6 +265,14 @@ pub struct FormationSpec {
     pub max_side_torque: f64,
     /// Steering PID on bearing error (rad) -> p.
     pub steering: PidSpec,
+    /// Bearing error beyond which a robot drives backwards towards the
+    /// force rather than turning round, degrees, in (90, 180] (180: never);
+    /// it drives forwards again below 180 minus this.
+    pub reverse_angle_deg: f64,
+    /// Obstacle potential for the scenario's `[[obstacle]]`s (none: the
+    /// obstacles are only physical).
+    #[serde(default)]
+    pub obstacle_potential: Option<ObstaclePotentialSpec>,
     /// Slip control on or off.
     pub slip_control: bool,
     /// Slip PID on slip error -> wheel torque (N m).
@@ -251,6 +304,38 @@ pub enum ObstacleSpec {
         /// Height, m.
         height: f64,
     },
+}
+
+impl ObstacleSpec {
+    /// Footprint on the ground plane (for the obstacle potential).
+    pub fn footprint(&self) -> crate::control::ObstacleShape {
+        match self {
+            Self::Box {
+                position,
+                size,
+                yaw_deg,
+            } => {
+                let (s, c) = yaw_deg.to_radians().sin_cos();
+                let (hx, hy) = (0.5 * size[0], 0.5 * size[1]);
+                let vertices = [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]]
+                    .iter()
+                    .map(|v| {
+                        [
+                            position[0] + c * v[0] - s * v[1],
+                            position[1] + s * v[0] + c * v[1],
+                        ]
+                    })
+                    .collect();
+                crate::control::ObstacleShape::Polygon { points: vertices }
+            }
+            Self::Cylinder {
+                position, radius, ..
+            } => crate::control::ObstacleShape::Circle {
+                centre: *position,
+                radius: *radius,
+            },
+        }
+    }
 }
 
 /// A constant external torque on one body of a robot over a time window.
@@ -517,10 +602,31 @@ impl Scenario {
                     ))
                 }
             };
-            if f.leader_path.is_empty() || f.leader_path.iter().flatten().any(|v| !v.is_finite()) {
-                return Err(self.err("formation.leader_path", "at least one finite vertex [x, y]"));
+            if f.leader.is_empty() {
+                return Err(self.err("formation.leader", "at least one [[formation.leader]]"));
             }
-            nonneg("leader_speed", f.leader_speed)?;
+            for (k, l) in f.leader.iter().enumerate() {
+                if l.path.is_empty() || l.path.iter().flatten().any(|v| !v.is_finite()) {
+                    return Err(self.err(
+                        format!("formation.leader[{k}].path"),
+                        "at least one finite vertex [x, y]",
+                    ));
+                }
+                nonneg(&format!("leader[{k}].speed"), l.speed)?;
+                for (i, o) in self.obstacle.iter().enumerate() {
+                    for (j, v) in l.path.iter().enumerate() {
+                        if o.footprint().clearance(*v).0 <= 0.0 {
+                            return Err(self.err(
+                                format!("formation.leader[{k}].path[{j}]"),
+                                format!(
+                                    "a leader position outside every obstacle; ({}, {}) lies inside obstacle[{i}]",
+                                    v[0], v[1]
+                                ),
+                            ));
+                        }
+                    }
+                }
+            }
             for (name, w) in [("leader_well", &f.leader_well), ("pair_well", &f.pair_well)] {
                 pos(&format!("{name}.gain"), w.gain)?;
                 pos(&format!("{name}.rest"), w.rest)?;
@@ -546,6 +652,16 @@ impl Scenario {
                 nonneg(&format!("{name}.ki"), p.ki)?;
                 nonneg(&format!("{name}.kd"), p.kd)?;
             }
+            if !(f.reverse_angle_deg > 90.0 && f.reverse_angle_deg <= 180.0) {
+                return Err(self.err(
+                    "formation.reverse_angle_deg",
+                    format!("an angle in (90, 180] degrees, got {}", f.reverse_angle_deg),
+                ));
+            }
+            if let Some(o) = &f.obstacle_potential {
+                pos("obstacle_potential.gain", o.gain)?;
+                pos("obstacle_potential.influence", o.influence)?;
+            }
             if !(f.set_point_fraction > 0.0 && f.set_point_fraction <= 1.0) {
                 return Err(self.err(
                     "formation.set_point_fraction",
@@ -553,16 +669,24 @@ impl Scenario {
                 ));
             }
             // h1 must exceed every robot's start distance, or the leader exerts no force.
-            let l0 = f.leader_path[0];
             for (k, r) in self.robot.iter().enumerate() {
-                let h = (r.position[0] - l0[0]).hypot(r.position[1] - l0[1]);
-                if matches!(r.drive, DriveSpec::Formation {}) && h >= f.leader_well.range {
-                    return Err(self.err(
-                        "formation.leader_well.range",
-                        format!("h1 above robot[{k}]'s start distance {h:.2} m (else the leader exerts no force), got {}", f.leader_well.range),
-                    ));
+                for (i, l) in f.leader.iter().enumerate() {
+                    let l0 = l.path[0];
+                    let h = (r.position[0] - l0[0]).hypot(r.position[1] - l0[1]);
+                    if matches!(r.drive, DriveSpec::Formation {}) && h >= f.leader_well.range {
+                        return Err(self.err(
+                            "formation.leader_well.range",
+                            format!("h1 above robot[{k}]'s start distance {h:.2} m from leader[{i}] (else the leader exerts no force), got {}", f.leader_well.range),
+                        ));
+                    }
                 }
             }
+        }
+        if !(self.metrics.settle_band.is_finite() && self.metrics.settle_band > 0.0) {
+            return Err(self.err(
+                "metrics.settle_band",
+                format!("a positive distance, m, got {}", self.metrics.settle_band),
+            ));
         }
         for (k, r) in self.robot.iter().enumerate() {
             if matches!(r.drive, DriveSpec::Formation {}) && self.formation.is_none() {

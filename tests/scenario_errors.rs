@@ -176,7 +176,7 @@ fn a_diverging_run_stops_with_a_report_and_a_readable_mcap() {
 
 #[test]
 fn formation_errors_name_the_field() {
-    let text = std::fs::read_to_string(common::repo("scenarios/formation_demo.toml")).unwrap();
+    let text = std::fs::read_to_string(common::repo("scenarios/fig9_off.toml")).unwrap();
     let p = common::repo("scenarios/formation_bad.toml");
     let err = |from: &str, to: &str| {
         assert_eq!(text.matches(from).count(), 1, "{from}");
@@ -184,7 +184,7 @@ fn formation_errors_name_the_field() {
             .unwrap_err()
             .to_string()
     };
-    // h1 below the start distance (~102 m): the leader would exert no force.
+    // h1 below the start distances (100-101 m): the leader would exert no force.
     let e = err("range = 150.0", "range = 50.0");
     assert!(
         e.contains("formation_bad.toml")
@@ -198,4 +198,44 @@ fn formation_errors_name_the_field() {
     assert!(e.contains("dissipation_n"), "{e}");
     let e = err("rest = 17.32, range = 17.32", "rest = 17.32, range = 10.0");
     assert!(e.contains("formation.pair_well.range"), "{e}");
+    let e = err("reverse_angle_deg = 100.0", "reverse_angle_deg = 45.0");
+    assert!(
+        e.contains("formation.reverse_angle_deg") && e.contains("(90, 180]"),
+        "{e}"
+    );
+    let e = err("path = [[100.0, 0.0]]", "path = [[100.0, nan]]");
+    assert!(e.contains("formation.leader[0].path"), "{e}");
+    // No leader at all: the parser names the table and the missing key.
+    let e = err("[[formation.leader]]\npath = [[100.0, 0.0]]\n", "");
+    assert!(
+        e.contains("[formation]") && e.contains("missing field `leader`"),
+        "{e}"
+    );
+    // A leader inside an obstacle (formation_obstacles has a disc of radius 2 at (70, 1.5)).
+    let text = std::fs::read_to_string(common::repo("scenarios/formation_obstacles.toml")).unwrap();
+    let e = Scenario::parse(
+        &text.replacen("path = [[100.0, 0.0]]", "path = [[70.5, 1.0]]", 1),
+        &p,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("formation.leader[0].path[0]") && e.contains("inside obstacle[1]"),
+        "{e}"
+    );
+    let e = Scenario::parse(
+        &text.replacen(
+            "gain = 300.0, influence = 3.0",
+            "gain = 300.0, influence = -3.0",
+            1,
+        ),
+        &p,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("formation.obstacle_potential.influence"), "{e}");
+    let e = Scenario::parse(&format!("{text}\n[metrics]\nsettle_band = 0.0\n"), &p)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("metrics.settle_band"), "{e}");
 }

@@ -1,8 +1,8 @@
 //! The controller stack of the paper, as pure models on plain f64 data (no
 //! rapier types): potential-function formation control with nonlinear
 //! dissipation, steering torque proportioning by a PID on bearing error,
-//! and per-wheel slip set-point control. The scenario wiring and the
-//! paper's figure scenarios are the next slice of the controller issue.
+//! and per-wheel slip set-point control. `sim` wires it to the scenario's
+//! `[formation]` table; `metrics` scores the runs.
 
 pub mod pid;
 pub mod potential;
@@ -10,7 +10,7 @@ pub mod slip;
 pub mod steering;
 
 pub use pid::Pid;
-pub use potential::{Dissipation, Leader, LogWell, Obstacle, PotentialField};
+pub use potential::{Dissipation, Leader, LogWell, Obstacle, ObstacleShape, PotentialField};
 pub use slip::SlipController;
 pub use steering::{Steering, wrap_angle};
 
@@ -42,7 +42,8 @@ pub struct Observation {
 }
 
 /// A controller: observation in, one torque per driven wheel out (N m).
-/// Implement it to plug your own controller into terrasim.
+/// Implement it to plug your own controller into terrasim
+/// (`World::set_controller`; see `examples/custom_controller.rs`).
 pub trait Controller {
     /// Torques for this control tick of length `dt` (s).
     fn command(&mut self, obs: &Observation, dt: f64) -> Vec<f64>;
@@ -107,6 +108,8 @@ mod tests {
                 torque_per_force: 0.1,
                 max_torque: 3.0,
                 pid: Pid::new(2.0, 0.0, 0.0, [-1.0, 1.0]),
+                reverse_angle: std::f64::consts::PI,
+                reversing: false,
             },
             slip: if slip_control {
                 (0..4)
@@ -114,6 +117,7 @@ mod tests {
                         set_point: 0.3,
                         pid: Pid::new(2.0, 40.0, 0.0, [0.0, 2.0]),
                         active: false,
+                        direction: 1.0,
                     })
                     .collect()
             } else {

@@ -36,6 +36,12 @@ impl Pid {
         self.last_error = Some(error);
     }
 
+    /// Forget the integral and the last error (a fresh start).
+    pub fn reset(&mut self) {
+        self.integral = 0.0;
+        self.last_error = None;
+    }
+
     /// One step with `error` over `dt` (s); returns the limited output.
     pub fn step(&mut self, error: f64, dt: f64) -> f64 {
         let d = match self.last_error {

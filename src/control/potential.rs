@@ -68,14 +68,15 @@ impl Leader {
     }
 }
 
-/// A circular obstacle with a repulsive potential V = k (1/rho - 1/rho0)^2 / 2
-/// for a distance rho to its edge below rho0 (Khatib's form).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// An obstacle's footprint on the ground plane.
+pub use crate::geom::Shape as ObstacleShape;
+
+/// An obstacle with a repulsive potential V = k (1/rho - 1/rho0)^2 / 2 for
+/// a distance rho to its edge below rho0 (Khatib's form).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Obstacle {
-    /// Centre [x, y], m.
-    pub centre: [f64; 2],
-    /// Radius, m.
-    pub radius: f64,
+    /// Footprint.
+    pub shape: ObstacleShape,
     /// Gain k, N m^2.
     pub gain: f64,
     /// Influence distance rho0 from the edge, m.
@@ -85,14 +86,13 @@ pub struct Obstacle {
 impl Obstacle {
     /// Force on a point at `p` (N), pushing it away from the obstacle.
     pub fn force(&self, p: [f64; 2]) -> [f64; 2] {
-        let (dx, dy) = (p[0] - self.centre[0], p[1] - self.centre[1]);
-        let d = dx.hypot(dy);
-        let rho = (d - self.radius).max(1e-3);
-        if rho >= self.influence || d < 1e-12 {
+        let (d, dir) = self.shape.clearance(p);
+        let rho = d.max(1e-3);
+        if rho >= self.influence {
             return [0.0, 0.0];
         }
         let mag = self.gain * (1.0 / rho - 1.0 / self.influence) / (rho * rho);
-        [mag * dx / d, mag * dy / d]
+        [mag * dir[0], mag * dir[1]]
     }
 }
 
@@ -227,13 +227,59 @@ mod tests {
     #[test]
     fn obstacle_pushes_away_inside_its_influence_only() {
         let o = Obstacle {
-            centre: [0.0, 0.0],
-            radius: 1.0,
+            shape: ObstacleShape::Circle {
+                centre: [0.0, 0.0],
+                radius: 1.0,
+            },
             gain: 2.0,
             influence: 3.0,
         };
         assert!(o.force([2.0, 0.0])[0] > 0.0);
         assert_eq!(o.force([5.0, 0.0]), [0.0, 0.0]);
         assert!(o.force([1.5, 0.0])[0] > o.force([2.5, 0.0])[0]);
+        // Force = -grad V with V = k (1/rho - 1/rho0)^2 / 2: central differences.
+        let v = |q: [f64; 2]| {
+            let rho = q[0].hypot(q[1]) - 1.0;
+            0.5 * 2.0 * (1.0 / rho - 1.0 / 3.0).powi(2)
+        };
+        let (p, e) = ([1.2, 1.1], 1e-6);
+        let gx = (v([p[0] + e, p[1]]) - v([p[0] - e, p[1]])) / (2.0 * e);
+        let gy = (v([p[0], p[1] + e]) - v([p[0], p[1] - e])) / (2.0 * e);
+        let f = o.force(p);
+        assert!((f[0] + gx).abs() < 1e-5 * gx.abs() && (f[1] + gy).abs() < 1e-5 * gy.abs());
+    }
+
+    #[test]
+    fn polygon_clearance_is_the_distance_to_the_nearest_edge() {
+        let sq = ObstacleShape::Polygon {
+            points: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]],
+        };
+        // The same square as a Rect gives the same clearances.
+        let rect = ObstacleShape::Rect {
+            min: [0.0, 0.0],
+            max: [2.0, 2.0],
+        };
+        for q in [[3.0, 1.0], [3.0, 3.0], [1.0, 0.4], [-0.5, 1.7]] {
+            assert_eq!(sq.clearance(q), rect.clearance(q));
+        }
+        let (d, dir) = sq.clearance([3.0, 1.0]);
+        assert!((d - 1.0).abs() < 1e-12 && (dir[0] - 1.0).abs() < 1e-12);
+        // Off a corner: the distance to the vertex.
+        let (d, _) = sq.clearance([3.0, 3.0]);
+        assert!((d - 2f64.sqrt()).abs() < 1e-12);
+        // Inside: negative, pointing out through the nearest edge.
+        let (d, dir) = sq.clearance([1.0, 0.4]);
+        assert!(
+            (d + 0.4).abs() < 1e-12 && (dir[1] + 1.0).abs() < 1e-12,
+            "{d} {dir:?}"
+        );
+        // A polygon obstacle pushes away through its nearest edge.
+        let o = Obstacle {
+            shape: sq,
+            gain: 1.0,
+            influence: 2.0,
+        };
+        let f = o.force([1.0, 2.5]);
+        assert!(f[0].abs() < 1e-12 && f[1] > 0.0);
     }
 }

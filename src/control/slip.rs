@@ -1,7 +1,9 @@
 //! Per-wheel slip set-point control: while the commanded torque exceeds what
 //! the ground can transmit, a PID on (set-point - slip), started bumplessly
 //! from the torque at switch-over, caps the wheel's torque; it lets go when
-//! the command falls below the PID's torque.
+//! the command falls below the PID's torque. Braking is the mirror image
+//! (negative torque, negative slip): the controller works on magnitudes in
+//! the direction of the command it engaged on.
 
 use super::Pid;
 
@@ -14,26 +16,31 @@ pub struct SlipController {
     pub pid: Pid,
     /// Whether the wheel is in slip mode.
     pub active: bool,
+    /// Direction of the command slip mode engaged on (+1 driving, -1 braking).
+    pub direction: f64,
 }
 
 impl SlipController {
     /// Torque to apply for a commanded torque `t_cmd` (N m), the wheel's
     /// `slip`, and the torque the ground can transmit at its load `t_max`.
+    /// `t_max` is a magnitude and applies in both directions.
     pub fn torque(&mut self, t_cmd: f64, slip: f64, t_max: f64, dt: f64) -> f64 {
-        let err = self.set_point - slip;
-        if !self.active && t_cmd > t_max {
-            self.active = true;
-            self.pid.preset(t_cmd, err);
-        }
         if !self.active {
-            return t_cmd;
+            if t_cmd.abs() <= t_max {
+                return t_cmd;
+            }
+            self.active = true;
+            self.direction = t_cmd.signum();
+            self.pid
+                .preset(t_cmd.abs(), self.set_point - self.direction * slip);
         }
-        let t_pid = self.pid.step(err, dt);
-        if t_cmd < t_pid {
+        let (dir, cmd) = (self.direction, self.direction * t_cmd);
+        let t_pid = self.pid.step(self.set_point - dir * slip, dt);
+        if cmd < t_pid {
             self.active = false;
             return t_cmd;
         }
-        t_cmd.min(t_pid)
+        dir * t_pid
     }
 }
 
@@ -55,13 +62,14 @@ mod tests {
         };
         let (iw, r, m, fz) = (0.005, 0.075, 2.5, 24.5);
         let set = 0.15;
-        let run = |control: bool| {
+        let run = |control: bool, torque: f64, v0: f64, m: f64| {
             let mut c = SlipController {
                 set_point: set,
                 pid: Pid::new(2.0, 40.0, 0.0, [0.0, 2.0]),
                 active: false,
+                direction: 1.0,
             };
-            let (mut v, mut w) = (1.0f64, 1.0 / r);
+            let (mut v, mut w) = (v0, v0 / r);
             let dt = 1e-4;
             let mut slip = 0.0;
             let mut engaged = false;
@@ -78,9 +86,9 @@ mod tests {
                 let t_max = tyre.peak().unwrap().1 * fz * r;
                 // Control ticks every 10 ms, and every step while in slip mode.
                 let t = if control && (k % 100 == 0 || c.active) {
-                    c.torque(1.5, slip, t_max, dt)
+                    c.torque(torque, slip, t_max, dt)
                 } else {
-                    1.5
+                    torque
                 };
                 engaged |= c.active;
                 w += dt * (t - fx * r) / iw;
@@ -88,10 +96,18 @@ mod tests {
             }
             (slip, engaged)
         };
-        let (open, _) = run(false);
+        let (open, _) = run(false, 1.5, 1.0, m);
         assert!(open > 0.2, "open loop slip {open}");
-        let (slip, engaged) = run(true);
+        let (slip, engaged) = run(true, 1.5, 1.0, m);
         assert!(engaged, "slip mode engaged");
         assert!((slip - set).abs() < 0.01, "slip {slip} vs set-point {set}");
+        // Braking with -1.5 N m (a heavy carriage, so the speed holds over
+        // the run): open loop the wheel skids past the peak; slip control
+        // holds the mirrored set-point -0.15.
+        let (open, _) = run(false, -1.5, 5.0, 250.0);
+        assert!(open < -0.2, "open loop braking slip {open}");
+        let (slip, engaged) = run(true, -1.5, 5.0, 250.0);
+        assert!(engaged, "slip mode engaged braking");
+        assert!((slip + set).abs() < 0.01, "braking slip {slip} vs -{set}");
     }
 }

@@ -47,6 +47,8 @@ pub struct RunSummary {
     pub diverged: Option<String>,
     /// Per-robot facts.
     pub robots: Vec<RobotSummary>,
+    /// Scores of the robots under formation control (runs with a `[formation]` table).
+    pub formation: Option<crate::metrics::FormationMetrics>,
 }
 
 /// Accumulates [`RobotSummary`]s tick by tick.

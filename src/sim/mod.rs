@@ -15,7 +15,7 @@ pub use hooks::{ContactFilter, Role};
 pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 
 use crate::control::{
-    Controller, Dissipation, FormationController, Leader, LogWell, Observation, Pid,
+    Controller, Dissipation, FormationController, Leader, LogWell, Observation, Obstacle, Pid,
     PotentialField, SlipController, Steering,
 };
 use crate::robot::{Frame, RobotDesc, UrdfError};
@@ -130,8 +130,9 @@ pub struct World {
     hooks: ContactFilter,
     /// Wall time spent per stage so far.
     pub profile: StepProfile,
-    /// Formation controller of each robot with a formation drive.
-    controllers: Vec<Option<FormationController>>,
+    /// Controller of each robot with a formation drive (the scenario's
+    /// `[formation]` stack, or one set with [`World::set_controller`]).
+    controllers: Vec<Option<Box<dyn Controller + Send>>>,
     /// Slip set-point as a fraction of the peak slip.
     set_point_fraction: f64,
 }
@@ -309,10 +310,12 @@ impl World {
         let controllers = robots
             .iter()
             .map(|r| match (&r.drive, &s.formation) {
-                (DriveSpec::Formation {}, Some(f)) => Some(formation_controller(
+                (DriveSpec::Formation {}, Some(f)) => Some(Box::new(formation_controller(
                     f,
+                    &s.obstacle,
                     r.desc.wheels.iter().filter(|w| w.driven).count(),
-                )),
+                ))
+                    as Box<dyn Controller + Send>),
                 _ => None,
             })
             .collect();
@@ -335,6 +338,14 @@ impl World {
             controllers,
             set_point_fraction: s.formation.as_ref().map_or(0.9, |f| f.set_point_fraction),
         })
+    }
+
+    /// Drive robot `k` with `controller` from now on: at every control tick it
+    /// gets the robot's [`Observation`] and returns one torque per driven
+    /// wheel (N m), in the robot's wheel order. Replaces the robot's drive.
+    pub fn set_controller(&mut self, k: usize, controller: Box<dyn Controller + Send>) {
+        self.robots[k].drive = DriveSpec::Formation {};
+        self.controllers[k] = Some(controller);
     }
 
     /// Observation of robot `k` from the true state (the estimator issue will
@@ -360,12 +371,12 @@ impl World {
         };
         for (i, wd) in r.desc.wheels.iter().enumerate().filter(|(_, w)| w.driven) {
             let b = &r.desc.bodies[wd.body];
-            let (t_max, peak) = r.ground_limits(i);
+            let (t_max, set_point) = r.ground_limits(i, fraction);
             o.slip.push(r.wheels[i].out.slip);
             o.load.push(r.wheels[i].out.fz);
             o.left.push((b.frame.pos + b.frame.rot * wd.centre).y > 0.0);
             o.transmittable.push(t_max);
-            o.slip_set_point.push(fraction * peak);
+            o.slip_set_point.push(set_point);
         }
         o
     }
@@ -482,9 +493,10 @@ impl World {
 }
 
 /// The controller stack a `[formation]` table describes, for a robot with
-/// `n_driven` driven wheels.
+/// `n_driven` driven wheels among the scenario's obstacles.
 fn formation_controller(
     f: &crate::scenario::FormationSpec,
+    obstacles: &[ObstacleSpec],
     n_driven: usize,
 ) -> FormationController {
     let well = |w: &crate::scenario::WellSpec| LogWell {
@@ -494,13 +506,29 @@ fn formation_controller(
     };
     FormationController {
         field: PotentialField {
-            leaders: vec![Leader {
-                path: f.leader_path.clone(),
-                speed: f.leader_speed,
-            }],
+            leaders: f
+                .leader
+                .iter()
+                .map(|l| Leader {
+                    path: l.path.clone(),
+                    speed: l.speed,
+                })
+                .collect(),
             leader_well: well(&f.leader_well),
             pair_well: well(&f.pair_well),
-            obstacles: vec![],
+            obstacles: f
+                .obstacle_potential
+                .map(|p| {
+                    obstacles
+                        .iter()
+                        .map(|o| Obstacle {
+                            shape: o.footprint(),
+                            gain: p.gain,
+                            influence: p.influence,
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
             dissipation: Dissipation {
                 gain: f.dissipation_gain,
                 n: f.dissipation_n,
@@ -511,6 +539,8 @@ fn formation_controller(
             torque_per_force: f.torque_per_force,
             max_torque: f.max_side_torque,
             pid: Pid::new(f.steering.kp, f.steering.ki, f.steering.kd, [-1.0, 1.0]),
+            reverse_angle: f.reverse_angle_deg.to_radians(),
+            reversing: false,
         },
         slip: if f.slip_control {
             (0..n_driven)
@@ -523,6 +553,7 @@ fn formation_controller(
                         [0.0, f.max_side_torque],
                     ),
                     active: false,
+                    direction: 1.0,
                 })
                 .collect()
         } else {

@@ -82,6 +82,10 @@ pub struct RobotSim {
     radial: Vec<RadialTyre>,
     /// Static load per ground contact (for load-scaled damping), N.
     static_load: f64,
+    /// Per surface, on deformable ground: rows [load N, slip, torque N m] of
+    /// the maximum-efficiency operating point, tabulated over 0.25-3x the
+    /// static load at insertion (a scan costs ~0.2 ms: too much per tick).
+    efficiency: Vec<Option<Vec<[f64; 3]>>>,
     /// Mechanical energy the motors delivered, J.
     pub energy: f64,
 }
@@ -218,6 +222,20 @@ impl RobotSim {
             })
             .collect();
         let contacts = (desc.wheels.len() + desc.casters.len()) as f64;
+        let static_load = desc.total_mass() * GRAVITY / contacts;
+        let radius = desc.wheels.first().map_or(0.0, |w| w.radius);
+        let efficiency = models
+            .iter()
+            .map(|m| {
+                let rows: Vec<[f64; 3]> = (1..=12)
+                    .filter_map(|k| {
+                        let load = 0.25 * k as f64 * static_load;
+                        m.efficiency_point(load, radius).map(|(s, t)| [load, s, t])
+                    })
+                    .collect();
+                (!rows.is_empty()).then_some(rows)
+            })
+            .collect();
         Self {
             name: name.to_string(),
             motor: Motor {
@@ -230,7 +248,8 @@ impl RobotSim {
                 sigma_lat: t.lateral_relaxation_length,
                 v_floor: t.slip_speed_floor,
             },
-            static_load: desc.total_mass() * GRAVITY / contacts,
+            static_load,
+            efficiency,
             wheels: vec![WheelSim::default(); desc.wheels.len()],
             held: vec![DriveCommand::Torque(0.0); desc.wheels.len()],
             formation_torque: Vec::new(),
@@ -435,25 +454,42 @@ impl RobotSim {
         }
     }
 
-    /// For wheel `k`, from the ground under it at its current load: the torque
-    /// it can transmit at the force peak (N m; infinite without a peak, as on
-    /// soil) and the slip of the peak (-).
-    pub fn ground_limits(&self, k: usize) -> (f64, f64) {
+    /// For wheel `k`, from the ground under it at its current load: the
+    /// torque beyond which slip control engages (N m) and the slip set-point
+    /// (-). On hard ground: the torque transmitted at the force peak and
+    /// `fraction` x the slip of the peak (just below it); on soil, which has
+    /// no peak: the torque and slip of maximum tractive efficiency. Infinite
+    /// torque (never engage) off the ground.
+    pub fn ground_limits(&self, k: usize, fraction: f64) -> (f64, f64) {
         let o = &self.wheels[k].out;
         let wd = &self.desc.wheels[k];
         let m = &self.models[o.surface as usize];
-        match m.peak_slip(o.fz) {
-            Some(s) if o.fz > 0.0 => {
-                let f = m.forces(&TyreContact {
-                    slip: s,
-                    normal_load: o.fz,
-                    radius: wd.radius,
-                    width: wd.width,
-                    ..Default::default()
-                });
-                (f.fx * wd.radius, s)
+        if o.fz <= 0.0 {
+            return (f64::INFINITY, 1.0);
+        }
+        if let Some(s) = m.peak_slip(o.fz) {
+            let f = m.forces(&TyreContact {
+                slip: s,
+                normal_load: o.fz,
+                radius: wd.radius,
+                width: wd.width,
+                ..Default::default()
+            });
+            return (f.fx * wd.radius, fraction * s);
+        }
+        match &self.efficiency[o.surface as usize] {
+            Some(rows) => {
+                let i = rows
+                    .partition_point(|r| r[0] < o.fz)
+                    .clamp(1, rows.len().max(2) - 1);
+                if rows.len() == 1 {
+                    return (rows[0][2], rows[0][1]);
+                }
+                let (a, b) = (rows[i - 1], rows[i]);
+                let t = ((o.fz - a[0]) / (b[0] - a[0])).clamp(0.0, 1.0);
+                (a[2] + t * (b[2] - a[2]), a[1] + t * (b[1] - a[1]))
             }
-            _ => (f64::INFINITY, 1.0),
+            None => (f64::INFINITY, 1.0),
         }
     }
 

@@ -3,69 +3,9 @@
 
 use serde::Deserialize;
 
-/// A region's outline in the world x-y plane.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(tag = "shape", rename_all = "snake_case")]
-pub enum RegionShape {
-    /// Axis-aligned rectangle.
-    Rect {
-        /// Lower-left corner [x, y], m.
-        min: [f64; 2],
-        /// Upper-right corner [x, y], m.
-        max: [f64; 2],
-    },
-    /// Disc.
-    Circle {
-        /// Centre [x, y], m.
-        centre: [f64; 2],
-        /// Radius, m.
-        radius: f64,
-    },
-    /// Simple polygon (even-odd rule), vertices in order.
-    Polygon {
-        /// Vertices [x, y], m (at least 3).
-        points: Vec<[f64; 2]>,
-    },
-}
-
-impl RegionShape {
-    /// Whether (x, y) lies inside.
-    pub fn contains(&self, x: f64, y: f64) -> bool {
-        match self {
-            Self::Rect { min, max } => x >= min[0] && x <= max[0] && y >= min[1] && y <= max[1],
-            Self::Circle { centre, radius } => (x - centre[0]).hypot(y - centre[1]) <= *radius,
-            Self::Polygon { points } => {
-                let mut inside = false;
-                let n = points.len();
-                for k in 0..n {
-                    let [xi, yi] = points[k];
-                    let [xj, yj] = points[(k + n - 1) % n];
-                    if (yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi {
-                        inside = !inside;
-                    }
-                }
-                inside
-            }
-        }
-    }
-
-    /// Why the shape is invalid, if it is.
-    pub fn problem(&self) -> Option<String> {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        match self {
-            Self::Rect { min, max } => {
-                (!finite(min) || !finite(max) || min[0] > max[0] || min[1] > max[1])
-                    .then(|| format!("finite corners with min <= max, got min {min:?} max {max:?}"))
-            }
-            Self::Circle { centre, radius } => (!(finite(centre)
-                && radius.is_finite()
-                && *radius > 0.0))
-                .then(|| format!("a finite centre and positive radius, got {centre:?}, {radius}")),
-            Self::Polygon { points } => (points.len() < 3 || !points.iter().all(|p| finite(p)))
-                .then(|| format!("at least 3 finite vertices, got {}", points.len())),
-        }
-    }
-}
+/// A region's outline in the world x-y plane (the planar shape type shared
+/// with the obstacle footprints).
+pub use crate::geom::Shape as RegionShape;
 
 /// One surface region of a scenario.
 #[derive(Clone, Debug, Deserialize, PartialEq)]

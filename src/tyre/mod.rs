@@ -58,6 +58,14 @@ pub trait TyreModel: std::fmt::Debug + Send + Sync {
     /// controller's natural set-point), or `None` if the curve has no peak.
     fn peak_slip(&self, normal_load: f64) -> Option<f64>;
 
+    /// Deformable ground only: the slip of maximum tractive efficiency
+    /// eta = DP v / (T w) = DP R (1 - s) / T at the given load, and the
+    /// resistive torque there (N m): the slip controller's set-point and
+    /// engagement torque where the force has no peak. `None` on hard ground.
+    fn efficiency_point(&self, _normal_load: f64, _radius: f64) -> Option<(f64, f64)> {
+        None
+    }
+
     /// Deformable ground only: how a rim penetration `penetration` (m) splits
     /// between tyre deflection and soil sinkage, for a tyre of radial
     /// stiffness `tyre_stiffness` (N/m) at slip `slip`: returns the sinkage z

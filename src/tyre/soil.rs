@@ -520,6 +520,25 @@ impl SoilWheel {
         Self::bilinear(&self.support, iz, tz, is, ts) * k
     }
 
+    /// Sinkage (m) at which the tabulated support carries `load` (N) at
+    /// `slip`, by bisection up to the deepest tabulated sinkage (r / 2); `None` if even
+    /// the deepest tabulated sinkage does not carry it.
+    pub fn sinkage_for_support(&self, load: f64, slip: f64) -> Option<f64> {
+        let (mut a, mut b) = (0.0, 0.5 * self.model.radius);
+        if self.load_at(b, slip) < load {
+            return None;
+        }
+        for _ in 0..40 {
+            let c = 0.5 * (a + b);
+            if self.load_at(c, slip) < load {
+                a = c;
+            } else {
+                b = c;
+            }
+        }
+        Some(0.5 * (a + b))
+    }
+
     /// Tabulated forces at sinkage `z` (m), slip and slip angle `beta` (rad).
     pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> WheelSoil {
         if z <= 0.0 {
@@ -554,6 +573,29 @@ impl TyreModel for SoilWheel {
 
     fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
         None
+    }
+
+    fn efficiency_point(&self, normal_load: f64, radius: f64) -> Option<(f64, f64)> {
+        if normal_load <= 0.0 {
+            return None;
+        }
+        // Scan the driving slips (the efficiency curve is smooth and
+        // single-peaked; 0.01 resolution is far finer than the controller
+        // can hold), each at the sinkage that carries the load.
+        let mut best: Option<(f64, f64, f64)> = None;
+        for k in 1..90 {
+            let s = 0.01 * k as f64;
+            let z = self.sinkage_for_support(normal_load, s)?;
+            let f = self.forces_at(z, s, 0.0);
+            if f.torque <= 0.0 {
+                continue;
+            }
+            let eta = f.drawbar_pull * radius * (1.0 - s) / f.torque;
+            if best.is_none_or(|b| eta > b.0) {
+                best = Some((eta, s, f.torque));
+            }
+        }
+        best.map(|(_, s, t)| (s, t))
     }
 
     fn sinkage(&self, penetration: f64, tyre_stiffness: f64, slip: f64) -> f64 {

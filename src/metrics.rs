@@ -1,0 +1,246 @@
+//! How a formation run is scored (the README defines each figure): distance
+//! to the leader h(t), settling time, overshoot, peak speed, the closest
+//! approach to another robot, and the final formation error. Computed from a
+//! run's [`History`] and the scenario's `[formation]` table, so a run can be
+//! rescored without being rerun.
+
+use serde::Serialize;
+
+use crate::control::Leader;
+use crate::record::History;
+use crate::scenario::{FormationSpec, MetricsSpec};
+
+/// One robot's scores.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct RobotMetrics {
+    /// Robot name.
+    pub name: String,
+    /// Time from which |h - h0| stays within the settle band to the end, s;
+    /// `None`: never settled.
+    pub settling_s: Option<f64>,
+    /// max(0, h0 - min h): how far it went past the well towards the leader, m.
+    pub overshoot_m: f64,
+    /// Peak ground speed, m/s.
+    pub peak_speed_mps: f64,
+    /// Smallest distance to the nearest leader, m.
+    pub min_h_m: f64,
+    /// Final distance to the nearest leader, m.
+    pub final_h_m: f64,
+    /// Smallest root-to-root distance to any other robot over the recorded
+    /// samples, m (`None` alone).
+    pub min_robot_distance_m: Option<f64>,
+}
+
+/// A whole run's scores.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct FormationMetrics {
+    /// Settle band used, m.
+    pub settle_band_m: f64,
+    /// Well radius h0, m.
+    pub h0_m: f64,
+    /// Inter-robot rest distance d0, m.
+    pub d0_m: f64,
+    /// Per robot, in scenario order.
+    pub robots: Vec<RobotMetrics>,
+    /// At the end: RMS over robots of |h - h0| plus RMS over pairs of
+    /// |r_ij - d0|, m.
+    pub formation_error_m: f64,
+}
+
+/// Distance from `p` to the nearest leader at time `t`, m.
+fn leader_distance(leaders: &[Leader], p: [f64; 2], t: f64) -> f64 {
+    leaders
+        .iter()
+        .map(|l| {
+            let c = l.position(t);
+            (p[0] - c[0]).hypot(p[1] - c[1])
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The leaders a `[formation]` table describes.
+pub fn leaders(f: &FormationSpec) -> Vec<Leader> {
+    f.leader
+        .iter()
+        .map(|l| Leader {
+            path: l.path.clone(),
+            speed: l.speed,
+        })
+        .collect()
+}
+
+/// h(t) of robot `k`: its distance to the nearest leader at each sample, m.
+pub fn leader_distances(h: &History, f: &FormationSpec, k: usize) -> Vec<f64> {
+    let leaders = leaders(f);
+    let r = &h.robots[k];
+    (0..h.t.len())
+        .map(|i| leader_distance(&leaders, [r.x[i], r.y[i]], h.t[i]))
+        .collect()
+}
+
+/// Score robots `robots` (indices into the history) of a run.
+pub fn score(
+    h: &History,
+    f: &FormationSpec,
+    m: &MetricsSpec,
+    robots: &[usize],
+) -> FormationMetrics {
+    let h0 = f.leader_well.rest;
+    let d0 = f.pair_well.rest;
+    let n = h.t.len();
+    let mut out = Vec::new();
+    for &k in robots {
+        let r = &h.robots[k];
+        let dist = leader_distances(h, f, k);
+        // The last sample outside the band decides the settling time.
+        let settling_s = match dist.iter().rposition(|d| (d - h0).abs() > m.settle_band) {
+            None => h.t.first().copied(),
+            Some(i) if i + 1 < n => Some(h.t[i + 1]),
+            Some(_) => None,
+        };
+        let min_h = dist.iter().copied().fold(f64::INFINITY, f64::min);
+        let min_robot = robots
+            .iter()
+            .filter(|&&j| j != k)
+            .flat_map(|&j| {
+                let o = &h.robots[j];
+                (0..n).map(move |i| (r.x[i] - o.x[i]).hypot(r.y[i] - o.y[i]))
+            })
+            .reduce(f64::min);
+        out.push(RobotMetrics {
+            name: r.name.clone(),
+            settling_s,
+            overshoot_m: (h0 - min_h).max(0.0),
+            peak_speed_mps: r.speed.iter().copied().fold(0.0, f64::max),
+            min_h_m: min_h,
+            final_h_m: dist.last().copied().unwrap_or(f64::NAN),
+            min_robot_distance_m: min_robot,
+        });
+    }
+    let rms = |v: &[f64]| {
+        if v.is_empty() {
+            0.0
+        } else {
+            (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+        }
+    };
+    let ring: Vec<f64> = out.iter().map(|r| r.final_h_m - h0).collect();
+    let mut pairs = Vec::new();
+    if n > 0 {
+        for (a, &i) in robots.iter().enumerate() {
+            for &j in &robots[a + 1..] {
+                let (p, q) = (&h.robots[i], &h.robots[j]);
+                pairs.push((p.x[n - 1] - q.x[n - 1]).hypot(p.y[n - 1] - q.y[n - 1]) - d0);
+            }
+        }
+    }
+    FormationMetrics {
+        settle_band_m: m.settle_band,
+        h0_m: h0,
+        d0_m: d0,
+        robots: out,
+        formation_error_m: rms(&ring) + rms(&pairs),
+    }
+}
+
+/// The metrics as a plain-text table.
+pub fn describe(m: &FormationMetrics) -> String {
+    let mut s = format!(
+        "  formation (h0 {:.2} m, d0 {:.2} m, band {:.2} m): error {:.2} m\n",
+        m.h0_m, m.d0_m, m.settle_band_m, m.formation_error_m
+    );
+    for r in &m.robots {
+        s += &format!(
+            "    {}: settled {}, overshoot {:.2} m, peak {:.2} m/s, min h {:.2} m, final h {:.2} m{}\n",
+            r.name,
+            r.settling_s
+                .map_or("never".to_string(), |t| format!("at {t:.1} s")),
+            r.overshoot_m,
+            r.peak_speed_mps,
+            r.min_h_m,
+            r.final_h_m,
+            r.min_robot_distance_m
+                .map_or(String::new(), |d| format!(", closest robot {d:.2} m"))
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::RobotHistory;
+    use crate::scenario::{LeaderSpec, PidSpec, WellSpec};
+
+    fn spec() -> FormationSpec {
+        let well = |rest| WellSpec {
+            gain: 1.0,
+            rest,
+            range: 200.0,
+        };
+        let pid = PidSpec {
+            kp: 1.0,
+            ki: 0.0,
+            kd: 0.0,
+        };
+        FormationSpec {
+            leader: vec![LeaderSpec {
+                path: vec![[0.0, 0.0]],
+                speed: 0.0,
+            }],
+            leader_well: well(10.0),
+            pair_well: well(5.0),
+            dissipation_gain: 0.0,
+            dissipation_n: 1.0,
+            dissipation_m: 1.0,
+            torque_per_force: 0.1,
+            max_side_torque: 1.0,
+            steering: pid,
+            reverse_angle_deg: 100.0,
+            obstacle_potential: None,
+            slip_control: false,
+            slip_pid: pid,
+            set_point_fraction: 0.9,
+        }
+    }
+
+    #[test]
+    fn settling_overshoot_and_formation_error_follow_their_definitions() {
+        // Robot a runs in along x: h = 30, 20, 12, 8 (2 m past h0), 9.5,
+        // 10.4, 10.2 -> settles at the sample after the last one outside
+        // 10 +- 1 (h = 8 at t = 3): t = 4. Robot b stays at h = 25: never.
+        let xs = [30.0, 20.0, 12.0, 8.0, 9.5, 10.4, 10.2];
+        let h = History {
+            t: (0..7).map(|i| i as f64).collect(),
+            robots: vec![
+                RobotHistory {
+                    name: "a".into(),
+                    x: xs.to_vec(),
+                    y: vec![0.0; 7],
+                    speed: vec![1.0, 9.0, 3.0, 0.5, 0.2, 0.1, 0.0],
+                    ..Default::default()
+                },
+                RobotHistory {
+                    name: "b".into(),
+                    x: vec![0.0; 7],
+                    y: vec![25.0; 7],
+                    speed: vec![0.0; 7],
+                    ..Default::default()
+                },
+            ],
+        };
+        let m = score(&h, &spec(), &MetricsSpec::default(), &[0, 1]);
+        let a = &m.robots[0];
+        assert_eq!(a.settling_s, Some(4.0));
+        assert!((a.overshoot_m - 2.0).abs() < 1e-12);
+        assert_eq!(a.peak_speed_mps, 9.0);
+        assert_eq!(m.robots[1].settling_s, None);
+        assert_eq!(m.robots[1].overshoot_m, 0.0);
+        // Closest approach: sample 3, (8, 0) to (0, 25).
+        assert!((a.min_robot_distance_m.unwrap() - 8f64.hypot(25.0)).abs() < 1e-9);
+        // End: h = 10.2 and 25 -> RMS(0.2, 15); pair distance 10.2 ~ 25 vs d0 5.
+        let ring = ((0.2f64.powi(2) + 15f64.powi(2)) / 2.0).sqrt();
+        let pair = 10.2f64.hypot(25.0) - 5.0;
+        assert!((m.formation_error_m - ring - pair).abs() < 1e-9);
+    }
+}

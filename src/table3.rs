@@ -1,0 +1,223 @@
+//! `terrasim table3`: runs the Fig. 9/10 scenarios (three robots, high and
+//! low adhesion, slip control off and on) and sets their metrics beside the
+//! paper's Table III as decoded in `../shared/paper/NOTES.md`.
+
+use std::path::{Path, PathBuf};
+
+use crate::cli::{RunError, RunOptions};
+use crate::metrics::{FormationMetrics, RobotMetrics};
+use crate::scenario::Scenario;
+
+/// The four scenarios, as (file stem, adhesion, slip control).
+pub const SCENARIOS: [(&str, &str, bool); 4] = [
+    ("fig9_off", "high", false),
+    ("fig9_on", "high", true),
+    ("fig10_off", "low", false),
+    ("fig10_on", "low", true),
+];
+
+/// The decoded Table III: (adhesion, role, settle off/on s, peak off/on
+/// m/s, overshoot off/on m); `None` is an empty cell, and a settling time
+/// of `f64::INFINITY` is the paper's "fails".
+pub const PAPER: [(&str, &str, [Option<f64>; 6]); 4] = [
+    (
+        "high",
+        "flanking",
+        [Some(32.0), Some(19.0), Some(10.0), Some(10.0), None, None],
+    ),
+    (
+        "high",
+        "centre",
+        [
+            Some(18.0),
+            Some(16.0),
+            Some(11.2),
+            Some(11.2),
+            Some(8.8),
+            Some(5.0),
+        ],
+    ),
+    (
+        "low",
+        "flanking",
+        [
+            Some(f64::INFINITY),
+            Some(22.0),
+            None,
+            Some(8.3),
+            None,
+            Some(4.5),
+        ],
+    ),
+    (
+        "low",
+        "centre",
+        [
+            Some(32.0),
+            Some(18.0),
+            Some(8.5),
+            Some(10.8),
+            Some(15.7),
+            Some(12.5),
+        ],
+    ),
+];
+
+/// NOTES.md's caveat, printed with the table.
+pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded in NOTES.md from a scrambled OCR (the most plausible reading, not a certain one); treat them as targets of magnitude. \"fails\": the robots never arrive; \"-\": an empty cell.";
+
+/// One row of our table: adhesion, robot, role, and the metrics with slip control off and on.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// "high" or "low".
+    pub adhesion: String,
+    /// Robot name.
+    pub robot: String,
+    /// "flanking" or "centre".
+    pub role: String,
+    /// Slip control off.
+    pub off: RobotMetrics,
+    /// Slip control on.
+    pub on: RobotMetrics,
+}
+
+/// Run the four scenarios from `scenarios` (a folder), writing each run's
+/// outputs under `out/NAME/`; returns the rows (robot order of the files).
+pub fn run(scenarios: &Path, out: &Path, progress: bool) -> Result<Vec<Row>, RunError> {
+    let mut metrics: Vec<(&str, bool, FormationMetrics)> = Vec::new();
+    for (stem, adhesion, slip) in SCENARIOS {
+        let s = Scenario::load(&scenarios.join(format!("{stem}.toml")))?;
+        let opts = RunOptions {
+            out: out.join(stem),
+            mcap: false,
+            plots: true,
+            progress,
+            ..Default::default()
+        };
+        let summary = crate::cli::run(&s, &opts)?;
+        let m = summary.formation.ok_or_else(|| {
+            RunError::Scenario(crate::scenario::ScenarioError::Field {
+                file: s.file.clone(),
+                field: "formation".into(),
+                expected: "a [formation] table (table3 scores formation runs)".into(),
+            })
+        })?;
+        metrics.push((adhesion, slip, m));
+    }
+    let mut rows = Vec::new();
+    for adhesion in ["high", "low"] {
+        let pick = |slip: bool| {
+            metrics
+                .iter()
+                .find(|(a, s, _)| *a == adhesion && *s == slip)
+                .map(|x| &x.2)
+                .expect("all four ran")
+        };
+        let (off, on) = (pick(false), pick(true));
+        for (k, r) in off.robots.iter().enumerate() {
+            rows.push(Row {
+                adhesion: adhesion.into(),
+                robot: r.name.clone(),
+                role: if r.name == "centre" {
+                    "centre"
+                } else {
+                    "flanking"
+                }
+                .into(),
+                off: r.clone(),
+                on: on.robots.get(k).cloned().unwrap_or_default(),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+fn cell(v: Option<f64>, prec: usize) -> String {
+    match v {
+        Some(x) if x.is_infinite() => "fails".into(),
+        Some(x) => format!("{x:.prec$}"),
+        None => "-".into(),
+    }
+}
+
+fn ours(r: &RobotMetrics) -> [String; 3] {
+    [
+        r.settling_s.map_or("never".into(), |t| format!("{t:.1}")),
+        format!("{:.1}", r.peak_speed_mps),
+        format!("{:.1}", r.overshoot_m),
+    ]
+}
+
+/// Header of the table (Markdown and CSV share it).
+pub const HEADER: [&str; 15] = [
+    "adhesion",
+    "robot",
+    "role",
+    "settle off (s)",
+    "paper",
+    "settle on (s)",
+    "paper",
+    "peak off (m/s)",
+    "paper",
+    "peak on (m/s)",
+    "paper",
+    "overshoot off (m)",
+    "paper",
+    "overshoot on (m)",
+    "paper",
+];
+
+/// The table's cells, one row per robot and run pair.
+pub fn cells(rows: &[Row]) -> Vec<Vec<String>> {
+    rows.iter()
+        .map(|r| {
+            let paper = PAPER
+                .iter()
+                .find(|p| p.0 == r.adhesion && p.1 == r.role)
+                .map(|p| p.2)
+                .unwrap_or([None; 6]);
+            let (o, n) = (ours(&r.off), ours(&r.on));
+            let mut c = vec![r.adhesion.clone(), r.robot.clone(), r.role.clone()];
+            for (i, prec) in [(0, 0), (1, 1), (2, 1)] {
+                c.push(o[i].clone());
+                c.push(cell(paper[2 * i], prec));
+                c.push(n[i].clone());
+                c.push(cell(paper[2 * i + 1], prec));
+            }
+            c
+        })
+        .collect()
+}
+
+/// Markdown table with the caveat.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut s = format!("| {} |\n|", HEADER.join(" | "));
+    s += &"---|".repeat(HEADER.len());
+    s.push('\n');
+    for c in cells(rows) {
+        s += &format!("| {} |\n", c.join(" | "));
+    }
+    s + "\n" + CAVEAT + "\n"
+}
+
+/// CSV (no caveat line, so it loads as a plain table).
+pub fn csv(rows: &[Row]) -> String {
+    let mut s = HEADER.join(",") + "\n";
+    for c in cells(rows) {
+        s += &(c.join(",") + "\n");
+    }
+    s
+}
+
+/// Write `table3.md` and `table3.csv` into `out`; returns their paths.
+pub fn write(rows: &[Row], out: &Path) -> Result<[PathBuf; 2], RunError> {
+    let md = out.join("table3.md");
+    let cv = out.join("table3.csv");
+    for (p, text) in [(&md, markdown(rows)), (&cv, csv(rows))] {
+        std::fs::write(p, text).map_err(|source| RunError::Io {
+            file: p.clone(),
+            source,
+        })?;
+    }
+    Ok([md, cv])
+}

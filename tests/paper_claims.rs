@@ -1,0 +1,153 @@
+//! Regression tests of the paper's claims (Ray et al. 2006, Figs 4, 5, 9,
+//! 10 and Table III, as restated in NOTES.md), on the bundled scenarios run
+//! in the full 3D simulation. Each threshold says why it is what it is.
+
+mod common;
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use terrasim::cli::{RunOptions, run};
+use terrasim::metrics::FormationMetrics;
+use terrasim::scenario::Scenario;
+
+const RUNS: [&str; 10] = [
+    "fig4_high",
+    "fig4_low",
+    "fig5_high",
+    "fig5_low",
+    "fig9_off",
+    "fig9_on",
+    "fig10_off",
+    "fig10_on",
+    "formation_obstacles",
+    "formation_bumps",
+];
+
+/// Every run once per test binary (the tests share them).
+fn metrics(name: &str) -> &'static FormationMetrics {
+    static ALL: OnceLock<HashMap<&'static str, FormationMetrics>> = OnceLock::new();
+    let all = ALL.get_or_init(|| {
+        std::thread::scope(|sc| {
+            let jobs: Vec<_> = RUNS
+                .iter()
+                .map(|&n| {
+                    sc.spawn(move || {
+                        let s =
+                            Scenario::load(&common::repo(&format!("scenarios/{n}.toml"))).unwrap();
+                        let out = std::env::temp_dir().join(format!("terrasim_claims_{n}"));
+                        let opts = RunOptions {
+                            out,
+                            ..Default::default()
+                        };
+                        let m = run(&s, &opts)
+                            .unwrap_or_else(|e| panic!("{n}: {e}"))
+                            .formation
+                            .expect("a formation run");
+                        (n, m)
+                    })
+                })
+                .collect();
+            jobs.into_iter().map(|j| j.join().unwrap()).collect()
+        })
+    });
+    &all[name]
+}
+
+fn single(name: &str) -> &'static terrasim::metrics::RobotMetrics {
+    &metrics(name).robots[0]
+}
+
+#[test]
+fn fig4_low_adhesion_overshoots_far_more_than_high() {
+    // Fig. 4: the gains tuned on high adhesion are well damped there and
+    // overshoot by ~10 m on low adhesion. Thresholds: at least 1.5x (the
+    // controller issue's reading of "much more"), and 5-15 m, the paper's
+    // ~10 m within a factor of 2 (our robot_wet is a calibration, not the
+    // paper's unknown tyre data).
+    let (hi, lo) = (single("fig4_high"), single("fig4_low"));
+    assert!(
+        lo.overshoot_m >= 1.5 * hi.overshoot_m,
+        "low {lo:?} vs high {hi:?}"
+    );
+    assert!((5.0..=15.0).contains(&lo.overshoot_m), "{lo:?}");
+    assert!(
+        lo.settling_s.unwrap() > hi.settling_s.unwrap(),
+        "longer settling on low adhesion"
+    );
+}
+
+#[test]
+fn fig5_slip_control_cuts_the_low_adhesion_overshoot_and_leaves_high_alone() {
+    // Fig. 5: slip control roughly halves the low-adhesion overshoot
+    // (threshold 0.6x: "halved" with a margin for the reading of the figure)
+    // and leaves the high-adhesion maneuver as it was: settling time and
+    // peak speed within 10 %, overshoot within 0.1 h0 (a relative 10 % of a
+    // sub-metre overshoot is below what the 50 Hz record resolves).
+    let (off, on) = (single("fig4_low"), single("fig5_low"));
+    assert!(
+        on.overshoot_m <= 0.6 * off.overshoot_m,
+        "on {on:?} vs off {off:?}"
+    );
+    let (a, b) = (single("fig4_high"), single("fig5_high"));
+    let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-9);
+    assert!(
+        rel(a.settling_s.unwrap(), b.settling_s.unwrap()) < 0.1,
+        "{a:?} {b:?}"
+    );
+    assert!(rel(a.peak_speed_mps, b.peak_speed_mps) < 0.1, "{a:?} {b:?}");
+    assert!(
+        (a.overshoot_m - b.overshoot_m).abs() < 0.1 * metrics("fig4_high").h0_m,
+        "{a:?} {b:?}"
+    );
+    // "The maneuver takes ~15 s on either surface": both settle within 20 s.
+    for n in ["fig5_high", "fig5_low"] {
+        assert!(single(n).settling_s.unwrap() < 20.0, "{n}: {:?}", single(n));
+    }
+}
+
+#[test]
+fn high_adhesion_peak_speeds_are_the_papers_8_to_12_m_s() {
+    // Fig. 4 and Table III: ~10-11.2 m/s peaks on high adhesion (the robot's
+    // measured top speed is 10-12 m/s).
+    for n in ["fig4_high", "fig5_high", "fig9_off", "fig9_on"] {
+        for r in &metrics(n).robots {
+            assert!((8.0..=12.0).contains(&r.peak_speed_mps), "{n}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn with_slip_control_all_three_robots_settle_on_low_adhesion() {
+    // Fig. 10 / Table III: with slip control every robot keeps directional
+    // control and reaches the well.
+    for r in &metrics("fig10_on").robots {
+        assert!(r.settling_s.is_some(), "{r:?}");
+    }
+    // Table III: slip control improves the centre robot's overshoot on low
+    // adhesion (15.7 -> 12.5 m in the paper).
+    let centre = |n: &str| {
+        metrics(n)
+            .robots
+            .iter()
+            .find(|r| r.name == "centre")
+            .unwrap()
+            .overshoot_m
+    };
+    assert!(centre("fig10_on") < centre("fig10_off"));
+}
+
+#[test]
+fn no_two_robots_touch_in_any_formation_scenario() {
+    // Two robots touch only if their roots come within twice the robot's
+    // bounding radius (~0.38 m: half the 0.44 m track plus half a tyre
+    // width, by half the wheelbase plus a wheel radius); 1 m leaves room for
+    // the 50 Hz record missing the closest instant (0.2 m at 10 m/s).
+    for n in RUNS {
+        for r in &metrics(n).robots {
+            if let Some(d) = r.min_robot_distance_m {
+                assert!(d > 1.0, "{n}: {r:?}");
+            }
+        }
+    }
+}
