@@ -157,6 +157,8 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
         formation: None,
         disturbance: vec![],
         metrics: Default::default(),
+        sensors: Default::default(),
+        estimator: None,
         file: repo.join("bench.toml"),
     }
 }

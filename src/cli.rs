@@ -184,6 +184,7 @@ pub fn run_with_history(
     });
     if opts.plots {
         crate::plot::run_plots(&history, &s.name, &opts.out)?;
+        crate::plot::estimation_plots(&history, &s.name, &opts.out)?;
         if let (Some(f), Some(m)) = (&s.formation, &formation) {
             let obstacles: Vec<_> = s.obstacle.iter().map(|o| o.footprint()).collect();
             crate::plot::formation_plots(&history, f, m, &obstacles, &s.name, &opts.out)?;

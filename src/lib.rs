@@ -6,6 +6,7 @@
 //! (x forward, y left, z up). See `DESIGN.md` of the project for the data flow.
 
 pub mod bench;
+pub mod calibrate;
 pub mod cli;
 pub mod compare;
 pub mod contact;

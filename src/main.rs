@@ -120,6 +120,13 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Compute the estimator's constant gain: run the scenario's
+    /// [estimator].calibration maneuver, iterate the filter covariance along
+    /// it until the gain settles, and write the gain file the scenario names.
+    Gain {
+        /// Scenario file.
+        scenario: PathBuf,
+    },
     /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
     Check {
         /// File to check.
@@ -409,6 +416,26 @@ fn main() -> anyhow::Result<()> {
             print!("{}", terrasim::compare::describe(&v));
             terrasim::compare::plot(&v, &s.name, &out)?;
             println!("outputs in {}", out.display());
+        }
+        Cmd::Gain { scenario } => {
+            let s = Scenario::load(&scenario)?;
+            let (g, path) = terrasim::calibrate::calibrate(&s)
+                .with_context(|| format!("calibrating {}", scenario.display()))?;
+            println!(
+                "{}: {:?} formulation, order {}, {} states, {} samples, last change {:.2e} ({}), gain written to {}",
+                s.name,
+                g.formulation,
+                g.order,
+                g.states.len(),
+                g.samples,
+                g.final_change,
+                if g.converged {
+                    "converged"
+                } else {
+                    "maneuver ended first"
+                },
+                path.display()
+            );
         }
         Cmd::Check { file } => match cli::check(&file)? {
             Checked::Robot(d) => println!(

@@ -379,6 +379,98 @@ pub fn formation_plots(
     Ok(out)
 }
 
+/// For every robot with an estimator: `estimation_NAME.{png,svg}` (speed,
+/// yaw rate, front-left slip, slip angle and force, front lateral force:
+/// estimate against truth over time) and `force_slip_NAME.{png,svg}` (each
+/// driven wheel's force against its slip, estimated and true traces).
+pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut out = Vec::new();
+    for r in h.robots.iter().filter(|r| !r.estimate.is_empty()) {
+        let t = &h.t[h.t.len() - r.estimate.len()..];
+        let pair = |name: &str, f: &dyn Fn(&crate::sim::PlanarSample) -> f64| -> Vec<Curve> {
+            vec![
+                (
+                    format!("{name} true"),
+                    t.iter()
+                        .zip(&r.estimate)
+                        .map(|(&t, s)| (t, f(&s.0)))
+                        .collect(),
+                ),
+                (
+                    format!("{name} estimated"),
+                    t.iter()
+                        .zip(&r.estimate)
+                        .map(|(&t, s)| (t, f(&s.1)))
+                        .collect(),
+                ),
+            ]
+        };
+        let p = |a: &str, b: &str, c: Vec<Curve>| {
+            (a.to_string(), "t (s)".to_string(), b.to_string(), c)
+        };
+        let panels = vec![
+            p("forward speed", "u (m/s)", pair("u", &|s| s.u)),
+            p("yaw rate", "r (rad/s)", pair("r", &|s| s.r)),
+            p("wheel 0 slip", "slip (-)", pair("slip", &|s| s.slip[0])),
+            p(
+                "wheel 0 slip angle",
+                "slip angle (rad)",
+                pair("alpha", &|s| s.slip_angle[0]),
+            ),
+            p(
+                "wheel 0 force",
+                "Fx (N) / Tr (N m)",
+                pair("force", &|s| s.force[0]),
+            ),
+            p(
+                "front axle lateral force",
+                "Fy (N)",
+                pair("Fy front", &|s| s.lateral[0]),
+            ),
+        ];
+        out.extend(curve_plots(
+            dir,
+            &format!("estimation_{}", r.name),
+            &format!("{title}: {} estimated vs true", r.name),
+            &panels,
+        )?);
+        let nw = r.estimate[0].0.slip.len();
+        let traces: Vec<_> = (0..nw)
+            .map(|k| {
+                let name = r
+                    .wheels
+                    .get(k)
+                    .map_or(format!("wheel {k}"), |w| w.name.clone());
+                let trace = |est: bool| -> Vec<(f64, f64)> {
+                    r.estimate
+                        .iter()
+                        .map(|s| {
+                            let v = if est { &s.1 } else { &s.0 };
+                            (v.slip[k], v.force[k])
+                        })
+                        .collect()
+                };
+                (
+                    name.clone(),
+                    "slip (-)".to_string(),
+                    "Fx (N) / Tr (N m)".to_string(),
+                    vec![
+                        ("true".to_string(), trace(false)),
+                        ("estimated".to_string(), trace(true)),
+                    ],
+                )
+            })
+            .collect();
+        out.extend(curve_plots(
+            dir,
+            &format!("force_slip_{}", r.name),
+            &format!("{title}: {} force-slip traces", r.name),
+            &traces,
+        )?);
+    }
+    Ok(out)
+}
+
 /// One curve: name and (x, y) points.
 pub type Curve = (String, Vec<(f64, f64)>);
 

@@ -131,6 +131,8 @@ pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
         formation: None,
         disturbance: vec![],
         metrics: Default::default(),
+        sensors: Default::default(),
+        estimator: None,
         file: Path::new("rig.toml").to_path_buf(),
     };
     let mut w = World::build(&s)?;

@@ -88,6 +88,12 @@ pub struct Scenario {
     /// How formation runs are scored (`[metrics]`; defaults documented in the README).
     #[serde(default)]
     pub metrics: MetricsSpec,
+    /// Sensor models (`[sensors]`; defaults: the paper's Table II).
+    #[serde(default)]
+    pub sensors: crate::sensors::SensorSpec,
+    /// The constant-gain EKBF on every robot (`[estimator]`; none: no estimation).
+    #[serde(default)]
+    pub estimator: Option<EstimatorSpec>,
     /// File this was read from (not part of the TOML).
     #[serde(skip)]
     pub file: PathBuf,
@@ -218,6 +224,56 @@ impl Default for MetricsSpec {
             settle_band: default_settle_band(),
         }
     }
+}
+
+/// What the controllers observe.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Feed {
+    /// The true state.
+    #[default]
+    Truth,
+    /// The EKBF's estimates (speed, yaw rate, slips) with GPS-corrected dead
+    /// reckoning for position and heading.
+    Ekbf,
+}
+
+/// The calibration maneuver a gain is computed on.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationSpec {
+    /// Drive of every robot during calibration (e.g. constant torque).
+    pub drive: DriveSpec,
+    /// Length, s.
+    pub duration: f64,
+}
+
+/// The `[estimator]` table: the constant-gain EKBF on every robot.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EstimatorSpec {
+    /// Force states: "hard" or "deformable".
+    pub formulation: crate::estimate::Formulation,
+    /// Random-walk order, 1 or 2.
+    pub order: usize,
+    /// Gain file, relative to the scenario (written by `terrasim gain`).
+    pub gain: PathBuf,
+    /// Process-noise densities of u, v, r and each wheel speed
+    /// [(m/s)^2/s, (m/s)^2/s, (rad/s)^2/s, (rad/s)^2/s].
+    pub q_motion: [f64; 4],
+    /// Density of each force state's random walk, N^2/s (first order) or
+    /// N^2/s^3 (second order).
+    pub q_force: f64,
+    /// Density of each resistive-torque state (deformable), (N m)^2/s or /s^3.
+    #[serde(default)]
+    pub q_torque: f64,
+    /// Relative gain change per GPS period that counts as converged.
+    pub tolerance: f64,
+    /// The maneuver the gain is computed on.
+    pub calibration: CalibrationSpec,
+    /// What the formation controllers observe (default "truth").
+    #[serde(default)]
+    pub feed: Feed,
 }
 
 /// A real or virtual leader (`[[formation.leader]]`).
@@ -397,6 +453,18 @@ impl Scenario {
     /// Number of physics ticks between records.
     pub fn record_every(&self) -> u64 {
         ((1.0 / self.record.rate_hz) / self.dt).round().max(1.0) as u64
+    }
+
+    /// Ticks between sensor samples.
+    pub fn sensor_every(&self) -> u64 {
+        (1.0 / (self.sensors.rate_hz * self.dt)).round().max(1.0) as u64
+    }
+
+    /// Sensor samples between GPS fixes.
+    pub fn gps_every(&self) -> usize {
+        (self.sensors.rate_hz / self.sensors.gps_rate_hz)
+            .round()
+            .max(1.0) as usize
     }
 
     /// Number of physics ticks between control ticks.
@@ -680,6 +748,61 @@ impl Scenario {
                         ));
                     }
                 }
+            }
+        }
+        if let Some((field, expected)) = self.sensors.problem() {
+            return Err(self.err(format!("sensors.{field}"), expected));
+        }
+        let sensor_ticks = 1.0 / (self.sensors.rate_hz * self.dt);
+        if (sensor_ticks - sensor_ticks.round()).abs() > 1e-6 || sensor_ticks.round() < 1.0 {
+            return Err(self.err(
+                "sensors.rate_hz",
+                format!(
+                    "a divisor of the physics rate {} Hz, got {}",
+                    1.0 / self.dt,
+                    self.sensors.rate_hz
+                ),
+            ));
+        }
+        if let Some(e) = &self.estimator {
+            if !(e.order == 1 || e.order == 2) {
+                return Err(self.err("estimator.order", format!("1 or 2, got {}", e.order)));
+            }
+            for (i, v) in e.q_motion.iter().enumerate() {
+                if !(v.is_finite() && *v >= 0.0) {
+                    return Err(self.err(
+                        format!("estimator.q_motion[{i}]"),
+                        format!("a density >= 0, got {v}"),
+                    ));
+                }
+            }
+            for (name, v) in [
+                ("q_force", e.q_force),
+                ("q_torque", e.q_torque),
+                ("tolerance", e.tolerance),
+                ("calibration.duration", e.calibration.duration),
+            ] {
+                let ok = v.is_finite()
+                    && if name == "q_torque" {
+                        v >= 0.0
+                    } else {
+                        v > 0.0
+                    };
+                if !ok {
+                    return Err(self.err(
+                        format!("estimator.{name}"),
+                        format!("a positive number, got {v}"),
+                    ));
+                }
+            }
+            if e.formulation == crate::estimate::Formulation::Deformable && e.q_torque <= 0.0 {
+                return Err(self.err(
+                    "estimator.q_torque",
+                    "a positive density for the deformable formulation's torque states",
+                ));
+            }
+            if self.sensors.rate_hz / self.sensors.gps_rate_hz < 1.0 {
+                return Err(self.err("sensors.gps_rate_hz", "a GPS rate <= the sensor rate"));
             }
         }
         if !(self.metrics.settle_band.is_finite() && self.metrics.settle_band > 0.0) {

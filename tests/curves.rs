@@ -29,7 +29,7 @@ fn fig3_curves_are_written_and_carry_the_model_values() {
         );
     }
     // Peak of robot_dry's Fx in the CSV = Burckhardt closed form mu* W
-    // (mu* = 0.556028 at slip 0.3564), to the 0.01 slip sampling of the CSV.
+    // (mu* = 0.329886 at slip 0.3563), to the 0.01 slip sampling of the CSV.
     let csv = std::fs::read_to_string(out.join("hard_fx_vs_slip.csv")).unwrap();
     let peak = csv
         .lines()
@@ -37,7 +37,7 @@ fn fig3_curves_are_written_and_carry_the_model_values() {
         .filter(|l| l.starts_with("robot_dry,"))
         .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
-    assert!((peak - 0.556028 * load).abs() < 1e-3 * load, "{peak}");
+    assert!((peak - 0.329886 * load).abs() < 1e-3 * load, "{peak}");
     // Soil CSV: lean clay's drawbar pull at slip 1 is its calibration target.
     let csv = std::fs::read_to_string(out.join("soil_dp_vs_slip.csv")).unwrap();
     let last = csv

@@ -234,8 +234,9 @@ fn max_err(a: &[f64], b: &[f64]) -> (f64, f64) {
 
 #[test]
 fn straight_run_matches_the_planar_reference() {
-    // 0.6 N m per wheel: a strong launch (slip ~0.05) well inside robot_dry's peak.
-    let torque = [0.6; 4];
+    // 0.4 N m per wheel: a strong launch inside robot_dry's peak (0.6 N m
+    // transmittable per wheel at the static load).
+    let torque = [0.4; 4];
     let reference = Planar::new(torque).run(5.0, 1e-4, 10);
     let sim = run_3d(torque, 5.0, 1e-3);
     assert_eq!(reference.len(), sim.len());
@@ -253,8 +254,8 @@ fn straight_run_matches_the_planar_reference() {
 
 #[test]
 fn steady_torque_split_turn_matches_the_planar_reference_yaw_rate() {
-    // Left 0.3, right 0.6 N m per wheel: the robot turns left (counter-clockwise).
-    let torque = [0.3, 0.6, 0.3, 0.6];
+    // Left 0.2, right 0.4 N m per wheel: the robot turns left (counter-clockwise).
+    let torque = [0.2, 0.4, 0.2, 0.4];
     let reference = Planar::new(torque).run(5.0, 1e-4, 10);
     let sim = run_3d(torque, 5.0, 1e-3);
     let a: Vec<f64> = sim.iter().map(|x| x[2]).collect();

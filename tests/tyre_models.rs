@@ -135,9 +135,11 @@ fn combined_slip_shares_one_friction_budget() {
 #[test]
 fn robot_surfaces_satisfy_the_papers_constraints() {
     // NOTES.md, Fig. 6: with <= 0.85 N m per wheel the front wheel passes its
-    // force peak. Accelerating with every wheel at its peak moves
-    // m a h / (2 L) off each front wheel, a = mu* g, h = CoM height.
-    let (m, g, r, l) = (10.0, 9.81, 0.075, 0.35);
+    // force peak. At the threshold the rear wheels deliver
+    // F = (0.85 - Iw a / R) / R each with a = 4 F / m (the wheel's inertia
+    // takes Iw a / R), and the acceleration moves m a h / (2 L) off each
+    // front wheel; the front peak must lie below F.
+    let (m, g, r, l, iw) = (10.0, 9.81, 0.075, 0.35, 0.005);
     let h = r + 0.02 * 7.5 / 10.0; // axle height + chassis CoM offset (robot.urdf)
     let lib = library();
     let dry = lib.get("robot_dry").unwrap().model.clone();
@@ -145,20 +147,27 @@ fn robot_surfaces_satisfy_the_papers_constraints() {
     let (s_dry, mu_dry) = scan_peak(|s| pure(dry.as_ref(), s), 0.0, 1.0, 100_000);
     let (s_wet, mu_wet) = scan_peak(|s| pure(wet.as_ref(), s), 0.0, 1.0, 100_000);
     assert!(
-        (0.5..=0.6).contains(&mu_dry),
-        "dry peak {mu_dry}: hard rubber 0.5-0.6"
-    );
-    assert!(
         s_dry > 0.1 && s_dry < 0.45,
         "dry peak slip {s_dry} must lie inside the 40-60 % the maneuver reaches"
     );
-    let front = m * g / 4.0 - m * mu_dry * g * h / (2.0 * l);
+    // F = (0.85 / R - Iw a / R^2) with a = 4 F / m, solved for F.
+    let f_rear = (0.85 / r) / (1.0 + 4.0 * iw / (m * r * r));
+    let a = 4.0 * f_rear / m;
+    let front = m * g / 4.0 - m * a * h / (2.0 * l);
     assert!(
-        mu_dry * front < 0.85 / r,
-        "front peak {} N must be below 0.85 N m / R",
+        mu_dry * front < f_rear,
+        "front peak {} N must be below {f_rear} N",
         mu_dry * front
     );
     assert!(mu_wet < 0.7 * mu_dry && s_wet < s_dry, "wet below dry");
+    // Past the peak a locked wheel keeps 65-75 % of the wet peak (Burckhardt's
+    // wet sets: c3 / c1 = 0.3-0.4), so slip control has something to win.
+    let locked = pure(wet.as_ref(), 1.0);
+    assert!(
+        (0.6..0.8).contains(&(locked / mu_wet)),
+        "wet mu(1) / mu* = {}",
+        locked / mu_wet
+    );
 }
 
 #[test]

@@ -4,6 +4,7 @@
 //! The gain comes from `gain::compute` along a calibration maneuver and is
 //! stored in a gain file ([`GainFile`]) that scenarios reference.
 
+pub mod characteristic;
 pub mod gain;
 pub mod model;
 
@@ -12,6 +13,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+pub use characteristic::Characteristic;
 pub use gain::{FilterModel, GainResult, Noise};
 pub use model::{Formulation, Model, PlanarParams};
 

@@ -36,6 +36,8 @@ pub struct RobotHistory {
     pub pivot: Vec<f64>,
     /// Wheels.
     pub wheels: Vec<WheelHistory>,
+    /// With an estimator: (truth, estimate) of the filtered quantities per sample.
+    pub estimate: Vec<(crate::sim::PlanarSample, crate::sim::PlanarSample)>,
 }
 
 /// All robots' series on a shared time base.
@@ -82,6 +84,12 @@ impl History {
             h.speed.push(b.speed);
             h.yaw_rate.push(b.yaw_rate);
             h.pivot.push(b.pivot.first().copied().unwrap_or(0.0));
+            if let (Some(t), Some(e)) = (
+                w.true_planar(k),
+                w.estimators[k].as_ref().and_then(|e| e.estimate()),
+            ) {
+                h.estimate.push((t, e));
+            }
             for (wh, ws) in h.wheels.iter_mut().zip(&w.robots[k].wheels) {
                 wh.slip.push(ws.out.slip);
                 wh.fx.push(ws.out.fx);

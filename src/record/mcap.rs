@@ -36,6 +36,15 @@ pub struct RecordError {
     pub message: String,
 }
 
+const ESTIMATE_SCHEMA: &str = r#"{"title":"terrasim.PlanarEstimate","type":"object","properties":{
+"u":{"type":"number","description":"forward speed, heading frame, m/s"},
+"v":{"type":"number","description":"lateral speed, m/s"},
+"r":{"type":"number","description":"yaw rate, rad/s"},
+"slip":{"type":"array","items":{"type":"number"},"description":"slip ratio per driven wheel"},
+"slip_angle":{"type":"array","items":{"type":"number"},"description":"slip angle per driven wheel, rad"},
+"force":{"type":"array","items":{"type":"number"},"description":"per driven wheel: Fx (N, hard formulation) or resistive torque (N m, deformable)"},
+"lateral":{"type":"array","items":{"type":"number"},"description":"lateral force [front axle, rear axle], N"}}}"#;
+
 const WHEEL_SCHEMA: &str = r#"{"title":"terrasim.WheelState","type":"object","properties":{
 "slip":{"type":"number","description":"slip ratio (wR-v)/max(|wR|,|v|)"},
 "slip_angle":{"type":"number","description":"rad"},
@@ -73,6 +82,8 @@ struct WheelMsg<'a> {
 struct RobotChannels {
     state: Arc<RawChannel>,
     wheels: Vec<Arc<RawChannel>>,
+    /// (estimate, truth) of the filtered quantities, robots with an estimator.
+    estimate: Option<(Arc<RawChannel>, Arc<RawChannel>)>,
 }
 
 /// Writes one run's MCAP.
@@ -150,7 +161,23 @@ impl McapRecorder {
                 .map_err(|e| err(e.to_string()))
         };
         let mut robots = Vec::new();
-        for r in &w.robots {
+        for (k, r) in w.robots.iter().enumerate() {
+            let estimate = if w.estimators[k].is_some() {
+                Some((
+                    raw(
+                        format!("/{}/estimate", r.name),
+                        "terrasim.PlanarEstimate",
+                        ESTIMATE_SCHEMA,
+                    )?,
+                    raw(
+                        format!("/{}/estimate_truth", r.name),
+                        "terrasim.PlanarEstimate",
+                        ESTIMATE_SCHEMA,
+                    )?,
+                ))
+            } else {
+                None
+            };
             let state = raw(
                 format!("/{}/state", r.name),
                 "terrasim.BodyState",
@@ -168,7 +195,11 @@ impl McapRecorder {
                     )
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            robots.push(RobotChannels { state, wheels });
+            robots.push(RobotChannels {
+                state,
+                wheels,
+                estimate,
+            });
         }
         scene.log_with_time(&scene_update(w), 0u64);
         let mut transforms = Vec::new();
@@ -223,6 +254,18 @@ impl McapRecorder {
             serde_json::to_writer(&mut self.buf, &BodyState::of(w, k))
                 .map_err(|e| record_err(&self.file, e))?;
             self.robots[k].state.log_with_meta(&self.buf, meta);
+            if let (Some((est, tru)), Some(t), Some(e)) = (
+                &self.robots[k].estimate,
+                w.true_planar(k),
+                w.estimators[k].as_ref().and_then(|e| e.estimate()),
+            ) {
+                for (ch, v) in [(est, &e), (tru, &t)] {
+                    self.buf.clear();
+                    serde_json::to_writer(&mut self.buf, v)
+                        .map_err(|e| record_err(&self.file, e))?;
+                    ch.log_with_meta(&self.buf, meta);
+                }
+            }
             for (ch, ws) in self.robots[k].wheels.iter().zip(&r.wheels) {
                 let o = &ws.out;
                 let m = WheelMsg {

@@ -2,6 +2,7 @@
 //! other. Per tick: wheel contact patches and tyre forces, drivetrain,
 //! then one rapier step.
 
+pub mod estimation;
 mod hooks;
 mod robot;
 
@@ -18,10 +19,13 @@ use crate::control::{
     Controller, Dissipation, FormationController, Leader, LogWell, Observation, Obstacle, Pid,
     PotentialField, SlipController, Steering,
 };
+use crate::estimate::{GainFile, Model};
 use crate::robot::{Frame, RobotDesc, UrdfError};
 use crate::scenario::{DriveSpec, ObstacleSpec, Scenario};
+use crate::sensors::{Sensors, Truth};
 use crate::terrain::{BlockMax, SurfaceMap, Terrain, TerrainError, heightfield_collider};
 use crate::tyre::{Soil, SoilLibrary, SoilWheel, SurfaceLibrary, SurfaceLibraryError, TyreModel};
+pub use estimation::{PlanarSample, RobotEstimator};
 
 /// Why a world could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
@@ -45,6 +49,9 @@ pub enum SimError {
         /// What was expected.
         expected: String,
     },
+    /// The estimator's gain file is missing or does not fit.
+    #[error(transparent)]
+    Gain(#[from] crate::estimate::GainError),
     /// The simulation blew up.
     #[error("simulation diverged at t = {time:.3} s (tick {tick}): robot `{robot}`: {what}")]
     Diverged {
@@ -135,6 +142,12 @@ pub struct World {
     controllers: Vec<Option<Box<dyn Controller + Send>>>,
     /// Slip set-point as a fraction of the peak slip.
     set_point_fraction: f64,
+    /// Sensors and filter of each robot (scenarios with an `[estimator]`).
+    pub estimators: Vec<Option<RobotEstimator>>,
+    /// Physics ticks per sensor sample.
+    pub sensor_every: u64,
+    /// What the formation controllers observe.
+    pub feed: crate::scenario::Feed,
 }
 
 /// Wall time spent in each stage of the tick (for the benchmark).
@@ -319,6 +332,38 @@ impl World {
                 _ => None,
             })
             .collect();
+        let estimators = match &s.estimator {
+            None => vec![None; robots.len()],
+            Some(e) => {
+                let mut v = Vec::new();
+                for (k, r) in robots.iter().enumerate() {
+                    let model = Model {
+                        p: estimation::planar_params(&r.desc),
+                        formulation: e.formulation,
+                        order: e.order,
+                    };
+                    let dt = 1.0 / s.sensors.rate_hz;
+                    let gain = GainFile::load(&s.resolve(&e.gain), &model, dt, s.gps_every())?;
+                    v.push(Some(RobotEstimator {
+                        sensors: Sensors::new(
+                            s.sensors,
+                            r.desc.wheels.len(),
+                            s.seed.wrapping_add(1000 + k as u64),
+                        ),
+                        filter: None,
+                        gains: gain.matrices(),
+                        model,
+                        wheels: (0..r.desc.wheels.len())
+                            .filter(|&i| r.desc.wheels[i].driven)
+                            .collect(),
+                        last: None,
+                        pose: ([0.0; 2], 0.0),
+                        dt,
+                    }));
+                }
+                v
+            }
+        };
         let block_max = BlockMax::new(&terrain.grid);
         let grid_copy = terrain.grid.clone();
         Ok(Self {
@@ -337,7 +382,66 @@ impl World {
             profile: StepProfile::default(),
             controllers,
             set_point_fraction: s.formation.as_ref().map_or(0.9, |f| f.set_point_fraction),
+            estimators,
+            sensor_every: s.sensor_every(),
+            feed: s.estimator.as_ref().map_or(Default::default(), |e| e.feed),
         })
+    }
+
+    /// The true state robot `k`'s sensors see (its root body).
+    pub fn truth(&self, k: usize) -> Truth {
+        let rb = &self.physics.bodies[self.robots[k].bodies[0]];
+        Truth {
+            time: self.time(),
+            position: robot::d(rb.center_of_mass()).to_array(),
+            rotation: estimation::rotation_rows(rb.rotation().as_dquat()),
+            velocity: robot::d(rb.linvel()).to_array(),
+            angular_velocity: robot::d(rb.angvel()).to_array(),
+            wheel_speed: self.robots[k].wheels.iter().map(|w| w.spin.omega).collect(),
+        }
+    }
+
+    /// The true values of what robot `k`'s filter estimates (None without a filter).
+    pub fn true_planar(&self, k: usize) -> Option<PlanarSample> {
+        let e = self.estimators[k].as_ref()?;
+        let r = &self.robots[k];
+        let (_, q) = self.root_pose(k);
+        let (yaw, _, _) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
+        let v = DQuat::from_rotation_z(-yaw) * self.robot_velocity(k);
+        let rb = &self.physics.bodies[r.bodies[0]];
+        let yaw_rate = robot::d(rb.angvel()).dot(q * DVec3::Z);
+        let deformable = e.model.formulation == crate::estimate::Formulation::Deformable;
+        let mut lateral = [0.0; 2];
+        for (i, &w) in e.wheels.iter().enumerate() {
+            let axle = usize::from(e.model.p.wheels[i][0] < 0.0);
+            lateral[axle] += r.wheels[w].out.fy;
+        }
+        let out = |f: &dyn Fn(&robot::WheelOutput) -> f64| -> Vec<f64> {
+            e.wheels.iter().map(|&w| f(&r.wheels[w].out)).collect()
+        };
+        Some(PlanarSample {
+            u: v.x,
+            v: v.y,
+            r: yaw_rate,
+            slip: out(&|o| o.slip),
+            slip_angle: out(&|o| o.slip_angle),
+            force: out(&|o| if deformable { o.resistive_torque } else { o.fx }),
+            lateral,
+        })
+    }
+
+    fn run_estimators(&mut self) {
+        for k in 0..self.robots.len() {
+            if self.estimators[k].is_none() {
+                continue;
+            }
+            let truth = self.truth(k);
+            let torques: Vec<f64> = self.robots[k].wheels.iter().map(|w| w.out.torque).collect();
+            self.estimators[k]
+                .as_mut()
+                .expect("checked")
+                .update(&truth, &torques);
+        }
     }
 
     /// Drive robot `k` with `controller` from now on: at every control tick it
@@ -406,6 +510,9 @@ impl World {
     pub fn step(&mut self) -> Result<(), SimError> {
         let t = self.time();
         let t0 = std::time::Instant::now();
+        if self.tick.is_multiple_of(self.sensor_every) {
+            self.run_estimators();
+        }
         let control = self.tick.is_multiple_of(self.control_every);
         if control {
             self.run_controllers(t);

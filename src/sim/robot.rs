@@ -37,6 +37,9 @@ pub struct WheelOutput {
     pub sinkage: f64,
     /// Motor torque, N m.
     pub torque: f64,
+    /// Torque the ground puts against the spin (tyre or soil, plus rolling
+    /// resistance), N m.
+    pub resistive_torque: f64,
     /// Spin rate, rad/s.
     pub omega: f64,
     /// Surface index under the wheel.
@@ -382,12 +385,13 @@ impl RobotSim {
             } else {
                 tyre.rolling_resistance * normal_load * wd.radius * (wr / tyre.rolling_speed).tanh()
             };
+            let resistive_torque = tf.resistive_torque + t_rr;
             let step = ws.spin.step(
                 cmd,
                 &self.motor,
                 wd.spin_inertia,
                 b_visc,
-                tf.resistive_torque + t_rr,
+                resistive_torque,
                 dt,
             );
             self.energy += (step.torque * ws.spin.omega).max(0.0) * dt;
@@ -410,6 +414,7 @@ impl RobotSim {
                 fz: normal_load,
                 sinkage,
                 torque: step.torque,
+                resistive_torque,
                 omega: ws.spin.omega,
                 surface: cp.surface,
                 point: cp.point.to_array(),

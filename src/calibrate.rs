@@ -1,0 +1,157 @@
+//! `terrasim gain`: run a scenario's calibration maneuver in the full
+//! simulation, feed the sensor samples of its first robot to the EKF
+//! covariance iteration (linearised at the filter's own estimate), and store
+//! the converged gain schedule where the scenario's `[estimator].gain` says.
+
+use std::path::PathBuf;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::cli::RunError;
+use crate::estimate::{Formulation, GainFile, Model, Noise, gain, measurement_vector};
+use crate::scenario::{Scenario, ScenarioError};
+use crate::sensors::Sensors;
+use crate::sim::World;
+use crate::sim::estimation::planar_params;
+
+/// Process-noise densities per state for a model and an `[estimator]` table:
+/// q_motion on u, v, r and every spin; on the forces q_force (q_torque for
+/// the deformable formulation's resistive torques), applied to the force
+/// itself (first order) or to its rate (second order, the forces getting a
+/// small fraction so the covariance stays well conditioned).
+pub fn process_noise(model: &Model, e: &crate::scenario::EstimatorSpec) -> Vec<f64> {
+    let nw = model.wheels();
+    let mut q = vec![e.q_motion[0], e.q_motion[1], e.q_motion[2]];
+    q.extend(std::iter::repeat_n(e.q_motion[3], nw));
+    let forces: Vec<f64> = match model.formulation {
+        Formulation::Hard => vec![e.q_force; nw + 2],
+        Formulation::Deformable => std::iter::repeat_n(e.q_torque, nw)
+            .chain(std::iter::repeat_n(e.q_force, 4))
+            .collect(),
+    };
+    if model.order == 1 {
+        q.extend(forces);
+    } else {
+        q.extend(forces.iter().map(|f| 1e-3 * f));
+        q.extend(forces);
+    }
+    q
+}
+
+/// Measurement variances [r, each wheel, ax, ay, V] from the sensor table.
+pub fn measurement_noise(s: &crate::sensors::SensorSpec, wheels: usize) -> Vec<f64> {
+    let mut r = vec![s.yaw_rate.variance];
+    r.extend(std::iter::repeat_n(s.wheel_speed.variance, wheels));
+    r.extend([s.accel.variance, s.accel.variance, s.ground_speed.variance]);
+    // A zero variance would make the innovation covariance singular.
+    r.iter().map(|v| v.max(1e-12)).collect()
+}
+
+/// Run the calibration and write the gain file; returns it and its path.
+pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
+    let field = |f: &str, e: &str| {
+        RunError::Scenario(ScenarioError::Field {
+            file: s.file.clone(),
+            field: f.into(),
+            expected: e.into(),
+        })
+    };
+    let e = s.estimator.clone().ok_or_else(|| {
+        field(
+            "estimator",
+            "an [estimator] table (its calibration maneuver and gain file)",
+        )
+    })?;
+    let mut c = s.clone();
+    c.estimator = None;
+    c.duration = e.calibration.duration;
+    for r in &mut c.robot {
+        r.drive = e.calibration.drive.clone();
+    }
+    let mut world = World::build(&c)?;
+    let desc = world.robots[0].desc.clone();
+    let model = Model {
+        p: planar_params(&desc),
+        formulation: e.formulation,
+        order: e.order,
+    };
+    let wheels: Vec<usize> = (0..desc.wheels.len())
+        .filter(|&i| desc.wheels[i].driven)
+        .collect();
+    let mut sensors = Sensors::new(s.sensors, desc.wheels.len(), s.seed.wrapping_add(1000));
+    let every = c.sensor_every();
+    let mut data = Vec::new();
+    for _ in 0..c.ticks() {
+        if world.tick.is_multiple_of(every) {
+            let m = sensors.measure(&world.truth(0));
+            let t: Vec<f64> = wheels
+                .iter()
+                .map(|&k| world.robots[0].wheels[k].out.torque)
+                .collect();
+            data.push((t, measurement_vector(&m, &wheels)));
+        }
+        world.step()?;
+    }
+    let n = model.n();
+    let x0 = data.first().map_or_else(
+        || DVector::zeros(n),
+        |(_, z)| crate::sim::estimation::initial_state(&model, z),
+    );
+    // Start uncertain: 1 (m/s)^2 on the motion, 100 N^2 on the forces.
+    let p0 = DMatrix::from_fn(n, n, |i, j| {
+        if i != j {
+            0.0
+        } else if i < model.force0() {
+            1.0
+        } else {
+            100.0
+        }
+    });
+    let noise = Noise {
+        q: process_noise(&model, &e),
+        r: measurement_noise(&s.sensors, wheels.len()),
+    };
+    let dt = 1.0 / s.sensors.rate_hz;
+    let res = gain::compute(
+        &model,
+        &noise,
+        dt,
+        s.gps_every(),
+        x0,
+        p0,
+        data.into_iter(),
+        e.tolerance,
+    );
+    let file = GainFile {
+        formulation: e.formulation,
+        order: e.order,
+        dt,
+        gps_every: s.gps_every(),
+        states: model.state_names(),
+        maneuver: format!(
+            "{}: {:?} for {} s",
+            s.name, e.calibration.drive, e.calibration.duration
+        ),
+        q: noise.q,
+        r: noise.r,
+        final_change: res.change,
+        converged: res.converged,
+        tolerance: e.tolerance,
+        samples: res.samples,
+        gains: res.gains.iter().map(GainFile::rows).collect(),
+    };
+    let path = s.resolve(&e.gain);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|source| RunError::Io {
+            file: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    std::fs::write(&path, serde_json::to_string(&file).expect("json")).map_err(|source| {
+        RunError::Io {
+            file: path.clone(),
+            source,
+        }
+    })?;
+    Ok((file, path))
+}

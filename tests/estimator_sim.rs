@@ -1,0 +1,144 @@
+//! The EKBF in the full 3D simulation on the paper's estimator maneuvers,
+//! against the simulation's own true state. Thresholds are the estimator
+//! issue's; the reasons are given at each.
+
+mod common;
+
+use terrasim::cli::{RunOptions, run_with_history};
+use terrasim::estimate::Characteristic;
+use terrasim::record::RobotHistory;
+use terrasim::scenario::Scenario;
+
+fn run(name: &str) -> RobotHistory {
+    let s = Scenario::load(&common::repo(&format!("scenarios/{name}.toml"))).unwrap();
+    let opts = RunOptions {
+        out: std::env::temp_dir().join(format!("terrasim_est_{name}")),
+        ..Default::default()
+    };
+    let (_, h, diverged) = run_with_history(&s, &opts).unwrap();
+    assert!(diverged.is_none());
+    h.robots.into_iter().next().unwrap()
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    (s / n.max(1) as f64).sqrt()
+}
+
+#[test]
+fn fig6_front_left_slip_force_and_peak_are_estimated() {
+    let r = run("fig6_longitudinal");
+    // Slip is defined only once the wheel rolls: samples above 0.5 m/s.
+    let moving: Vec<_> = r.estimate.iter().filter(|(t, _)| t.u > 0.5).collect();
+    assert!(moving.len() > 300, "{} samples", moving.len());
+    let slip_err = rms(moving.iter().map(|(t, e)| e.slip[0] - t.slip[0]));
+    assert!(slip_err < 0.03, "front-left slip RMS error {slip_err}");
+    let peak_force = moving.iter().map(|(t, _)| t.force[0]).fold(0.0, f64::max);
+    let force_err = rms(moving.iter().map(|(t, e)| e.force[0] - t.force[0]));
+    assert!(
+        force_err < 0.1 * peak_force,
+        "front-left force RMS error {force_err} vs peak {peak_force}"
+    );
+    // The maneuver passes the peak of robot_dry (slip 0.356).
+    let max_slip = moving.iter().map(|(t, _)| t.slip[0]).fold(0.0, f64::max);
+    assert!(
+        max_slip > 0.4,
+        "true front-left slip reaches only {max_slip}"
+    );
+    // The estimated trace's peak against the true tyre curve's: robot_dry's
+    // Burckhardt peak (slip 0.356, mu* 0.330, closed form from
+    // terrain/surfaces.toml) at the wheel's mean load around the peak.
+    let mut c = Characteristic::new(0.02, 5);
+    for (_, e) in &moving {
+        c.add(e.slip[0], e.force[0], 0.0);
+    }
+    let (s_est, f_est) = c.peak().expect("the estimated trace shows a peak");
+    let near: Vec<f64> = r.wheels[0]
+        .fz
+        .iter()
+        .zip(r.wheels[0].slip.iter())
+        .filter(|(_, s)| **s > 0.25)
+        .map(|(f, _)| *f)
+        .collect();
+    let load = near.iter().sum::<f64>() / near.len() as f64;
+    let f_true = 0.32989 * load;
+    assert!(
+        (f_est - f_true).abs() < 0.15 * f_true,
+        "estimated peak force {f_est} vs {f_true}"
+    );
+    assert!(
+        (s_est - 0.356).abs() < 0.15 * 0.356,
+        "estimated peak slip {s_est}"
+    );
+    eprintln!(
+        "fig6: slip RMS {slip_err:.4}, force RMS {force_err:.3} N (peak {peak_force:.2} N), max slip {max_slip:.3}, estimated peak {f_est:.2} N at {s_est:.3} vs {f_true:.2} N at 0.356"
+    );
+}
+
+/// fig6_longitudinal with its gain file at `gain` (absolute).
+fn fig6_with_gain(gain: &std::path::Path) -> Scenario {
+    let p = common::repo("scenarios/fig6_longitudinal.toml");
+    let text = std::fs::read_to_string(&p).unwrap().replace(
+        "gain = \"gains/fig6_longitudinal.json\"",
+        &format!("gain = {:?}", gain.display().to_string()),
+    );
+    Scenario::parse(&text, &p).unwrap()
+}
+
+#[test]
+fn the_committed_fig6_gain_is_what_terrasim_gain_computes() {
+    // Same scenario and seed -> the same maneuver, measurements and gain, bit
+    // for bit (a stale committed file fails here).
+    let tmp = std::env::temp_dir().join("terrasim_fig6_gain.json");
+    let (g, _) = terrasim::calibrate::calibrate(&fig6_with_gain(&tmp)).unwrap();
+    let committed: terrasim::estimate::GainFile = serde_json::from_str(
+        &std::fs::read_to_string(common::repo("scenarios/gains/fig6_longitudinal.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(g, committed);
+}
+
+#[test]
+fn missing_or_mismatched_gain_files_are_clear_errors() {
+    use terrasim::sim::World;
+    let dir = std::env::temp_dir().join("terrasim_bad_gains");
+    std::fs::create_dir_all(&dir).unwrap();
+    let good =
+        std::fs::read_to_string(common::repo("scenarios/gains/fig6_longitudinal.json")).unwrap();
+    let err = |name: &str, text: Option<String>| {
+        let p = dir.join(name);
+        let _ = std::fs::remove_file(&p);
+        if let Some(t) = text {
+            std::fs::write(&p, t).unwrap();
+        }
+        match World::build(&fig6_with_gain(&p)) {
+            Ok(_) => panic!("{name}: accepted"),
+            Err(e) => e.to_string(),
+        }
+    };
+    let e = err("missing.json", None);
+    assert!(
+        e.contains("missing.json") && e.contains("terrasim gain"),
+        "{e}"
+    );
+    let e = err(
+        "deformable.json",
+        Some(good.replace("\"formulation\":\"hard\"", "\"formulation\":\"deformable\"")),
+    );
+    assert!(
+        e.contains("deformable.json") && e.contains("`formulation`"),
+        "{e}"
+    );
+    let mut g: serde_json::Value = serde_json::from_str(&good).unwrap();
+    g["gains"][3][0].as_array_mut().unwrap().pop();
+    let e = err("short.json", Some(g.to_string()));
+    assert!(
+        e.contains("short.json") && e.contains("`gains[3]`") && e.contains("13 x 7"),
+        "{e}"
+    );
+    let e = err("garbage.json", Some("{ not json".into()));
+    assert!(
+        e.contains("garbage.json") && e.contains("not a gain file"),
+        "{e}"
+    );
+}
