@@ -83,12 +83,15 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
     let mut data = Vec::new();
     for _ in 0..c.ticks() {
         if world.tick.is_multiple_of(every) {
-            let m = sensors.measure(&world.truth(0));
+            let truth = world.truth(0);
+            let m = sensors.measure(&truth);
+            // Calibration signs the GPS speed with the true heading.
+            let heading = truth.rotation[1][0].atan2(truth.rotation[0][0]);
             let t: Vec<f64> = wheels
                 .iter()
                 .map(|&k| world.robots[0].wheels[k].out.torque)
                 .collect();
-            data.push((t, measurement_vector(&m, &wheels)));
+            data.push((t, measurement_vector(&m, &wheels, heading)));
         }
         world.step()?;
     }

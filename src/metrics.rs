@@ -201,6 +201,7 @@ mod tests {
             slip_control: false,
             slip_pid: pid,
             set_point_fraction: 0.9,
+            estimator: Default::default(),
         }
     }
 

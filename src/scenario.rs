@@ -271,9 +271,10 @@ pub struct EstimatorSpec {
     pub tolerance: f64,
     /// The maneuver the gain is computed on.
     pub calibration: CalibrationSpec,
-    /// What the formation controllers observe (default "truth").
+    /// Slip set-point a controller fed with estimates uses until the online
+    /// force-slip characteristic shows a peak (-).
     #[serde(default)]
-    pub feed: Feed,
+    pub fallback_set_point: Option<f64>,
 }
 
 /// A real or virtual leader (`[[formation.leader]]`).
@@ -335,6 +336,10 @@ pub struct FormationSpec {
     pub slip_pid: PidSpec,
     /// Set-point as a fraction of the surface's peak slip (just below the peak).
     pub set_point_fraction: f64,
+    /// What the controllers observe: "truth" (default) or "ekbf" (the
+    /// `[estimator]`'s estimates and online force-slip characteristic).
+    #[serde(default)]
+    pub estimator: Feed,
 }
 
 /// A static obstacle (a fixed rapier body).
@@ -719,6 +724,25 @@ impl Scenario {
                 nonneg(&format!("{name}.kp"), p.kp)?;
                 nonneg(&format!("{name}.ki"), p.ki)?;
                 nonneg(&format!("{name}.kd"), p.kd)?;
+            }
+            if f.estimator == Feed::Ekbf {
+                match &self.estimator {
+                    None => {
+                        return Err(self.err(
+                            "formation.estimator",
+                            "an [estimator] table for estimator = \"ekbf\"",
+                        ));
+                    }
+                    Some(e) => match e.fallback_set_point {
+                        Some(v) if v > 0.0 && v < 1.0 => {}
+                        other => {
+                            return Err(self.err(
+                                "estimator.fallback_set_point",
+                                format!("a slip in (0, 1) for estimator = \"ekbf\", got {other:?}"),
+                            ));
+                        }
+                    },
+                }
             }
             if !(f.reverse_angle_deg > 90.0 && f.reverse_angle_deg <= 180.0) {
                 return Err(self.err(

@@ -53,7 +53,8 @@ pub struct SensorSpec {
     pub wheel_speed: Channel,
     /// Each accelerometer axis, m/s^2.
     pub accel: Channel,
-    /// GPS ground speed, m/s.
+    /// GPS velocity, each horizontal axis (so the ground speed's variance
+    /// at speed), m/s.
     pub ground_speed: Channel,
     /// GPS position, each axis, m.
     pub position: Channel,
@@ -133,6 +134,8 @@ pub struct Truth {
 pub struct Gps {
     /// Ground speed, m/s.
     pub speed: f64,
+    /// Course over ground (direction of the horizontal velocity, world), rad.
+    pub course: f64,
     /// Horizontal position [x, y], m.
     pub position: [f64; 2],
 }
@@ -271,12 +274,25 @@ impl Sensors {
         ];
         // GPS on the samples where a fix falls due (sample 0 included).
         let per_fix = (s.rate_hz / s.gps_rate_hz).round().max(1.0) as u64;
-        let gps = self.samples.is_multiple_of(per_fix).then(|| Gps {
-            speed: noisy(
-                t.velocity[0].hypot(t.velocity[1]),
-                &s.ground_speed,
-                self.bias[3 + nw],
-            ),
+        // The receiver measures the horizontal velocity vector; speed and
+        // course follow from it (noise `ground_speed` per axis, the bias
+        // along the true direction of motion).
+        let gps = self.samples.is_multiple_of(per_fix).then(|| {
+            let (vx, vy) = (t.velocity[0], t.velocity[1]);
+            let sp = vx.hypot(vy);
+            let (ux, uy) = if sp > 1e-9 {
+                (vx / sp, vy / sp)
+            } else {
+                (1.0, 0.0)
+            };
+            let b = self.bias[3 + nw];
+            let gx = noisy(vx + b * ux, &s.ground_speed, 0.0);
+            let gy = noisy(vy + b * uy, &s.ground_speed, 0.0);
+            (gx, gy)
+        });
+        let gps = gps.map(|(gx, gy)| Gps {
+            speed: gx.hypot(gy),
+            course: gy.atan2(gx),
             position: [
                 noisy(t.position[0], &s.position, self.bias[4 + nw]),
                 noisy(t.position[1], &s.position, self.bias[5 + nw]),

@@ -142,3 +142,39 @@ fn missing_or_mismatched_gain_files_are_clear_errors() {
         "{e}"
     );
 }
+
+#[test]
+fn fig8_resistive_torque_on_clay_is_tracked() {
+    // Deformable formulation on lean clay: every wheel's estimated resistive
+    // torque within an RMS 15 % of its peak (the threshold), over the
+    // run once the filter has started (after 0.5 s).
+    let r = run("fig8_clay");
+    let settled = &r.estimate[50..];
+    for k in 0..4 {
+        let peak = settled.iter().map(|(t, _)| t.force[k]).fold(0.0, f64::max);
+        let err = rms(settled.iter().map(|(t, e)| e.force[k] - t.force[k]));
+        eprintln!("fig8 wheel {k}: Tr RMS error {err:.4} N m, peak {peak:.3} N m");
+        assert!(err < 0.15 * peak, "wheel {k}: {err} vs peak {peak}");
+    }
+}
+
+#[test]
+fn fig7_yaw_rate_and_slip_angles_follow_the_turns() {
+    // Through the turns: the estimated yaw rate within an RMS 10 % of its
+    // peak (the gyro alone is within 1.2e-2 rad/s; the filter must not do
+    // worse than the model and gyro together allow), and the front-left slip
+    // angle within 0.05 rad RMS while moving (a quarter of the turn's 0.2 rad
+    // peak: the lateral speed is seen only through the lateral acceleration
+    // and the GPS speed's magnitude, so its estimate drifts by ~0.3 m/s at
+    // 10 m/s).
+    let r = run("fig7_turning");
+    let moving: Vec<_> = r.estimate.iter().filter(|(t, _)| t.u > 0.5).collect();
+    let peak = moving.iter().map(|(t, _)| t.r.abs()).fold(0.0, f64::max);
+    let err = rms(moving.iter().map(|(t, e)| e.r - t.r));
+    let alpha = rms(moving
+        .iter()
+        .map(|(t, e)| e.slip_angle[0] - t.slip_angle[0]));
+    eprintln!("fig7: yaw RMS error {err:.4} rad/s (peak {peak:.3}), slip angle RMS {alpha:.4} rad");
+    assert!(err < 0.1 * peak, "yaw rate {err} vs peak {peak}");
+    assert!(alpha < 0.05, "slip angle RMS {alpha}");
+}

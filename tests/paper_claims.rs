@@ -11,7 +11,7 @@ use terrasim::cli::{RunOptions, run};
 use terrasim::metrics::FormationMetrics;
 use terrasim::scenario::Scenario;
 
-const RUNS: [&str; 10] = [
+const RUNS: [&str; 12] = [
     "fig4_high",
     "fig4_low",
     "fig5_high",
@@ -22,6 +22,8 @@ const RUNS: [&str; 10] = [
     "fig10_on",
     "formation_obstacles",
     "formation_bumps",
+    "fig5_low_ekbf",
+    "fig10_on_ekbf",
 ];
 
 /// Every run once per test binary (the tests share them).
@@ -189,4 +191,27 @@ fn with_slip_control_all_three_robots_settle_on_low_adhesion() {
 #[ignore = "not reproduced: without slip control on low adhesion two robots come within 0.62 m (issue 4 note)"]
 fn no_two_robots_touch_without_slip_control_on_low_adhesion() {
     assert_no_contact(&["fig10_off"]);
+}
+
+#[test]
+fn fig5_with_the_estimator_in_the_loop_still_halves_the_overshoot() {
+    // The estimator issue's closed loop: fig5_low with speed, yaw rate and
+    // slips from the EKBF, position and heading dead-reckoned with GPS, and
+    // set-points from the online force-slip characteristic. The Fig. 5
+    // claim must survive: overshoot at most 0.6x the open-loop fig4_low's,
+    // and the robot settles within the 60 s run.
+    let (ekbf, off) = (single("fig5_low_ekbf"), single("fig4_low"));
+    assert!(
+        ekbf.overshoot_m <= 0.6 * off.overshoot_m,
+        "{ekbf:?} vs {off:?}"
+    );
+    assert!(ekbf.settling_s.is_some(), "{ekbf:?}");
+}
+
+#[test]
+#[ignore = "not reproduced: fig10_on does not put all three robots in the ring even on true state (issue 4 note)"]
+fn fig10_with_the_estimator_in_the_loop_puts_all_three_in_the_ring() {
+    for r in &metrics("fig10_on_ekbf").robots {
+        assert!((r.final_h_m - 10.0).abs() < 2.0, "{r:?}");
+    }
 }

@@ -4,6 +4,9 @@
 //! where the force keeps rising, the same bins of (slip, drawbar pull,
 //! resistive torque) give the slip of maximum tractive efficiency.
 
+/// Half-width in slip of the parabola fitted round the largest bin.
+const PEAK_SPAN: f64 = 0.1;
+
 /// Slip bins of a force-slip characteristic.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Characteristic {
@@ -44,22 +47,68 @@ impl Characteristic {
         (i as f64 + 0.5) * self.width
     }
 
-    /// (slip, mean force) of the bin with the largest mean force, if that
-    /// bin has a filled bin at larger slip too (so it is a peak, not just
-    /// the edge of what has been seen).
+    /// (slip, force) of the peak: a least-squares parabola through the
+    /// filled bins within `PEAK_SPAN` of the bin with the largest mean force
+    /// (a force-slip curve is flat near its peak, so the single largest bin
+    /// is decided by noise; the parabola's vertex is not), once a filled bin
+    /// lies beyond that bin (a peak, not just the edge of what has been seen).
     pub fn peak(&self) -> Option<(f64, f64)> {
+        let mean = |i: usize| self.bins[i].0 / self.bins[i].2 as f64;
         let filled: Vec<usize> = (0..self.bins.len())
             .filter(|&i| self.bins[i].2 >= self.min_samples)
             .collect();
-        let best = filled.iter().copied().max_by(|&a, &b| {
-            let fa = self.bins[a].0 / self.bins[a].2 as f64;
-            let fb = self.bins[b].0 / self.bins[b].2 as f64;
-            fa.total_cmp(&fb)
-        })?;
-        filled.iter().any(|&i| i > best).then(|| {
-            let b = self.bins[best];
-            (self.centre(best), b.0 / b.2 as f64)
-        })
+        let best = filled
+            .iter()
+            .copied()
+            .max_by(|&a, &b| mean(a).total_cmp(&mean(b)))?;
+        if !filled.iter().any(|&i| i > best) {
+            return None;
+        }
+        let near: Vec<(f64, f64)> = filled
+            .iter()
+            .map(|&i| (self.centre(i), mean(i)))
+            .filter(|(s, _)| (s - self.centre(best)).abs() <= PEAK_SPAN)
+            .collect();
+        let fallback = Some((self.centre(best), mean(best)));
+        if near.len() < 3 {
+            return fallback;
+        }
+        // Fit f = a + b d + c d^2 with d = s - s_best (normal equations).
+        let s0 = self.centre(best);
+        let mut m = [[0.0f64; 3]; 3];
+        let mut y = [0.0f64; 3];
+        for &(s, f) in &near {
+            let d = s - s0;
+            let p = [1.0, d, d * d];
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[i][j] += p[i] * p[j];
+                }
+                y[i] += p[i] * f;
+            }
+        }
+        let det = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let d0 = det(&m);
+        if d0.abs() < 1e-18 {
+            return fallback;
+        }
+        let solve = |k: usize| {
+            let mut mk = m;
+            for i in 0..3 {
+                mk[i][k] = y[i];
+            }
+            det(&mk) / d0
+        };
+        let (a, b, c) = (solve(0), solve(1), solve(2));
+        if c >= 0.0 {
+            return fallback;
+        }
+        let d = (-b / (2.0 * c)).clamp(-PEAK_SPAN, PEAK_SPAN);
+        Some((s0 + d, a + b * d + c * d * d))
     }
 
     /// The slip of maximum tractive efficiency F R (1 - s) / T over the

@@ -5,6 +5,9 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+/// Speed floor of the estimated slip and slip angle, m/s.
+pub const SLIP_SPEED_FLOOR: f64 = 0.5;
+
 /// Which force states the filter carries.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -70,7 +73,7 @@ impl Model {
     }
 
     /// Measurement size with (`gps`) or without the GPS speed:
-    /// r, the wheel speeds, ax, ay (and V).
+    /// r, the wheel speeds, ax, ay (and the signed ground speed V).
     pub fn m(&self, gps: bool) -> usize {
         3 + self.wheels() + usize::from(gps)
     }
@@ -196,7 +199,10 @@ impl Model {
         z[1 + nw] = fx / self.p.mass;
         z[2 + nw] = fy / self.p.mass;
         if gps {
-            z[3 + nw] = x[0].hypot(x[1]);
+            // Signed ground speed (the GPS course against the heading gives
+            // the sign): its slope in u stays positive backwards too, so a
+            // gain computed driving forwards still corrects the right way.
+            z[3 + nw] = x[0].signum() * x[0].hypot(x[1]);
         }
         z
     }
@@ -232,7 +238,10 @@ impl Model {
     }
 
     /// Slip ratio (DESIGN.md convention (w R - u_k) / max(|w R|, |u_k|)) and
-    /// slip angle of each wheel from the state's u, v, r and spins.
+    /// slip angle of each wheel from the state's u, v, r and spins. Both
+    /// speeds are estimates with noise of a few cm/s, so the denominator is
+    /// floored at `SLIP_SPEED_FLOOR` (near standstill the ratio would be
+    /// noise over noise).
     pub fn slips(&self, x: &DVector<f64>) -> Vec<(f64, f64)> {
         let (u, v, r) = (x[0], x[1], x[2]);
         self.p

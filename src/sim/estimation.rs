@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use rapier3d::glamx::DQuat;
 
-use crate::estimate::{Ekbf, Model, PlanarParams, measurement_vector};
+use crate::estimate::{Characteristic, Ekbf, Formulation, Model, PlanarParams, measurement_vector};
 use crate::robot::RobotDesc;
 use crate::sensors::{Measurement, Sensors, Truth};
 
@@ -53,6 +53,10 @@ pub struct RobotEstimator {
     pub pose: ([f64; 2], f64),
     /// Filter step, s.
     pub dt: f64,
+    /// Online force-slip characteristic per model wheel.
+    pub characteristics: Vec<Characteristic>,
+    /// Slip set-point until a characteristic shows its peak.
+    pub fallback_set_point: f64,
 }
 
 /// Weight of a GPS fix in the dead-reckoned position (a complementary
@@ -64,13 +68,18 @@ impl RobotEstimator {
     /// torques `torques` (N m, robot wheel order) applied since the last one.
     pub fn update(&mut self, truth: &Truth, torques: &[f64]) {
         let m = self.sensors.measure(truth);
-        let z = measurement_vector(&m, &self.wheels);
+        // The heading that signs the GPS speed: dead-reckoned once running.
+        let yaw = if self.filter.is_some() {
+            self.pose.1 + m.yaw_rate * self.dt
+        } else {
+            heading(truth)
+        };
+        let z = measurement_vector(&m, &self.wheels, yaw);
         let t: Vec<f64> = self.wheels.iter().map(|&k| torques[k]).collect();
         match &mut self.filter {
             Some(f) => f.update(&t, &z),
             None => {
                 let x0 = initial_state(&self.model, &z);
-                let yaw = heading(truth);
                 self.pose = (
                     m.gps
                         .map_or([truth.position[0], truth.position[1]], |g| g.position),
@@ -97,6 +106,56 @@ impl RobotEstimator {
         }
         self.pose = (p, yaw);
         self.last = Some(m);
+        if let Some(e) = self.estimate() {
+            let nw = e.slip.len();
+            for k in 0..nw {
+                // Hard ground: the wheel's Fx; soil: its share of its side's
+                // net force, with its resistive torque.
+                let (force, torque) = match self.model.formulation {
+                    Formulation::Hard => (e.force[k], 0.0),
+                    Formulation::Deformable => {
+                        let x = &self.filter.as_ref().expect("started").x;
+                        let f0 = self.model.force0();
+                        let left = self.model.p.wheels[k][1] > 0.0;
+                        let side = self
+                            .model
+                            .p
+                            .wheels
+                            .iter()
+                            .filter(|w| (w[1] > 0.0) == left)
+                            .count();
+                        (
+                            x[f0 + nw + usize::from(!left)] / side.max(1) as f64,
+                            e.force[k],
+                        )
+                    }
+                };
+                self.characteristics[k].add(e.slip[k], force, torque);
+            }
+        }
+    }
+
+    /// Slip set-point and engagement torque (N m) of model wheel `k` for a
+    /// controller fed with estimates: from the online characteristic's peak
+    /// (`fraction` x its slip; the peak force x R), on soil from its slip of
+    /// maximum tractive efficiency; before either exists, the fallback
+    /// set-point, engaging as soon as the estimated slip passes it.
+    pub fn set_point(&self, k: usize, fraction: f64, slip: f64) -> (f64, f64) {
+        let c = &self.characteristics[k];
+        let r = self.model.p.radius;
+        if self.model.formulation == Formulation::Hard
+            && let Some((s, f)) = c.peak()
+        {
+            return (f * r, fraction * s);
+        }
+        if self.model.formulation == Formulation::Deformable
+            && let Some(s) = c.efficiency_slip(r)
+        {
+            let engage = if slip > s { 0.0 } else { f64::INFINITY };
+            return (engage, s);
+        }
+        let s = self.fallback_set_point;
+        (if slip > s { 0.0 } else { f64::INFINITY }, s)
     }
 }
 

@@ -359,6 +359,11 @@ impl World {
                         last: None,
                         pose: ([0.0; 2], 0.0),
                         dt,
+                        characteristics: vec![
+                            crate::estimate::Characteristic::new(0.02, 20);
+                            r.desc.wheels.iter().filter(|w| w.driven).count()
+                        ],
+                        fallback_set_point: e.fallback_set_point.unwrap_or(0.2),
                     }));
                 }
                 v
@@ -384,7 +389,10 @@ impl World {
             set_point_fraction: s.formation.as_ref().map_or(0.9, |f| f.set_point_fraction),
             estimators,
             sensor_every: s.sensor_every(),
-            feed: s.estimator.as_ref().map_or(Default::default(), |e| e.feed),
+            feed: s
+                .formation
+                .as_ref()
+                .map_or(Default::default(), |f| f.estimator),
         })
     }
 
@@ -482,7 +490,53 @@ impl World {
             o.transmittable.push(t_max);
             o.slip_set_point.push(set_point);
         }
+        if self.feed == crate::scenario::Feed::Ekbf
+            && let Some(e) = &self.estimators[k]
+            && let Some(est) = e.estimate()
+        {
+            self.estimated_view(&mut o, k, e, &est, fraction);
+        }
         o
+    }
+
+    /// Replace an observation's true values by what robot `k`'s estimator
+    /// knows: dead-reckoned position and heading, estimated velocity and
+    /// slips, the online characteristic's set-points, the static load, and
+    /// the others' dead-reckoned positions (as if broadcast).
+    fn estimated_view(
+        &self,
+        o: &mut Observation,
+        k: usize,
+        e: &RobotEstimator,
+        est: &PlanarSample,
+        fraction: f64,
+    ) {
+        let (p, yaw) = e.pose;
+        let (s, c) = yaw.sin_cos();
+        o.position = p;
+        o.heading = yaw;
+        o.velocity = [c * est.u - s * est.v, s * est.u + c * est.v];
+        let static_load = e.model.p.mass * GRAVITY / e.model.wheels().max(1) as f64;
+        // Below 1 m/s the estimated slip is noise over noise (the GPS speed
+        // moves u by tenths of m/s): slip mode may not engage there.
+        let rolling = est.u.hypot(est.v) > 2.0 * crate::estimate::model::SLIP_SPEED_FLOOR;
+        for i in 0..o.slip.len().min(est.slip.len()) {
+            o.slip[i] = est.slip[i];
+            o.load[i] = static_load;
+            let (t_max, set) = e.set_point(i, fraction, est.slip[i]);
+            o.transmittable[i] = if rolling { t_max } else { f64::INFINITY };
+            o.slip_set_point[i] = set;
+        }
+        o.others = (0..self.robots.len())
+            .filter(|&j| j != k)
+            .map(|j| match &self.estimators[j] {
+                Some(ej) if ej.filter.is_some() => ej.pose.0,
+                _ => {
+                    let p = self.root_pose(j).0;
+                    [p.x, p.y]
+                }
+            })
+            .collect();
     }
 
     fn run_controllers(&mut self, _t: f64) {
