@@ -358,6 +358,45 @@ mod tests {
     }
 
     #[test]
+    fn bias_shifts_the_mean_and_drift_makes_it_wander() {
+        // A 0.05 rad/s gyro bias moves the mean reading by 0.05 (20000
+        // samples: the mean's standard error is 0.0116 / 141 = 8e-5); a drift
+        // of 0.01 rad/s/sqrt(s) over 200 s spreads the bias by ~0.14 rad/s:
+        // two seeds end far further apart than white noise alone allows.
+        let mean = |spec: SensorSpec, seed| {
+            let mut s = Sensors::new(spec, 4, seed);
+            let v: Vec<f64> = (0..20_000)
+                .map(|k| s.measure(&truth(k, 0.0)).yaw_rate)
+                .collect();
+            (
+                v.iter().sum::<f64>() / v.len() as f64,
+                v[v.len() - 1000..].iter().sum::<f64>() / 1000.0,
+            )
+        };
+        let biased = SensorSpec {
+            yaw_rate: Channel {
+                variance: 1.35e-4,
+                bias: 0.05,
+                drift: 0.0,
+            },
+            ..Default::default()
+        };
+        let (m, _) = mean(biased, 3);
+        assert!((m - 0.35).abs() < 5e-4, "mean {m}");
+        let drifting = SensorSpec {
+            yaw_rate: Channel {
+                variance: 1.35e-4,
+                bias: 0.0,
+                drift: 0.01,
+            },
+            ..Default::default()
+        };
+        let ends: Vec<f64> = (0..8).map(|seed| mean(drifting, seed).1 - 0.3).collect();
+        let spread = ends.iter().map(|e| e.abs()).fold(0.0, f64::max);
+        assert!(spread > 0.02, "drift spread {spread}: {ends:?}");
+    }
+
+    #[test]
     fn accelerometer_sees_gravity_on_a_slope_and_the_centripetal_term() {
         // At rest on a 10 deg nose-up slope: the specific force (the ground's
         // reaction per unit mass) along body x is +g sin(10 deg), the reading

@@ -396,3 +396,43 @@ fn force_tables_match_direct_integration_within_half_a_percent_of_peak() {
         }
     }
 }
+
+#[test]
+fn tabulated_max_efficiency_slip_matches_a_direct_scan() {
+    // The slip controller's set-point on soil: the slip of maximum tractive
+    // efficiency DP R (1 - s) / T at the static wheel load. Independent
+    // reference: the direct Wong-Reece integrals (no table) at the sinkage
+    // that carries the load, scanned on the same 0.01 grid; the table may
+    // differ by one grid step (its forces are within 0.5 % of the direct).
+    use terrasim::tyre::{SoilWheel, TyreModel};
+    let lib = library();
+    for name in ["lean_clay_robot", "dry_sand_robot"] {
+        let soil = lib.get(name).unwrap().clone();
+        let direct = WongReece::new(soil.clone(), R, B);
+        let mut best = (f64::NEG_INFINITY, 0.0);
+        for k in 1..90 {
+            let s = 0.01 * k as f64;
+            let z = direct.sinkage_for_load(W, s).unwrap();
+            let f = direct.forces_at(z, s, 0.0);
+            let eta = f.drawbar_pull * R * (1.0 - s) / f.torque;
+            if eta > best.0 {
+                best = (eta, s);
+            }
+        }
+        let (s, t) = SoilWheel::new(soil, R, B).efficiency_point(W, R).unwrap();
+        assert!(
+            (s - best.1).abs() <= 0.0101,
+            "{name}: table {s} vs direct {}",
+            best.1
+        );
+        assert!(
+            t > 0.0 && best.0 > 0.0 && best.0 < 1.0,
+            "{name}: efficiency {}",
+            best.0
+        );
+        eprintln!(
+            "{name}: max efficiency {:.3} at slip {:.2} (table {s:.2}, T {t:.3} N m)",
+            best.0, best.1
+        );
+    }
+}
