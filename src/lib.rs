@@ -5,6 +5,8 @@
 //! Conventions: SI units, world z-up (x east, y north), body frame REP-103
 //! (x forward, y left, z up). See `DESIGN.md` of the project for the data flow.
 
+#![warn(missing_docs)]
+
 pub mod bench;
 pub mod calibrate;
 pub mod cli;

@@ -64,12 +64,22 @@ pub struct Origin {
 pub enum Geometry {
     /// Box with full side lengths, m.
     Box([f64; 3]),
-    /// Cylinder along its local z: radius, length (m).
-    Cylinder { radius: f64, length: f64 },
+    /// Cylinder along its local z.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Length, m.
+        length: f64,
+    },
     /// Sphere radius, m.
     Sphere(f64),
-    /// Mesh file (resolved path) and scale.
-    Mesh { path: PathBuf, scale: [f64; 3] },
+    /// Mesh file.
+    Mesh {
+        /// Resolved path.
+        path: PathBuf,
+        /// Scale per axis (-).
+        scale: [f64; 3],
+    },
 }
 
 /// A shape placed in its link frame.
