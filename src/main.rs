@@ -8,6 +8,27 @@ use terrasim::bench::{self, Case};
 use terrasim::cli::{self, Checked, RunOptions};
 use terrasim::scenario::Scenario;
 
+/// Write to stdout; a closed pipe (`terrasim ... | head`) ends the program
+/// quietly instead of panicking as `print!` would.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = write!(std::io::stdout(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+        }
+    }};
+}
+
+/// [`out!`] with a newline.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        out!($($arg)*);
+        out!("\n");
+    }};
+}
+
 /// Co-simulation of wheeled robots on rough, deformable terrain.
 #[derive(Parser)]
 #[command(version, about)]
@@ -179,15 +200,15 @@ fn bench(
             &repo,
             &std::env::temp_dir(),
         )?;
-        println!("{}", serde_json::to_string(&r)?);
+        outln!("{}", serde_json::to_string(&r)?);
         return Ok(());
     }
     // Each case runs in its own process so its peak memory is its own.
     let exe = std::env::current_exe()?;
-    println!(
+    outln!(
         "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs}, one thread"
     );
-    println!(
+    outln!(
         "{:<5} {:>6} {:>10} {:>10} {:>9} {:>13} {:>13} {:>9} {:>8}",
         "case",
         "robots",
@@ -237,7 +258,7 @@ fn bench(
             res.push(serde_json::from_str::<serde_json::Value>(line.trim())?);
         }
         let (off, on) = (&res[0], &res[1]);
-        println!(
+        outln!(
             "{:<5} {:>6} {:>10.2} {:>10.2} {:>8.0}% {:>13.2} {:>13.2} {:>9.2} {:>8.1}",
             c,
             off["robots"],
@@ -255,16 +276,26 @@ fn bench(
 
 fn bench_soil() -> anyhow::Result<()> {
     let lib = terrasim::tyre::SoilLibrary::load(&repo_root().join("terrain/soils.toml"))?;
-    println!("soil tables for the robot's wheel (r 0.075 m, b 0.076 m), one thread");
-    println!(
+    outln!("soil tables for the robot's wheel (r 0.075 m, b 0.076 m), one thread");
+    outln!(
         "{:<26} {:>9} {:>10} {:>10} {:>10} {:>11}",
-        "soil", "build s", "cached s", "eval us", "split us", "direct us"
+        "soil",
+        "build s",
+        "cached s",
+        "eval us",
+        "split us",
+        "direct us"
     );
     for name in lib.names() {
         let f = bench::soil_figures(lib.get(name)?);
-        println!(
+        outln!(
             "{:<26} {:>9.2} {:>10.4} {:>10.3} {:>10.3} {:>11.2}",
-            f.soil, f.build_s, f.cached_s, f.eval_us, f.split_us, f.direct_us
+            f.soil,
+            f.build_s,
+            f.cached_s,
+            f.eval_us,
+            f.split_us,
+            f.direct_us
         );
     }
     Ok(())
@@ -294,8 +325,8 @@ fn main() -> anyhow::Result<()> {
             };
             let summary =
                 cli::run(&s, &opts).with_context(|| format!("running {}", path.display()))?;
-            print!("{}", cli::describe(&summary));
-            println!("outputs in {}", out.display());
+            out!("{}", cli::describe(&summary));
+            outln!("outputs in {}", out.display());
         }
         Cmd::Bench {
             cases,
@@ -334,7 +365,7 @@ fn main() -> anyhow::Result<()> {
                 terrasim::tyre::SurfaceLibrary::load(&repo.join("terrain/surfaces.toml"))?;
             let soils = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
             for f in terrasim::curves::curves(&req, &surfaces, &soils)? {
-                println!("wrote {}", f.display());
+                outln!("wrote {}", f.display());
             }
         }
         Cmd::Rig {
@@ -349,10 +380,10 @@ fn main() -> anyhow::Result<()> {
                 .get(&ground)
                 .ok()
                 .map(|s| terrasim::tyre::WongReece::new(s.clone(), 0.075, 0.076));
-            println!(
+            outln!(
                 "single-wheel rig on {ground}, load {load} N, carriage {speed} m/s, wheel r 0.075 b 0.076"
             );
-            println!(
+            outln!(
                 "{:>6} {:>9} {:>9} {:>10} {:>11} | {:>10} {:>10} {:>11}",
                 "slip",
                 "load N",
@@ -385,7 +416,7 @@ fn main() -> anyhow::Result<()> {
                 let (dd, dt, dz) = d.map_or((f64::NAN, f64::NAN, f64::NAN), |(z, f)| {
                     (f.drawbar_pull, f.torque, z * 1e3)
                 });
-                println!(
+                outln!(
                     "{:>6.3} {:>9.3} {:>9.3} {:>10.4} {:>11.4} | {:>10.3} {:>10.4} {:>11.4}",
                     r.slip,
                     r.load,
@@ -401,9 +432,9 @@ fn main() -> anyhow::Result<()> {
         Cmd::Table3 { scenarios, out } => {
             let dir = scenarios.unwrap_or_else(|| repo_root().join("scenarios"));
             let rows = terrasim::table3::run(&dir, &out, true)?;
-            print!("{}", terrasim::table3::markdown(&rows));
+            out!("{}", terrasim::table3::markdown(&rows));
             let [md, csv] = terrasim::table3::write(&rows, &out)?;
-            println!("wrote {} and {}", md.display(), csv.display());
+            outln!("wrote {} and {}", md.display(), csv.display());
         }
         Cmd::Compare {
             scenario,
@@ -413,15 +444,15 @@ fn main() -> anyhow::Result<()> {
             let s = Scenario::load(&scenario)?;
             let out = out.unwrap_or_else(|| PathBuf::from("out/compare").join(&s.name));
             let v = terrasim::compare::run(&s, &urdf, &out)?;
-            print!("{}", terrasim::compare::describe(&v));
+            out!("{}", terrasim::compare::describe(&v));
             terrasim::compare::plot(&v, &s.name, &out)?;
-            println!("outputs in {}", out.display());
+            outln!("outputs in {}", out.display());
         }
         Cmd::Gain { scenario } => {
             let s = Scenario::load(&scenario)?;
             let (g, path) = terrasim::calibrate::calibrate(&s)
                 .with_context(|| format!("calibrating {}", scenario.display()))?;
-            println!(
+            outln!(
                 "{}: {:?} formulation, order {}, {} states, {} samples, last change {:.2e} ({}), gain written to {}",
                 s.name,
                 g.formulation,
@@ -438,7 +469,7 @@ fn main() -> anyhow::Result<()> {
             );
         }
         Cmd::Check { file } => match cli::check(&file)? {
-            Checked::Robot(d) => println!(
+            Checked::Robot(d) => outln!(
                 "{}: robot '{}' OK: {} bodies, {} wheels ({} driven), {} pivots, {} casters, mass {:.3} kg",
                 file.display(),
                 d.name,
@@ -449,7 +480,7 @@ fn main() -> anyhow::Result<()> {
                 d.casters.len(),
                 d.total_mass()
             ),
-            Checked::Scenario(s) => println!(
+            Checked::Scenario(s) => outln!(
                 "{}: scenario '{}' OK: {} robots, {:.1} s at dt = {} s",
                 file.display(),
                 s.name,
