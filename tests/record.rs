@@ -113,3 +113,59 @@ fn same_scenario_and_seed_give_a_byte_identical_mcap() {
     assert!(x.len() > 1000);
     assert!(x == y, "MCAP files differ");
 }
+
+#[test]
+fn estimator_runs_record_estimate_and_truth_on_parallel_channels() {
+    // fig8_clay with an estimator: /r0/estimate and /r0/estimate_truth carry
+    // the same fields at the same times, and the estimation plots exist.
+    let s = terrasim::scenario::Scenario::load(&common::repo("scenarios/fig8_clay.toml")).unwrap();
+    let mut s = s.clone();
+    s.duration = 1.0;
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("record_est");
+    let _ = std::fs::remove_dir_all(&out);
+    cli::run(
+        &s,
+        &RunOptions {
+            out: out.clone(),
+            mcap: true,
+            plots: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let mut est = Vec::new();
+    let mut tru = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let v: serde_json::Value = match m.channel.topic.as_str() {
+            "/r0/estimate" | "/r0/estimate_truth" => serde_json::from_slice(&m.data).unwrap(),
+            _ => continue,
+        };
+        if m.channel.topic == "/r0/estimate" {
+            est.push((m.log_time, v));
+        } else {
+            tru.push((m.log_time, v));
+        }
+    }
+    assert!(
+        est.len() > 90 && est.len() == tru.len(),
+        "{} vs {}",
+        est.len(),
+        tru.len()
+    );
+    for ((ta, a), (tb, b)) in est.iter().zip(&tru) {
+        assert_eq!(ta, tb);
+        for f in ["u", "v", "r", "slip", "slip_angle", "force", "lateral"] {
+            assert!(a.get(f).is_some() && b.get(f).is_some(), "{f}");
+        }
+    }
+    // Late in the second the estimate is close to the truth (the filter
+    // started at t = 0 from the first sample).
+    let (a, b) = (&est.last().unwrap().1, &tru.last().unwrap().1);
+    let du = (a["u"].as_f64().unwrap() - b["u"].as_f64().unwrap()).abs();
+    assert!(du < 0.2, "u estimate off by {du}");
+    for f in ["estimation_r0.png", "force_slip_r0.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
