@@ -201,6 +201,12 @@ pub fn run_with_history(
         diverged: diverged.as_ref().map(|e| e.to_string()),
         robots: tracker.finish(&world),
         formation,
+        estimation: history
+            .robots
+            .iter()
+            .filter(|r| !r.estimate.is_empty())
+            .map(|r| crate::record::EstimationSummary::of(&r.name, &r.estimate))
+            .collect(),
     };
     let sp = opts.out.join("summary.json");
     std::fs::write(&sp, serde_json::to_string_pretty(&summary).expect("json")).map_err(io(&sp))?;
@@ -250,6 +256,12 @@ pub fn describe(s: &RunSummary) -> String {
     }
     if let Some(m) = &s.formation {
         out += &crate::metrics::describe(m);
+    }
+    for e in &s.estimation {
+        out += &format!(
+            "  estimator {} ({} samples above 0.5 m/s): RMS error u {:.3} m/s, r {:.4} rad/s, slip {:.4}, force {:.3}\n",
+            e.name, e.samples, e.u_rms, e.r_rms, e.slip_rms, e.force_rms
+        );
     }
     out
 }

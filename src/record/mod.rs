@@ -10,7 +10,7 @@ mod summary;
 pub use csv::CsvWriter;
 pub use history::{History, RobotHistory, WheelHistory};
 pub use mcap::{McapRecorder, RecordError};
-pub use summary::{RobotSummary, RunSummary, SummaryTracker};
+pub use summary::{EstimationSummary, RobotSummary, RunSummary, SummaryTracker};
 
 use rapier3d::glamx::{DQuat, DVec3};
 
