@@ -275,6 +275,27 @@ pub struct EstimatorSpec {
     /// force-slip characteristic shows a peak (-).
     #[serde(default)]
     pub fallback_set_point: Option<f64>,
+    /// Slip bin width of the online force-slip characteristic (default 0.02).
+    #[serde(default = "default_bin")]
+    pub characteristic_bin: f64,
+    /// Samples a bin needs before it counts (default 20: 0.2 s at 100 Hz).
+    #[serde(default = "default_bin_samples")]
+    pub characteristic_samples: usize,
+    /// Weight of a GPS fix in the dead-reckoned position (default 0.3).
+    #[serde(default = "default_gps_blend")]
+    pub gps_blend: f64,
+}
+
+fn default_bin() -> f64 {
+    0.02
+}
+
+fn default_bin_samples() -> usize {
+    20
+}
+
+fn default_gps_blend() -> f64 {
+    0.3
 }
 
 /// A real or virtual leader (`[[formation.leader]]`).
@@ -818,6 +839,21 @@ impl Scenario {
                         format!("a positive number, got {v}"),
                     ));
                 }
+            }
+            if !(e.characteristic_bin > 0.0 && e.characteristic_bin <= 0.25) {
+                return Err(self.err(
+                    "estimator.characteristic_bin",
+                    format!("a slip width in (0, 0.25], got {}", e.characteristic_bin),
+                ));
+            }
+            if e.characteristic_samples == 0 {
+                return Err(self.err("estimator.characteristic_samples", "at least 1"));
+            }
+            if !(e.gps_blend > 0.0 && e.gps_blend <= 1.0) {
+                return Err(self.err(
+                    "estimator.gps_blend",
+                    format!("a weight in (0, 1], got {}", e.gps_blend),
+                ));
             }
             if e.formulation == crate::estimate::Formulation::Deformable && e.q_torque <= 0.0 {
                 return Err(self.err(

@@ -57,11 +57,10 @@ pub struct RobotEstimator {
     pub characteristics: Vec<Characteristic>,
     /// Slip set-point until a characteristic shows its peak.
     pub fallback_set_point: f64,
+    /// Weight of a GPS fix in the dead-reckoned position (a complementary
+    /// filter: a 1 m^2 fix against seconds of integrated speed error).
+    pub gps_blend: f64,
 }
-
-/// Weight of a GPS fix in the dead-reckoned position (a complementary
-/// filter: a 1 m^2 fix against seconds of integrated speed error).
-const GPS_BLEND: f64 = 0.3;
 
 impl RobotEstimator {
     /// Take one sample of `truth` and update the filter with the motor
@@ -101,8 +100,8 @@ impl RobotEstimator {
         p[0] += (c * x[0] - s * x[1]) * self.dt;
         p[1] += (s * x[0] + c * x[1]) * self.dt;
         if let Some(g) = m.gps {
-            p[0] += GPS_BLEND * (g.position[0] - p[0]);
-            p[1] += GPS_BLEND * (g.position[1] - p[1]);
+            p[0] += self.gps_blend * (g.position[0] - p[0]);
+            p[1] += self.gps_blend * (g.position[1] - p[1]);
         }
         self.pose = (p, yaw);
         self.last = Some(m);

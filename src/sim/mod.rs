@@ -360,10 +360,15 @@ impl World {
                         pose: ([0.0; 2], 0.0),
                         dt,
                         characteristics: vec![
-                            crate::estimate::Characteristic::new(0.02, 20);
+                            crate::estimate::Characteristic::new(
+                                e.characteristic_bin,
+                                e.characteristic_samples
+                            );
                             r.desc.wheels.iter().filter(|w| w.driven).count()
                         ],
-                        fallback_set_point: e.fallback_set_point.unwrap_or(0.2),
+                        // Only read with estimator = "ekbf", which requires it.
+                        fallback_set_point: e.fallback_set_point.unwrap_or(f64::NAN),
+                        gps_blend: e.gps_blend,
                     }));
                 }
                 v
