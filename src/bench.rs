@@ -10,9 +10,9 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::record::McapRecorder;
-use crate::scenario::{DriveSpec, RecordSpec, RobotSpec, Scenario};
+use crate::scenario::{DriveSpec, RobotSpec, Scenario};
 use crate::sim::World;
-use crate::terrain::{HeightFormat, HeightSource, SurfaceMapSpec};
+use crate::terrain::{HeightFormat, HeightSource};
 
 /// One benchmark case: a, b, c or d of the peer bench.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,48 +119,32 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
     } else {
         HeightSource::Flat { size: [50.0, 50.0] }
     };
-    Scenario {
-        name: format!("bench_{}", case.letter()),
-        description: String::new(),
-        duration: seconds,
-        dt: 1e-3,
-        seed: 0,
-        surface_library: "terrain/surfaces.toml".into(),
-        soil_library: None,
-        solver_iterations: 2,
-        control_rate_hz: 100.0,
+    let robots = case
+        .positions()
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| RobotSpec {
+            name: format!("r{k}"),
+            urdf: urdf.clone(),
+            position: p,
+            yaw_deg: 0.0,
+            drive: DriveSpec::Speed {
+                target: vec![10.0; n_driven],
+                kp: 10.0,
+                ki: 0.0,
+                cap: 0.5,
+            },
+        })
+        .collect();
+    Scenario::built(
+        &format!("bench_{}", case.letter()),
+        repo.join("bench.toml"),
+        "terrain/surfaces.toml".into(),
         terrain,
-        surface: SurfaceMapSpec {
-            default: "robot_dry".into(),
-            label_image: None,
-            region: vec![],
-        },
-        record: RecordSpec::default(),
-        robot: case
-            .positions()
-            .into_iter()
-            .enumerate()
-            .map(|(k, p)| RobotSpec {
-                name: format!("r{k}"),
-                urdf: urdf.clone(),
-                position: p,
-                yaw_deg: 0.0,
-                drive: DriveSpec::Speed {
-                    target: vec![10.0; n_driven],
-                    kp: 10.0,
-                    ki: 0.0,
-                    cap: 0.5,
-                },
-            })
-            .collect(),
-        obstacle: vec![],
-        formation: None,
-        disturbance: vec![],
-        metrics: Default::default(),
-        sensors: Default::default(),
-        estimator: None,
-        file: repo.join("bench.toml"),
-    }
+        "robot_dry",
+        robots,
+        seconds,
+    )
 }
 
 fn peak_rss_mb() -> f64 {

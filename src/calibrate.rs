@@ -86,7 +86,7 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
             let truth = world.truth(0);
             let m = sensors.measure(&truth);
             // Calibration signs the GPS speed with the true heading.
-            let heading = truth.rotation[1][0].atan2(truth.rotation[0][0]);
+            let heading = crate::sim::estimation::heading(&truth);
             let t: Vec<f64> = wheels
                 .iter()
                 .map(|&k| world.robots[0].wheels[k].out.torque)

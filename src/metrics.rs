@@ -58,20 +58,9 @@ fn leader_distance(leaders: &[Leader], p: [f64; 2], t: f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The leaders a `[formation]` table describes.
-pub fn leaders(f: &FormationSpec) -> Vec<Leader> {
-    f.leader
-        .iter()
-        .map(|l| Leader {
-            path: l.path.clone(),
-            speed: l.speed,
-        })
-        .collect()
-}
-
 /// h(t) of robot `k`: its distance to the nearest leader at each sample, m.
 pub fn leader_distances(h: &History, f: &FormationSpec, k: usize) -> Vec<f64> {
-    let leaders = leaders(f);
+    let leaders = f.leaders();
     let r = &h.robots[k];
     (0..h.t.len())
         .map(|i| leader_distance(&leaders, [r.x[i], r.y[i]], h.t[i]))

@@ -69,6 +69,14 @@ struct Overlay {
     outlines: Vec<Vec<(f64, f64)>>,
 }
 
+/// A closed 96-segment polyline round a circle (first point repeated).
+fn ring(c: [f64; 2], radius: f64) -> impl Iterator<Item = (f64, f64)> {
+    (0..=96).map(move |i| {
+        let a = std::f64::consts::TAU * i as f64 / 96.0;
+        (c[0] + radius * a.cos(), c[1] + radius * a.sin())
+    })
+}
+
 fn trajectories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     h: &History,
@@ -112,11 +120,7 @@ fn trajectories<DB: DrawingBackend>(
         .draw()?;
     for &(c, radius, k) in &overlay.circles {
         let style = k.map_or(RGBColor(110, 110, 110), colour);
-        let ring = (0..=96).map(|i| {
-            let a = std::f64::consts::TAU * i as f64 / 96.0;
-            (c[0] + radius * a.cos(), c[1] + radius * a.sin())
-        });
-        chart.draw_series(LineSeries::new(ring, style.stroke_width(1)))?;
+        chart.draw_series(LineSeries::new(ring(c, radius), style.stroke_width(1)))?;
     }
     for o in &overlay.outlines {
         chart.draw_series(LineSeries::new(
@@ -296,12 +300,7 @@ pub fn formation_plots(
     let mut overlay = Overlay::default();
     for o in obstacles {
         let mut line: Vec<(f64, f64)> = match o {
-            ObstacleShape::Circle { centre, radius } => (0..48)
-                .map(|i| {
-                    let a = std::f64::consts::TAU * i as f64 / 48.0;
-                    (centre[0] + radius * a.cos(), centre[1] + radius * a.sin())
-                })
-                .collect(),
+            ObstacleShape::Circle { centre, radius } => ring(*centre, *radius).collect(),
             ObstacleShape::Polygon { points } => points.iter().map(|v| (v[0], v[1])).collect(),
             ObstacleShape::Rect { min, max } => {
                 vec![
@@ -317,7 +316,7 @@ pub fn formation_plots(
         }
         overlay.outlines.push(line);
     }
-    for l in crate::metrics::leaders(f) {
+    for l in f.leaders() {
         overlay
             .circles
             .push((l.position(t_end), f.leader_well.rest, None));

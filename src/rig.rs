@@ -10,9 +10,9 @@ use rapier3d::prelude::*;
 use serde::Serialize;
 
 use crate::cli::RunError;
-use crate::scenario::{DriveSpec, RecordSpec, RobotSpec, Scenario};
+use crate::scenario::{DriveSpec, RobotSpec, Scenario};
 use crate::sim::{GRAVITY, World};
-use crate::terrain::{HeightSource, SurfaceMapSpec};
+use crate::terrain::HeightSource;
 
 /// What the rig is asked to do.
 #[derive(Clone, Debug)]
@@ -96,44 +96,33 @@ pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
         source,
     })?;
     let omega = req.speed / (r * (1.0 - req.slip));
-    let s = Scenario {
+    let rig = RobotSpec {
         name: "rig".into(),
-        description: String::new(),
-        duration: req.duration,
-        dt: 1e-3,
-        seed: 0,
-        surface_library: req.repo.join("terrain/surfaces.toml"),
+        urdf: urdf.clone(),
+        position: [-190.0, 0.0],
+        yaw_deg: 0.0,
+        drive: DriveSpec::Speed {
+            target: vec![omega],
+            kp: 5.0,
+            ki: 100.0,
+            cap: 50.0,
+        },
+    };
+    let s = Scenario {
         soil_library: Some(req.repo.join("terrain/soils.toml")),
         control_rate_hz: 1000.0,
         solver_iterations: 4,
-        terrain: HeightSource::Flat {
-            size: [400.0, 10.0],
-        },
-        surface: SurfaceMapSpec {
-            default: req.ground.clone(),
-            label_image: None,
-            region: vec![],
-        },
-        record: RecordSpec::default(),
-        robot: vec![RobotSpec {
-            name: "rig".into(),
-            urdf: urdf.clone(),
-            position: [-190.0, 0.0],
-            yaw_deg: 0.0,
-            drive: DriveSpec::Speed {
-                target: vec![omega],
-                kp: 5.0,
-                ki: 100.0,
-                cap: 50.0,
+        ..Scenario::built(
+            "rig",
+            Path::new("rig.toml").to_path_buf(),
+            req.repo.join("terrain/surfaces.toml"),
+            HeightSource::Flat {
+                size: [400.0, 10.0],
             },
-        }],
-        obstacle: vec![],
-        formation: None,
-        disturbance: vec![],
-        metrics: Default::default(),
-        sensors: Default::default(),
-        estimator: None,
-        file: Path::new("rig.toml").to_path_buf(),
+            &req.ground,
+            vec![rig],
+            req.duration,
+        )
     };
     let mut w = World::build(&s)?;
     // The carriage stays level and on its lane; it moves at the set speed

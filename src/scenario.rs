@@ -388,6 +388,19 @@ pub enum ObstacleSpec {
     },
 }
 
+impl FormationSpec {
+    /// The leaders this table describes, as control-module leaders.
+    pub fn leaders(&self) -> Vec<crate::control::Leader> {
+        self.leader
+            .iter()
+            .map(|l| crate::control::Leader {
+                path: l.path.clone(),
+                speed: l.speed,
+            })
+            .collect()
+    }
+}
+
 impl ObstacleSpec {
     /// Footprint on the ground plane (for the obstacle potential).
     pub fn footprint(&self) -> crate::control::ObstacleShape {
@@ -435,6 +448,47 @@ pub struct DisturbanceSpec {
 }
 
 impl Scenario {
+    /// A scenario built in code (benchmark, rig) with a scenario file's
+    /// defaults for everything but what is given: no obstacles, formation,
+    /// disturbances or estimator; default dt, rates, solver iterations,
+    /// recording, metrics and sensors.
+    pub fn built(
+        name: &str,
+        file: PathBuf,
+        surface_library: PathBuf,
+        terrain: HeightSource,
+        default_surface: &str,
+        robot: Vec<RobotSpec>,
+        duration: f64,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            description: String::new(),
+            duration,
+            dt: default_dt(),
+            seed: 0,
+            surface_library,
+            soil_library: None,
+            control_rate_hz: default_control_rate(),
+            solver_iterations: default_iterations(),
+            terrain,
+            surface: SurfaceMapSpec {
+                default: default_surface.into(),
+                label_image: None,
+                region: vec![],
+            },
+            record: RecordSpec::default(),
+            robot,
+            obstacle: vec![],
+            formation: None,
+            disturbance: vec![],
+            metrics: Default::default(),
+            sensors: Default::default(),
+            estimator: None,
+            file,
+        }
+    }
+
     /// Read and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {

@@ -220,7 +220,7 @@ pub fn initial_state(model: &Model, z: &DVector<f64>) -> DVector<f64> {
 }
 
 /// Heading (yaw about world z) of a truth sample's orientation.
-fn heading(t: &Truth) -> f64 {
+pub fn heading(t: &Truth) -> f64 {
     // Body x in the world is the first column of the rotation.
     t.rotation[1][0].atan2(t.rotation[0][0])
 }

@@ -16,7 +16,7 @@ pub use hooks::{ContactFilter, Role};
 pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 
 use crate::control::{
-    Controller, Dissipation, FormationController, Leader, LogWell, Observation, Obstacle, Pid,
+    Controller, Dissipation, FormationController, LogWell, Observation, Obstacle, Pid,
     PotentialField, SlipController, Steering,
 };
 use crate::estimate::{GainFile, Model};
@@ -672,14 +672,7 @@ fn formation_controller(
     };
     FormationController {
         field: PotentialField {
-            leaders: f
-                .leader
-                .iter()
-                .map(|l| Leader {
-                    path: l.path.clone(),
-                    speed: l.speed,
-                })
-                .collect(),
+            leaders: f.leaders(),
             leader_well: well(&f.leader_well),
             pair_well: well(&f.pair_well),
             obstacles: f
