@@ -190,6 +190,7 @@ mod tests {
             slip_control: false,
             slip_pid: pid,
             set_point_fraction: 0.9,
+            slip_min_speed: 1.0,
             estimator: Default::default(),
         }
     }

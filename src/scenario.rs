@@ -214,6 +214,10 @@ pub struct MetricsSpec {
     pub settle_band: f64,
 }
 
+fn default_slip_min_speed() -> f64 {
+    1.0
+}
+
 fn default_settle_band() -> f64 {
     1.0
 }
@@ -339,7 +343,7 @@ pub struct FormationSpec {
     pub dissipation_m: f64,
     /// Base torque per newton of commanded force, N m/N.
     pub torque_per_force: f64,
-    /// Cap of the base torque per side, N m.
+    /// Cap of the torque of one side, N m.
     pub max_side_torque: f64,
     /// Steering PID on bearing error (rad) -> p.
     pub steering: PidSpec,
@@ -357,6 +361,10 @@ pub struct FormationSpec {
     pub slip_pid: PidSpec,
     /// Set-point as a fraction of the surface's peak slip (just below the peak).
     pub set_point_fraction: f64,
+    /// Ground speed below which slip mode may not engage, m/s (default 1):
+    /// at rest a skid-steered robot turns by spinning its wheels.
+    #[serde(default = "default_slip_min_speed")]
+    pub slip_min_speed: f64,
     /// What the controllers observe: "truth" (default) or "ekbf" (the
     /// `[estimator]`'s estimates and online force-slip characteristic).
     #[serde(default)]
@@ -795,6 +803,7 @@ impl Scenario {
             }
             pos("torque_per_force", f.torque_per_force)?;
             pos("max_side_torque", f.max_side_torque)?;
+            nonneg("slip_min_speed", f.slip_min_speed)?;
             for (name, p) in [("steering", &f.steering), ("slip_pid", &f.slip_pid)] {
                 nonneg(&format!("{name}.kp"), p.kp)?;
                 nonneg(&format!("{name}.ki"), p.ki)?;

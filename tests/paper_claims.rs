@@ -26,6 +26,27 @@ const RUNS: [&str; 12] = [
     "fig10_on_ekbf",
 ];
 
+/// Bundled scenario `name` run with its flanking robots' start shifted by
+/// `shift` (see [`SHIFTS`]; 0: as bundled).
+fn run_shifted(name: &str, shift: f64) -> FormationMetrics {
+    let mut s = Scenario::load(&common::repo(&format!("scenarios/{name}.toml"))).unwrap();
+    for r in &mut s.robot {
+        match r.name.as_str() {
+            "left" => r.position[1] += shift,
+            "right" => r.position[1] += shift / 2.0,
+            _ => {}
+        }
+    }
+    let opts = RunOptions {
+        out: std::env::temp_dir().join(format!("terrasim_claims_{name}_{shift}")),
+        ..Default::default()
+    };
+    run(&s, &opts)
+        .unwrap_or_else(|e| panic!("{name} shifted {shift}: {e}"))
+        .formation
+        .expect("a formation run")
+}
+
 /// Every run once per test binary (the tests share them).
 fn metrics(name: &str) -> &'static FormationMetrics {
     static ALL: OnceLock<HashMap<&'static str, FormationMetrics>> = OnceLock::new();
@@ -33,22 +54,7 @@ fn metrics(name: &str) -> &'static FormationMetrics {
         std::thread::scope(|sc| {
             let jobs: Vec<_> = RUNS
                 .iter()
-                .map(|&n| {
-                    sc.spawn(move || {
-                        let s =
-                            Scenario::load(&common::repo(&format!("scenarios/{n}.toml"))).unwrap();
-                        let out = std::env::temp_dir().join(format!("terrasim_claims_{n}"));
-                        let opts = RunOptions {
-                            out,
-                            ..Default::default()
-                        };
-                        let m = run(&s, &opts)
-                            .unwrap_or_else(|e| panic!("{n}: {e}"))
-                            .formation
-                            .expect("a formation run");
-                        (n, m)
-                    })
-                })
+                .map(|&n| sc.spawn(move || (n, run_shifted(n, 0.0))))
                 .collect();
             jobs.into_iter().map(|j| j.join().unwrap()).collect()
         })
@@ -111,20 +117,15 @@ fn fig5_slip_control_cuts_the_low_adhesion_overshoot_and_leaves_high_alone() {
 #[test]
 fn high_adhesion_peak_speeds_are_the_papers_8_to_12_m_s() {
     // Fig. 4 and Table III: ~10-11.2 m/s peaks on high adhesion (the robot's
-    // measured top speed is 10-12 m/s). The flanking robots of Fig. 9 are
-    // left out: their steering oscillates on the way in (see the ignored
-    // test below) and they peak at 7-8.5 m/s.
+    // measured top speed is 10-12 m/s), every robot of Fig. 9.
     for n in ["fig4_high", "fig5_high"] {
         let r = single(n);
         assert!((8.0..=12.0).contains(&r.peak_speed_mps), "{n}: {r:?}");
     }
     for n in ["fig9_off", "fig9_on"] {
-        let c = metrics(n)
-            .robots
-            .iter()
-            .find(|r| r.name == "centre")
-            .unwrap();
-        assert!((8.0..=12.0).contains(&c.peak_speed_mps), "{n}: {c:?}");
+        for r in &metrics(n).robots {
+            assert!((8.0..=12.0).contains(&r.peak_speed_mps), "{n}: {r:?}");
+        }
     }
 }
 
@@ -132,7 +133,7 @@ fn high_adhesion_peak_speeds_are_the_papers_8_to_12_m_s() {
 fn slip_control_cuts_the_centre_robots_low_adhesion_overshoot() {
     // Table III: slip control improves the centre robot's overshoot on low
     // adhesion (15.7 -> 12.5 m in the paper); at least a 20 % cut (ours:
-    // 7.5 -> 3.2 m), so a change of a few samples cannot pass it by luck.
+    // 10.0 -> 3.2 m), so a change of a few samples cannot pass it by luck.
     let centre = |n: &str| {
         metrics(n)
             .robots
@@ -169,16 +170,7 @@ fn no_two_robots_touch_in_the_formation_scenarios_that_keep_control() {
     ]);
 }
 
-// The two claims below are not reproduced since robot_dry / robot_wet were
-// recalibrated to the estimator's Fig. 6 (peak 0.33 / 0.19 instead of
-// 0.556 / 0.322): the flanking robots' bearing PID then limit-cycles on the
-// way in (yaw rate +-4-6 rad/s) on either surface, with or without slip
-// control, and which robots settle within 60 s varies from tuning to tuning
-// (terrasim table3; the controller issue's note). They stay here, ignored,
-// as the targets still to meet.
-
 #[test]
-#[ignore = "not reproduced: with slip control on low adhesion a flanking robot still fails to settle (issue 4 note)"]
 fn with_slip_control_all_three_robots_settle_on_low_adhesion() {
     // Fig. 10 / Table III: with slip control every robot keeps directional
     // control and reaches the well.
@@ -187,8 +179,91 @@ fn with_slip_control_all_three_robots_settle_on_low_adhesion() {
     }
 }
 
+/// Shifts of the flanking robots' start (m): the left robot moves by s in
+/// y, the right one by s / 2, so the line-up is no longer symmetric about
+/// the leader's axis. 0 is the bundled scenario.
+const SHIFTS: [f64; 8] = [0.0, 0.3, -0.3, 0.6, -0.6, 1.0, -1.0, 2.0];
+
+/// `name` run from every start in [`SHIFTS`] (shared by the tests).
+fn shifted(name: &'static str) -> &'static [FormationMetrics] {
+    static ALL: OnceLock<HashMap<&'static str, Vec<FormationMetrics>>> = OnceLock::new();
+    let all = ALL.get_or_init(|| {
+        let names = ["fig9_on", "fig10_off", "fig10_on"];
+        std::thread::scope(|sc| {
+            let jobs: Vec<_> = names
+                .iter()
+                .flat_map(|&n| SHIFTS[1..].iter().map(move |&d| (n, d)))
+                .map(|(n, d)| sc.spawn(move || (n, run_shifted(n, d))))
+                .collect();
+            // Shift 0 is the bundled run, shared with the other tests.
+            let mut all: HashMap<&'static str, Vec<FormationMetrics>> = names
+                .iter()
+                .map(|&n| (n, vec![metrics(n).clone()]))
+                .collect();
+            for j in jobs {
+                let (n, m) = j.join().unwrap();
+                all.entry(n).or_default().push(m);
+            }
+            all
+        })
+    });
+    &all[name]
+}
+
 #[test]
-#[ignore = "not reproduced: without slip control on low adhesion two robots come within 0.62 m (issue 4 note)"]
+fn the_three_robot_runs_settle_from_shifted_starts_too() {
+    // A claim that holds only from one start is a tuning accident (before
+    // the steering fixes, which robot failed changed with a 0.3 m shift).
+    // From the eight starts, all three robots settle on high adhesion, and
+    // with slip control on low adhesion, in at least 7 (measured: 8 and 8).
+    for n in ["fig9_on", "fig10_on"] {
+        let ok = shifted(n)
+            .iter()
+            .filter(|m| m.robots.iter().all(|r| r.settling_s.is_some()))
+            .count();
+        assert!(
+            ok >= 7,
+            "{n}: all three settle from {ok} of {} starts",
+            SHIFTS.len()
+        );
+    }
+}
+
+#[test]
+fn slip_control_keeps_directional_control_on_low_adhesion() {
+    // Fig. 10's point: without slip control on low adhesion the spinning
+    // and locking wheels lose their side force, the robots slide past the
+    // well and into each other's way; with it they keep control. Over the
+    // eight starts (so one lucky start cannot decide it), slip control must
+    // cut the mean overshoot by at least a quarter and raise the mean
+    // closest approach between robots by at least 40 % (measured: 5.8 ->
+    // 3.2 m and 4.7 -> 8.9 m).
+    let mean = |n: &'static str, f: &dyn Fn(&FormationMetrics) -> f64| {
+        let m = shifted(n);
+        m.iter().map(f).sum::<f64>() / m.len() as f64
+    };
+    let overshoot = |m: &FormationMetrics| {
+        m.robots.iter().map(|r| r.overshoot_m).sum::<f64>() / m.robots.len() as f64
+    };
+    let closest = |m: &FormationMetrics| {
+        m.robots
+            .iter()
+            .filter_map(|r| r.min_robot_distance_m)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (ov_off, ov_on) = (mean("fig10_off", &overshoot), mean("fig10_on", &overshoot));
+    let (cl_off, cl_on) = (mean("fig10_off", &closest), mean("fig10_on", &closest));
+    assert!(
+        ov_on <= 0.75 * ov_off,
+        "mean overshoot {ov_off:.2} -> {ov_on:.2} m"
+    );
+    assert!(
+        cl_on >= 1.4 * cl_off,
+        "mean closest approach {cl_off:.2} -> {cl_on:.2} m"
+    );
+}
+
+#[test]
 fn no_two_robots_touch_without_slip_control_on_low_adhesion() {
     assert_no_contact(&["fig10_off"]);
 }
@@ -209,8 +284,11 @@ fn fig5_with_the_estimator_in_the_loop_still_halves_the_overshoot() {
 }
 
 #[test]
-#[ignore = "not reproduced: fig10_on does not put all three robots in the ring even on true state (issue 4 note)"]
 fn fig10_with_the_estimator_in_the_loop_puts_all_three_in_the_ring() {
+    // The estimator issue's closed loop on Fig. 10. The controllers see
+    // dead-reckoned positions: GPS fixes (sigma 1 m per axis) blended at
+    // weight 0.3 leave sigma ~0.42 m per axis, so "in the ring" is within
+    // 2 m of h0: the 1 m settle band plus 2.4 sigma.
     for r in &metrics("fig10_on_ekbf").robots {
         assert!((r.final_h_m - 10.0).abs() < 2.0, "{r:?}");
     }

@@ -25,6 +25,9 @@ pub struct Observation {
     pub velocity: [f64; 2],
     /// Heading, rad.
     pub heading: f64,
+    /// Yaw rate about the body's up axis (a gyro's reading), rad/s,
+    /// counter-clockwise positive.
+    pub yaw_rate: f64,
     /// Per driven wheel: slip ratio (-).
     pub slip: Vec<f64>,
     /// Per driven wheel: normal load, N.
@@ -63,10 +66,12 @@ pub struct FormationController {
 
 impl Controller for FormationController {
     fn command(&mut self, obs: &Observation, dt: f64) -> Vec<f64> {
-        let f = self
+        let (pull, damping) = self
             .field
-            .force(obs.position, obs.velocity, &obs.others, obs.time);
-        let (l, r) = self.steering.sides(f, obs.heading, dt);
+            .parts(obs.position, obs.velocity, &obs.others, obs.time);
+        let (l, r) = self
+            .steering
+            .sides(pull, damping, obs.heading, obs.yaw_rate, dt);
         let mut t = Steering::wheels(l, r, &obs.left);
         for (k, c) in self.slip.iter_mut().enumerate().take(t.len()) {
             c.set_point = obs.slip_set_point[k];
@@ -132,6 +137,7 @@ mod tests {
             position,
             velocity: [0.0, 0.0],
             heading,
+            yaw_rate: 0.0,
             slip: vec![slip; 4],
             load: vec![24.5; 4],
             left: vec![true, false, true, false],

@@ -42,21 +42,30 @@ impl Pid {
         self.last_error = None;
     }
 
-    /// One step with `error` over `dt` (s); returns the limited output.
+    /// One step with `error` over `dt` (s); returns the limited output. The
+    /// derivative is the error's own difference quotient.
     pub fn step(&mut self, error: f64, dt: f64) -> f64 {
         let d = match self.last_error {
             Some(e) if dt > 0.0 => (error - e) / dt,
             _ => 0.0,
         };
+        self.step_with_rate(error, d, dt)
+    }
+
+    /// One step with `error` and its rate `error_rate` (per s) supplied by
+    /// the caller, e.g. minus a gyro's yaw rate for a heading error:
+    /// derivative on measurement, so a jump of the target does not kick the
+    /// output. Returns the limited output.
+    pub fn step_with_rate(&mut self, error: f64, error_rate: f64, dt: f64) -> f64 {
         self.last_error = Some(error);
         let trial = self.integral + self.ki * error * dt;
-        let raw = self.kp * error + trial + self.kd * d;
+        let raw = self.kp * error + trial + self.kd * error_rate;
         let [lo, hi] = self.limits;
         // Anti-windup: integrate only if that does not push further into saturation.
         if !((raw > hi && error > 0.0) || (raw < lo && error < 0.0)) {
             self.integral = trial;
         }
-        (self.kp * error + self.integral + self.kd * d).clamp(lo, hi)
+        (self.kp * error + self.integral + self.kd * error_rate).clamp(lo, hi)
     }
 }
 

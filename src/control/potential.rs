@@ -141,6 +141,19 @@ impl PotentialField {
     /// Commanded planar force on a robot at `p` with velocity `v`, with the
     /// other robots at `others`, at time t (eq. 8: F = -grad V + d), N.
     pub fn force(&self, p: [f64; 2], v: [f64; 2], others: &[[f64; 2]], t: f64) -> [f64; 2] {
+        let (g, d) = self.parts(p, v, others, t);
+        [g[0] + d[0], g[1] + d[1]]
+    }
+
+    /// The two parts of [`PotentialField::force`]: the potential's pull
+    /// -grad V and the dissipative force d, N.
+    pub fn parts(
+        &self,
+        p: [f64; 2],
+        v: [f64; 2],
+        others: &[[f64; 2]],
+        t: f64,
+    ) -> ([f64; 2], [f64; 2]) {
         let mut f = [0.0, 0.0];
         let mut add = |g: [f64; 2]| {
             f[0] += g[0];
@@ -158,8 +171,7 @@ impl PotentialField {
         for o in &self.obstacles {
             add(o.force(p));
         }
-        add(self.dissipation.force(v, &h));
-        f
+        (f, self.dissipation.force(v, &h))
     }
 }
 

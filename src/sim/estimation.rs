@@ -138,7 +138,8 @@ impl RobotEstimator {
     /// controller fed with estimates: from the online characteristic's peak
     /// (`fraction` x its slip; the peak force x R), on soil from its slip of
     /// maximum tractive efficiency; before either exists, the fallback
-    /// set-point, engaging as soon as the estimated slip passes it.
+    /// set-point, engaging as soon as the estimated slip passes it, driving
+    /// or braking (the slip controller mirrors the set-point when braking).
     pub fn set_point(&self, k: usize, fraction: f64, slip: f64) -> (f64, f64) {
         let c = &self.characteristics[k];
         let r = self.model.p.radius;
@@ -150,11 +151,11 @@ impl RobotEstimator {
         if self.model.formulation == Formulation::Deformable
             && let Some(s) = c.efficiency_slip(r)
         {
-            let engage = if slip > s { 0.0 } else { f64::INFINITY };
+            let engage = if slip.abs() > s { 0.0 } else { f64::INFINITY };
             return (engage, s);
         }
         let s = self.fallback_set_point;
-        (if slip > s { 0.0 } else { f64::INFINITY }, s)
+        (if slip.abs() > s { 0.0 } else { f64::INFINITY }, s)
     }
 }
 

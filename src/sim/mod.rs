@@ -142,6 +142,8 @@ pub struct World {
     controllers: Vec<Option<Box<dyn Controller + Send>>>,
     /// Slip set-point as a fraction of the peak slip.
     set_point_fraction: f64,
+    /// Ground speed below which slip mode may not engage, m/s.
+    slip_min_speed: f64,
     /// Sensors and filter of each robot (scenarios with an `[estimator]`).
     pub estimators: Vec<Option<RobotEstimator>>,
     /// Physics ticks per sensor sample.
@@ -392,6 +394,7 @@ impl World {
             profile: StepProfile::default(),
             controllers,
             set_point_fraction: s.formation.as_ref().map_or(0.9, |f| f.set_point_fraction),
+            slip_min_speed: s.formation.as_ref().map_or(0.0, |f| f.slip_min_speed),
             estimators,
             sensor_every: s.sensor_every(),
             feed: s
@@ -414,6 +417,13 @@ impl World {
         }
     }
 
+    /// Yaw rate of robot `k`'s root body about its own up axis (what a gyro
+    /// on it reads without noise), rad/s.
+    pub fn yaw_rate(&self, k: usize) -> f64 {
+        let rb = &self.physics.bodies[self.robots[k].bodies[0]];
+        robot::d(rb.angvel()).dot(rb.rotation().as_dquat() * DVec3::Z)
+    }
+
     /// The true values of what robot `k`'s filter estimates (None without a filter).
     pub fn true_planar(&self, k: usize) -> Option<PlanarSample> {
         let e = self.estimators[k].as_ref()?;
@@ -421,8 +431,7 @@ impl World {
         let (_, q) = self.root_pose(k);
         let (yaw, _, _) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
         let v = DQuat::from_rotation_z(-yaw) * self.robot_velocity(k);
-        let rb = &self.physics.bodies[r.bodies[0]];
-        let yaw_rate = robot::d(rb.angvel()).dot(q * DVec3::Z);
+        let yaw_rate = self.yaw_rate(k);
         let deformable = e.model.formulation == crate::estimate::Formulation::Deformable;
         let mut lateral = [0.0; 2];
         for (i, &w) in e.wheels.iter().enumerate() {
@@ -477,6 +486,7 @@ impl World {
             position: [p.x, p.y],
             velocity: [v.x, v.y],
             heading: yaw,
+            yaw_rate: self.yaw_rate(k),
             others: (0..self.robots.len())
                 .filter(|&j| j != k)
                 .map(|j| {
@@ -495,6 +505,7 @@ impl World {
             o.transmittable.push(t_max);
             o.slip_set_point.push(set_point);
         }
+        self.gate_slip_mode(&mut o);
         if self.feed == crate::scenario::Feed::Ekbf
             && let Some(e) = &self.estimators[k]
             && let Some(est) = e.estimate()
@@ -521,17 +532,16 @@ impl World {
         o.position = p;
         o.heading = yaw;
         o.velocity = [c * est.u - s * est.v, s * est.u + c * est.v];
+        o.yaw_rate = est.r;
         let static_load = e.model.p.mass * GRAVITY / e.model.wheels().max(1) as f64;
-        // Below 1 m/s the estimated slip is noise over noise (the GPS speed
-        // moves u by tenths of m/s): slip mode may not engage there.
-        let rolling = est.u.hypot(est.v) > 2.0 * crate::estimate::model::SLIP_SPEED_FLOOR;
         for i in 0..o.slip.len().min(est.slip.len()) {
             o.slip[i] = est.slip[i];
             o.load[i] = static_load;
             let (t_max, set) = e.set_point(i, fraction, est.slip[i]);
-            o.transmittable[i] = if rolling { t_max } else { f64::INFINITY };
+            o.transmittable[i] = t_max;
             o.slip_set_point[i] = set;
         }
+        self.gate_slip_mode(o);
         o.others = (0..self.robots.len())
             .filter(|&j| j != k)
             .map(|j| match &self.estimators[j] {
@@ -542,6 +552,17 @@ impl World {
                 }
             })
             .collect();
+    }
+
+    /// Below `slip_min_speed` slip mode may not engage: a skid-steered robot
+    /// at rest turns by spinning its wheels against the scrub, with a slip
+    /// near 1 whatever the torque, and a slip controller there would hold
+    /// it still; with estimates, the slip at walking pace is noise over
+    /// noise (the GPS speed moves u by tenths of m/s).
+    fn gate_slip_mode(&self, o: &mut Observation) {
+        if o.velocity[0].hypot(o.velocity[1]) < self.slip_min_speed {
+            o.transmittable.iter_mut().for_each(|t| *t = f64::INFINITY);
+        }
     }
 
     fn run_controllers(&mut self, _t: f64) {
