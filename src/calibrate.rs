@@ -32,7 +32,7 @@ pub fn process_noise(model: &Model, e: &crate::scenario::EstimatorSpec) -> Vec<f
     if model.order == 1 {
         q.extend(forces);
     } else {
-        q.extend(forces.iter().map(|f| 1e-3 * f));
+        q.extend(forces.iter().map(|f| e.q_level_fraction * f));
         q.extend(forces);
     }
     q
@@ -100,14 +100,14 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
         || DVector::zeros(n),
         |(_, z)| crate::sim::estimation::initial_state(&model, z),
     );
-    // Start uncertain: 1 (m/s)^2 on the motion, 100 N^2 on the forces.
+    let [p_motion, p_force] = e.initial_variance;
     let p0 = DMatrix::from_fn(n, n, |i, j| {
         if i != j {
             0.0
         } else if i < model.force0() {
-            1.0
+            p_motion
         } else {
-            100.0
+            p_force
         }
     });
     let noise = Noise {

@@ -285,9 +285,35 @@ pub struct EstimatorSpec {
     /// Samples a bin needs before it counts (default 20: 0.2 s at 100 Hz).
     #[serde(default = "default_bin_samples")]
     pub characteristic_samples: usize,
+    /// Half-width in slip of the parabola fitted round the characteristic's
+    /// largest bin to place the peak (default 0.1: five 0.02 bins a side).
+    #[serde(default = "default_span")]
+    pub characteristic_span: f64,
     /// Weight of a GPS fix in the dead-reckoned position (default 0.3).
     #[serde(default = "default_gps_blend")]
     pub gps_blend: f64,
+    /// Second order: density of each force's own random walk as a fraction
+    /// of its rate's (default 1e-3: small, so the forces move through their
+    /// rates, but not zero, which leaves the covariance ill-conditioned).
+    #[serde(default = "default_level_fraction")]
+    pub q_level_fraction: f64,
+    /// Starting variances of the gain calibration [motion states (m/s)^2 or
+    /// (rad/s)^2, force states N^2 or (N m)^2] (default [1, 100]: the start
+    /// speed is known to ~1 m/s, the forces to ~10 N).
+    #[serde(default = "default_initial_variance")]
+    pub initial_variance: [f64; 2],
+}
+
+fn default_span() -> f64 {
+    0.1
+}
+
+fn default_level_fraction() -> f64 {
+    1e-3
+}
+
+fn default_initial_variance() -> [f64; 2] {
+    [1.0, 100.0]
 }
 
 fn default_bin() -> f64 {
@@ -889,6 +915,10 @@ impl Scenario {
                 ("q_torque", e.q_torque),
                 ("tolerance", e.tolerance),
                 ("calibration.duration", e.calibration.duration),
+                ("characteristic_span", e.characteristic_span),
+                ("q_level_fraction", e.q_level_fraction),
+                ("initial_variance[0]", e.initial_variance[0]),
+                ("initial_variance[1]", e.initial_variance[1]),
             ] {
                 let ok = v.is_finite()
                     && if name == "q_torque" {

@@ -48,7 +48,7 @@ fn fig6_front_left_slip_force_and_peak_are_estimated() {
     // The estimated trace's peak against the true tyre curve's: robot_dry's
     // Burckhardt peak (slip 0.356, mu* 0.330, closed form from
     // terrain/surfaces.toml) at the wheel's mean load around the peak.
-    let mut c = Characteristic::new(0.02, 5);
+    let mut c = Characteristic::new(0.02, 5, 0.1);
     for (_, e) in &moving {
         c.add(e.slip[0], e.force[0], 0.0);
     }

@@ -198,6 +198,11 @@ fn formation_errors_name_the_field() {
     assert!(e.contains("dissipation_n"), "{e}");
     let e = err("rest = 17.32, range = 17.32", "rest = 17.32, range = 10.0");
     assert!(e.contains("formation.pair_well.range"), "{e}");
+    let e = err(
+        "set_point_fraction = 0.9",
+        "set_point_fraction = 0.9\nslip_min_speed = -1.0",
+    );
+    assert!(e.contains("formation.slip_min_speed"), "{e}");
     let e = err("reverse_angle_deg = 100.0", "reverse_angle_deg = 45.0");
     assert!(
         e.contains("formation.reverse_angle_deg") && e.contains("(90, 180]"),
@@ -238,4 +243,26 @@ fn formation_errors_name_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("metrics.settle_band"), "{e}");
+}
+
+#[test]
+fn estimator_errors_name_the_field() {
+    let text = std::fs::read_to_string(common::repo("scenarios/fig6_longitudinal.toml")).unwrap();
+    let p = common::repo("scenarios/estimator_bad.toml");
+    assert_eq!(text.matches("[estimator]\n").count(), 1);
+    for (line, field) in [
+        ("characteristic_span = 0.0", "estimator.characteristic_span"),
+        ("q_level_fraction = nan", "estimator.q_level_fraction"),
+        (
+            "initial_variance = [1.0, -100.0]",
+            "estimator.initial_variance[1]",
+        ),
+    ] {
+        let bad = text.replacen("[estimator]\n", &format!("[estimator]\n{line}\n"), 1);
+        let e = Scenario::parse(&bad, &p).unwrap_err().to_string();
+        assert!(
+            e.contains("estimator_bad.toml") && e.contains(field),
+            "{line}: {e}"
+        );
+    }
 }

@@ -4,9 +4,6 @@
 //! where the force keeps rising, the same bins of (slip, drawbar pull,
 //! resistive torque) give the slip of maximum tractive efficiency.
 
-/// Half-width in slip of the parabola fitted round the largest bin.
-const PEAK_SPAN: f64 = 0.1;
-
 /// Slip bins of a force-slip characteristic.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Characteristic {
@@ -14,18 +11,22 @@ pub struct Characteristic {
     pub width: f64,
     /// Samples a bin needs before it counts.
     pub min_samples: usize,
+    /// Half-width in slip of the parabola fitted round the largest bin
+    /// (and the farthest its vertex may move from that bin).
+    pub span: f64,
     /// Per bin over slip [0, 1): (sum of force, sum of torque, count).
     bins: Vec<(f64, f64, usize)>,
 }
 
 impl Characteristic {
     /// Bins of `width` over driving slips [0, 1), each counting once it has
-    /// `min_samples` samples.
-    pub fn new(width: f64, min_samples: usize) -> Self {
+    /// `min_samples` samples; the peak's parabola spans +-`span` in slip.
+    pub fn new(width: f64, min_samples: usize, span: f64) -> Self {
         let n = (1.0 / width).ceil() as usize;
         Self {
             width,
             min_samples,
+            span,
             bins: vec![(0.0, 0.0, 0); n],
         }
     }
@@ -67,7 +68,7 @@ impl Characteristic {
         let near: Vec<(f64, f64)> = filled
             .iter()
             .map(|&i| (self.centre(i), mean(i)))
-            .filter(|(s, _)| (s - self.centre(best)).abs() <= PEAK_SPAN)
+            .filter(|(s, _)| (s - self.centre(best)).abs() <= self.span)
             .collect();
         let fallback = Some((self.centre(best), mean(best)));
         if near.len() < 3 {
@@ -107,7 +108,7 @@ impl Characteristic {
         if c >= 0.0 {
             return fallback;
         }
-        let d = (-b / (2.0 * c)).clamp(-PEAK_SPAN, PEAK_SPAN);
+        let d = (-b / (2.0 * c)).clamp(-self.span, self.span);
         Some((s0 + d, a + b * d + c * d * d))
     }
 
@@ -134,7 +135,7 @@ mod tests {
     #[test]
     fn finds_the_peak_of_a_burckhardt_curve_only_once_it_is_passed() {
         let mu = |s: f64| 0.356 * (1.0 - (-12.0 * s).exp()) - 0.0594 * s;
-        let mut c = Characteristic::new(0.02, 3);
+        let mut c = Characteristic::new(0.02, 3, 0.1);
         for k in 0..200 {
             let s = 0.3 * k as f64 / 200.0;
             c.add(s, 20.0 * mu(s), 0.0);

@@ -5,9 +5,6 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-/// Speed floor of the estimated slip and slip angle, m/s.
-pub const SLIP_SPEED_FLOOR: f64 = 0.5;
-
 /// Which force states the filter carries.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -239,9 +236,9 @@ impl Model {
 
     /// Slip ratio (DESIGN.md convention (w R - u_k) / max(|w R|, |u_k|)) and
     /// slip angle of each wheel from the state's u, v, r and spins. Both
-    /// speeds are estimates with noise of a few cm/s, so the denominator is
-    /// floored at `SLIP_SPEED_FLOOR` (near standstill the ratio would be
-    /// noise over noise).
+    /// speeds are estimates with noise of a few cm/s: near standstill the
+    /// ratio is noise over noise, which is why the controller may not enter
+    /// slip mode below `[formation].slip_min_speed`.
     pub fn slips(&self, x: &DVector<f64>) -> Vec<(f64, f64)> {
         let (u, v, r) = (x[0], x[1], x[2]);
         self.p

@@ -364,7 +364,8 @@ impl World {
                         characteristics: vec![
                             crate::estimate::Characteristic::new(
                                 e.characteristic_bin,
-                                e.characteristic_samples
+                                e.characteristic_samples,
+                                e.characteristic_span
                             );
                             r.desc.wheels.iter().filter(|w| w.driven).count()
                         ],
