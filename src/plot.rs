@@ -148,6 +148,9 @@ fn trajectories<DB: DrawingBackend>(
     if h.robots.len() <= 12 {
         chart
             .configure_series_labels()
+            // The runs start on the left and end round the leader on the
+            // right: the upper left is the emptiest corner.
+            .position(SeriesLabelPosition::UpperLeft)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()?;
