@@ -284,6 +284,38 @@ fn fig5_with_the_estimator_in_the_loop_still_halves_the_overshoot() {
 }
 
 #[test]
+fn fig5_with_the_estimator_in_the_loop_holds_over_sensor_noise_seeds() {
+    // One noise seed could pass by luck (before slip mode was kept above
+    // 5 m/s on estimates, seed 1 passed and seeds 2, 5 and 6 overshot 11-20
+    // m). Over seeds 1-6: the mean overshoot is at most 0.6x fig4_low's,
+    // and no seed overshoots as far as no slip control does at all.
+    let off = single("fig4_low").overshoot_m;
+    let runs: Vec<f64> = std::thread::scope(|sc| {
+        let jobs: Vec<_> = (1..=6u64)
+            .map(|seed| {
+                sc.spawn(move || {
+                    let mut s =
+                        Scenario::load(&common::repo("scenarios/fig5_low_ekbf.toml")).unwrap();
+                    s.seed = seed;
+                    let opts = RunOptions {
+                        out: std::env::temp_dir().join(format!("terrasim_claims_ekbf_{seed}")),
+                        ..Default::default()
+                    };
+                    run(&s, &opts).unwrap().formation.unwrap().robots[0].overshoot_m
+                })
+            })
+            .collect();
+        jobs.into_iter().map(|j| j.join().unwrap()).collect()
+    });
+    let mean = runs.iter().sum::<f64>() / runs.len() as f64;
+    assert!(
+        mean <= 0.6 * off,
+        "mean {mean:.2} m over {runs:?} vs {off:.2} m"
+    );
+    assert!(runs.iter().all(|&o| o < off), "{runs:?} vs {off:.2} m");
+}
+
+#[test]
 fn fig10_with_the_estimator_in_the_loop_puts_all_three_in_the_ring() {
     // The estimator issue's closed loop on Fig. 10. The controllers see
     // dead-reckoned positions: GPS fixes (sigma 1 m per axis) blended at

@@ -21,19 +21,16 @@ use crate::sensors::Measurement;
 
 /// The measurement vector [r, wheel speeds (of the model's wheels), ax, ay
 /// (, V on GPS samples)] of a sensor sample; `wheels` picks the model's
-/// wheels out of the robot's. V is the GPS ground speed signed by the
-/// course against `heading` (rad): negative when the course points behind.
+/// wheels out of the robot's. V is the GPS velocity vector (speed and
+/// course) projected on `heading` (rad): the forward speed u, negative
+/// when the course points behind.
 pub fn measurement_vector(m: &Measurement, wheels: &[usize], heading: f64) -> DVector<f64> {
     let mut z = vec![m.yaw_rate];
     z.extend(wheels.iter().map(|&k| m.wheel_speed[k]));
     z.extend(m.accel);
     if let Some(g) = m.gps {
-        let sign = if (g.course - heading).cos() < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        z.push(sign * g.speed);
+        // The velocity vector projected on the (dead-reckoned) heading.
+        z.push(g.speed * (g.course - heading).cos());
     }
     DVector::from_vec(z)
 }

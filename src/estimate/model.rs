@@ -70,7 +70,7 @@ impl Model {
     }
 
     /// Measurement size with (`gps`) or without the GPS speed:
-    /// r, the wheel speeds, ax, ay (and the signed ground speed V).
+    /// r, the wheel speeds, ax, ay (and the GPS velocity along the heading).
     pub fn m(&self, gps: bool) -> usize {
         3 + self.wheels() + usize::from(gps)
     }
@@ -184,7 +184,7 @@ impl Model {
         d
     }
 
-    /// Predicted measurements [r, omega_k..., ax, ay (, V)].
+    /// Predicted measurements [r, omega_k..., ax, ay (, u)].
     pub fn h(&self, x: &DVector<f64>, gps: bool) -> DVector<f64> {
         let nw = self.wheels();
         let (fx, fy, _, _) = self.loads(x);
@@ -196,10 +196,12 @@ impl Model {
         z[1 + nw] = fx / self.p.mass;
         z[2 + nw] = fy / self.p.mass;
         if gps {
-            // Signed ground speed (the GPS course against the heading gives
-            // the sign): its slope in u stays positive backwards too, so a
-            // gain computed driving forwards still corrects the right way.
-            z[3 + nw] = x[0].signum() * x[0].hypot(x[1]);
+            // The GPS velocity along the heading: linear in u, unbiased at
+            // any speed, forwards or backwards. (The paper's ground speed
+            // |V| is not: signed by the course it still reads
+            // sqrt(u^2 + noise^2), and at walking pace, where the noise
+            // (0.9 m/s per axis) is the speed, it biased u.)
+            z[3 + nw] = x[0];
         }
         z
     }
