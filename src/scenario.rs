@@ -302,6 +302,23 @@ pub struct EstimatorSpec {
     /// speed is known to ~1 m/s, the forces to ~10 N).
     #[serde(default = "default_initial_variance")]
     pub initial_variance: [f64; 2],
+    /// Odometry-aided forward speed (absent: the paper's filter alone).
+    #[serde(default)]
+    pub odometry: Option<OdometrySpec>,
+}
+
+/// `[estimator].odometry`: while every driven wheel's torque is small, its
+/// tyre runs at a slip of a few per cent at most, so the wheels' mean rim
+/// speed is a reading of the forward speed u, far better than the 1 Hz GPS
+/// at walking pace. Each sample then pulls the filter's u towards it.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OdometrySpec {
+    /// Largest wheel torque (magnitude, every driven wheel) at which the
+    /// wheels count as rolling, N m.
+    pub torque: f64,
+    /// Fraction of the gap (mean rim speed - u) closed per sample, in (0, 1].
+    pub gain: f64,
 }
 
 fn default_span() -> f64 {
@@ -919,6 +936,7 @@ impl Scenario {
                 ("q_level_fraction", e.q_level_fraction),
                 ("initial_variance[0]", e.initial_variance[0]),
                 ("initial_variance[1]", e.initial_variance[1]),
+                ("odometry.torque", e.odometry.map_or(1.0, |o| o.torque)),
             ] {
                 let ok = v.is_finite()
                     && if name == "q_torque" {
@@ -941,6 +959,14 @@ impl Scenario {
             }
             if e.characteristic_samples == 0 {
                 return Err(self.err("estimator.characteristic_samples", "at least 1"));
+            }
+            if let Some(o) = e.odometry
+                && !(o.gain > 0.0 && o.gain <= 1.0)
+            {
+                return Err(self.err(
+                    "estimator.odometry.gain",
+                    format!("a fraction in (0, 1], got {}", o.gain),
+                ));
             }
             if !(e.gps_blend > 0.0 && e.gps_blend <= 1.0) {
                 return Err(self.err(

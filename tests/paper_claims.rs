@@ -29,7 +29,16 @@ const RUNS: [&str; 12] = [
 /// Bundled scenario `name` run with its flanking robots' start shifted by
 /// `shift` (see [`SHIFTS`]; 0: as bundled).
 fn run_shifted(name: &str, shift: f64) -> FormationMetrics {
+    run_variant(name, shift, None)
+}
+
+/// `name` with its flanking robots shifted by `shift` and, if given, its
+/// noise seed replaced.
+fn run_variant(name: &str, shift: f64, seed: Option<u64>) -> FormationMetrics {
     let mut s = Scenario::load(&common::repo(&format!("scenarios/{name}.toml"))).unwrap();
+    if let Some(seed) = seed {
+        s.seed = seed;
+    }
     for r in &mut s.robot {
         match r.name.as_str() {
             "left" => r.position[1] += shift,
@@ -38,11 +47,11 @@ fn run_shifted(name: &str, shift: f64) -> FormationMetrics {
         }
     }
     let opts = RunOptions {
-        out: std::env::temp_dir().join(format!("terrasim_claims_{name}_{shift}")),
+        out: std::env::temp_dir().join(format!("terrasim_claims_{name}_{shift}_{seed:?}")),
         ..Default::default()
     };
     run(&s, &opts)
-        .unwrap_or_else(|e| panic!("{name} shifted {shift}: {e}"))
+        .unwrap_or_else(|e| panic!("{name} shifted {shift}, seed {seed:?}: {e}"))
         .formation
         .expect("a formation run")
 }
@@ -184,28 +193,36 @@ fn with_slip_control_all_three_robots_settle_on_low_adhesion() {
 /// the leader's axis. 0 is the bundled scenario.
 const SHIFTS: [f64; 8] = [0.0, 0.3, -0.3, 0.6, -0.6, 1.0, -1.0, 2.0];
 
+/// `names` run with each (shift, seed) of `variants`, in parallel, after
+/// the bundled run (shared with [`metrics`]).
+fn variant_runs(
+    names: &[&'static str],
+    variants: &[(f64, Option<u64>)],
+) -> HashMap<&'static str, Vec<FormationMetrics>> {
+    std::thread::scope(|sc| {
+        let jobs: Vec<_> = names
+            .iter()
+            .flat_map(|&n| variants.iter().map(move |&(d, seed)| (n, d, seed)))
+            .map(|(n, d, seed)| sc.spawn(move || (n, run_variant(n, d, seed))))
+            .collect();
+        let mut all: HashMap<&'static str, Vec<FormationMetrics>> = names
+            .iter()
+            .map(|&n| (n, vec![metrics(n).clone()]))
+            .collect();
+        for j in jobs {
+            let (n, m) = j.join().unwrap();
+            all.entry(n).or_default().push(m);
+        }
+        all
+    })
+}
+
 /// `name` run from every start in [`SHIFTS`] (shared by the tests).
 fn shifted(name: &'static str) -> &'static [FormationMetrics] {
     static ALL: OnceLock<HashMap<&'static str, Vec<FormationMetrics>>> = OnceLock::new();
     let all = ALL.get_or_init(|| {
-        let names = ["fig9_on", "fig10_off", "fig10_on"];
-        std::thread::scope(|sc| {
-            let jobs: Vec<_> = names
-                .iter()
-                .flat_map(|&n| SHIFTS[1..].iter().map(move |&d| (n, d)))
-                .map(|(n, d)| sc.spawn(move || (n, run_shifted(n, d))))
-                .collect();
-            // Shift 0 is the bundled run, shared with the other tests.
-            let mut all: HashMap<&'static str, Vec<FormationMetrics>> = names
-                .iter()
-                .map(|&n| (n, vec![metrics(n).clone()]))
-                .collect();
-            for j in jobs {
-                let (n, m) = j.join().unwrap();
-                all.entry(n).or_default().push(m);
-            }
-            all
-        })
+        let shifts: Vec<_> = SHIFTS[1..].iter().map(|&d| (d, None)).collect();
+        variant_runs(&["fig9_on", "fig10_off", "fig10_on"], &shifts)
     });
     &all[name]
 }
@@ -268,60 +285,58 @@ fn no_two_robots_touch_without_slip_control_on_low_adhesion() {
     assert_no_contact(&["fig10_off"]);
 }
 
-#[test]
-fn fig5_with_the_estimator_in_the_loop_still_halves_the_overshoot() {
-    // The estimator issue's closed loop: fig5_low with speed, yaw rate and
-    // slips from the EKBF, position and heading dead-reckoned with GPS, and
-    // set-points from the online force-slip characteristic. The Fig. 5
-    // claim must survive: overshoot at most 0.6x the open-loop fig4_low's,
-    // and the robot settles within the 60 s run.
-    let (ekbf, off) = (single("fig5_low_ekbf"), single("fig4_low"));
-    assert!(
-        ekbf.overshoot_m <= 0.6 * off.overshoot_m,
-        "{ekbf:?} vs {off:?}"
-    );
-    assert!(ekbf.settling_s.is_some(), "{ekbf:?}");
+/// `name` (an EKBF-fed scenario) run with sensor-noise seeds 1-6 (shared;
+/// seed 1 is the bundled run).
+fn seeded(name: &'static str) -> &'static [FormationMetrics] {
+    static ALL: OnceLock<HashMap<&'static str, Vec<FormationMetrics>>> = OnceLock::new();
+    let all = ALL.get_or_init(|| {
+        let names = ["fig5_low_ekbf", "fig10_on_ekbf"];
+        for n in names {
+            let s = Scenario::load(&common::repo(&format!("scenarios/{n}.toml"))).unwrap();
+            assert_eq!(s.seed, 1, "{n}");
+        }
+        let seeds: Vec<_> = (2..=6u64).map(|seed| (0.0, Some(seed))).collect();
+        variant_runs(&names, &seeds)
+    });
+    &all[name]
 }
 
 #[test]
 fn fig5_with_the_estimator_in_the_loop_holds_over_sensor_noise_seeds() {
-    // One noise seed could pass by luck (before slip mode was kept above
-    // 5 m/s on estimates, seed 1 passed and seeds 2, 5 and 6 overshot 11-20
-    // m). Over seeds 1-6: the mean overshoot is at most 0.6x fig4_low's,
-    // and no seed overshoots as far as no slip control does at all.
+    // One noise seed can pass by luck (seed 1 once passed while seeds 2, 5
+    // and 6 overshot 11-20 m). Over seeds 1-6: the mean overshoot is at most
+    // 0.6x fig4_low's, no seed overshoots as far as no slip control does,
+    // and every seed settles (measured: 2.1-4.4 m, mean 3.5 m; 16-22 s).
     let off = single("fig4_low").overshoot_m;
-    let runs: Vec<f64> = std::thread::scope(|sc| {
-        let jobs: Vec<_> = (1..=6u64)
-            .map(|seed| {
-                sc.spawn(move || {
-                    let mut s =
-                        Scenario::load(&common::repo("scenarios/fig5_low_ekbf.toml")).unwrap();
-                    s.seed = seed;
-                    let opts = RunOptions {
-                        out: std::env::temp_dir().join(format!("terrasim_claims_ekbf_{seed}")),
-                        ..Default::default()
-                    };
-                    run(&s, &opts).unwrap().formation.unwrap().robots[0].overshoot_m
-                })
-            })
-            .collect();
-        jobs.into_iter().map(|j| j.join().unwrap()).collect()
-    });
-    let mean = runs.iter().sum::<f64>() / runs.len() as f64;
+    let runs = seeded("fig5_low_ekbf");
+    let ov: Vec<f64> = runs.iter().map(|m| m.robots[0].overshoot_m).collect();
+    let mean = ov.iter().sum::<f64>() / ov.len() as f64;
     assert!(
         mean <= 0.6 * off,
-        "mean {mean:.2} m over {runs:?} vs {off:.2} m"
+        "mean {mean:.2} m over {ov:?} vs {off:.2} m"
     );
-    assert!(runs.iter().all(|&o| o < off), "{runs:?} vs {off:.2} m");
+    assert!(ov.iter().all(|&o| o < off), "{ov:?} vs {off:.2} m");
+    for m in runs {
+        assert!(m.robots[0].settling_s.is_some(), "{:?}", m.robots[0]);
+    }
 }
 
 #[test]
 fn fig10_with_the_estimator_in_the_loop_puts_all_three_in_the_ring() {
-    // The estimator issue's closed loop on Fig. 10. The controllers see
-    // dead-reckoned positions: GPS fixes (sigma 1 m per axis) blended at
-    // weight 0.3 leave sigma ~0.42 m per axis, so "in the ring" is within
-    // 2 m of h0: the 1 m settle band plus 2.4 sigma.
+    // The estimator issue's closed loop on Fig. 10 (as fig5_low's above):
+    // velocities, yaw rates, slips and set-points from each robot's filter
+    // (odometry-aided at low torque), positions dead-reckoned on them
+    // between RTK-grade fixes. The bundled run settles all three; over
+    // sensor-noise seeds 1-6 all three settle in at least 4 (measured 5: in
+    // the sixth two robots end 1.0 and 1.7 m out, pushed by their
+    // neighbours while the ring spreads), where the truth-fed fig10_on
+    // settles from 8 of 8 starts.
     for r in &metrics("fig10_on_ekbf").robots {
-        assert!((r.final_h_m - 10.0).abs() < 2.0, "{r:?}");
+        assert!(r.settling_s.is_some(), "{r:?}");
     }
+    let ok = seeded("fig10_on_ekbf")
+        .iter()
+        .filter(|m| m.robots.iter().all(|r| r.settling_s.is_some()))
+        .count();
+    assert!(ok >= 4, "all three settle with {ok} of 6 seeds");
 }

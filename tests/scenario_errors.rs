@@ -257,6 +257,14 @@ fn estimator_errors_name_the_field() {
             "initial_variance = [1.0, -100.0]",
             "estimator.initial_variance[1]",
         ),
+        (
+            "odometry = { torque = 0.1, gain = 1.5 }",
+            "estimator.odometry.gain",
+        ),
+        (
+            "odometry = { torque = -0.1, gain = 0.02 }",
+            "estimator.odometry.torque",
+        ),
     ] {
         let bad = text.replacen("[estimator]\n", &format!("[estimator]\n{line}\n"), 1);
         let e = Scenario::parse(&bad, &p).unwrap_err().to_string();

@@ -60,6 +60,8 @@ pub struct RobotEstimator {
     /// Weight of a GPS fix in the dead-reckoned position (a complementary
     /// filter: a 1 m^2 fix against seconds of integrated speed error).
     pub gps_blend: f64,
+    /// Odometry-aided forward speed, if on.
+    pub odometry: Option<crate::scenario::OdometrySpec>,
 }
 
 impl RobotEstimator {
@@ -76,7 +78,26 @@ impl RobotEstimator {
         let z = measurement_vector(&m, &self.wheels, yaw);
         let t: Vec<f64> = self.wheels.iter().map(|&k| torques[k]).collect();
         match &mut self.filter {
-            Some(f) => f.update(&t, &z),
+            Some(f) => {
+                f.update(&t, &z);
+                if let Some(o) = self.odometry {
+                    // Rolling: a small torque, and (hard ground) a small
+                    // estimated force, which a wheel still spinning up or
+                    // locked after a torque drop does not have.
+                    let (f0, r) = (self.model.force0(), self.model.p.radius);
+                    let hard = self.model.formulation == Formulation::Hard;
+                    let rolling = (0..t.len()).all(|k| {
+                        t[k].abs() < o.torque && (!hard || f.x[f0 + k].abs() * r < o.torque)
+                    });
+                    if rolling {
+                        // The model wheels sit symmetrically about the centre
+                        // line: their mean rim speed is u whatever the yaw rate.
+                        let nw = t.len().max(1);
+                        let rim = (0..nw).map(|k| f.x[3 + k]).sum::<f64>() / nw as f64 * r;
+                        f.x[0] += o.gain * (rim - f.x[0]);
+                    }
+                }
+            }
             None => {
                 let x0 = initial_state(&self.model, &z);
                 self.pose = (

@@ -372,6 +372,7 @@ impl World {
                         // Only read with estimator = "ekbf", which requires it.
                         fallback_set_point: e.fallback_set_point.unwrap_or(f64::NAN),
                         gps_blend: e.gps_blend,
+                        odometry: e.odometry,
                     }));
                 }
                 v
