@@ -25,6 +25,7 @@ pub mod robot;
 pub mod scenario;
 pub mod sensors;
 pub mod sim;
+pub mod sweep;
 pub mod table3;
 pub mod terrain;
 pub mod tyre;

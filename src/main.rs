@@ -141,6 +141,25 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run a formation scenario many times (run k: the scenario's seed + k,
+    /// every robot's start moved at random within --jitter m) and score how
+    /// often each robot settles, its overshoot, the closest approach.
+    Sweep {
+        /// Scenario file (with a [formation]).
+        scenario: PathBuf,
+        /// Number of runs.
+        #[arg(long, default_value_t = 8)]
+        runs: usize,
+        /// Radius of the disc each start is moved within, m (0: as in the file).
+        #[arg(long, default_value_t = 0.0)]
+        jitter: f64,
+        /// Runs in flight at once (default: the machine's cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder (default: out/sweep/NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Compute the estimator's constant gain: run the scenario's
     /// [estimator].calibration maneuver, iterate the filter covariance along
     /// it until the gain settles, and write the gain file the scenario names.
@@ -447,6 +466,30 @@ fn main() -> anyhow::Result<()> {
             out!("{}", terrasim::compare::describe(&v));
             terrasim::compare::plot(&v, &s.name, &out)?;
             outln!("outputs in {}", out.display());
+        }
+        Cmd::Sweep {
+            scenario,
+            runs,
+            jitter,
+            threads,
+            out,
+        } => {
+            let s = Scenario::load(&scenario)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("out/sweep").join(&s.name));
+            let threads = threads.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+            });
+            let spec = terrasim::sweep::SweepSpec {
+                runs,
+                jitter,
+                threads,
+            };
+            let v = terrasim::sweep::run(&s, &spec, &out)?;
+            out!("{}", terrasim::sweep::describe(&v));
+            let csv = out.join("sweep.csv");
+            std::fs::write(&csv, terrasim::sweep::csv(&v))
+                .with_context(|| format!("writing {}", csv.display()))?;
+            outln!("wrote {}", csv.display());
         }
         Cmd::Gain { scenario } => {
             let s = Scenario::load(&scenario)?;

@@ -608,7 +608,9 @@ impl Scenario {
         (self.duration / self.dt).round() as u64
     }
 
-    fn validate(&self) -> Result<(), ScenarioError> {
+    /// Check every field (as [`Scenario::parse`] does); for scenarios
+    /// changed in code after loading (a sweep's moved starts, say).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
         if self.finite("duration", self.duration)? <= 0.0 {
             return Err(self.err(
                 "duration",
