@@ -938,7 +938,6 @@ impl Scenario {
                 ("q_level_fraction", e.q_level_fraction),
                 ("initial_variance[0]", e.initial_variance[0]),
                 ("initial_variance[1]", e.initial_variance[1]),
-                ("odometry.torque", e.odometry.map_or(1.0, |o| o.torque)),
             ] {
                 let ok = v.is_finite()
                     && if name == "q_torque" {
@@ -962,13 +961,19 @@ impl Scenario {
             if e.characteristic_samples == 0 {
                 return Err(self.err("estimator.characteristic_samples", "at least 1"));
             }
-            if let Some(o) = e.odometry
-                && !(o.gain > 0.0 && o.gain <= 1.0)
-            {
-                return Err(self.err(
-                    "estimator.odometry.gain",
-                    format!("a fraction in (0, 1], got {}", o.gain),
-                ));
+            if let Some(o) = e.odometry {
+                if !(o.torque.is_finite() && o.torque > 0.0) {
+                    return Err(self.err(
+                        "estimator.odometry.torque",
+                        format!("a positive torque in N m, got {}", o.torque),
+                    ));
+                }
+                if !(o.gain > 0.0 && o.gain <= 1.0) {
+                    return Err(self.err(
+                        "estimator.odometry.gain",
+                        format!("a fraction in (0, 1], got {}", o.gain),
+                    ));
+                }
             }
             if !(e.gps_blend > 0.0 && e.gps_blend <= 1.0) {
                 return Err(self.err(

@@ -77,9 +77,10 @@ pub enum SweepError {
     },
 }
 
-/// Start offsets of run `index`, uniform over a disc of radius `jitter`,
-/// from a generator of its own (so a run's starts do not depend on how many
-/// runs the sweep has).
+/// Start offsets [dx, dy] (m) of the run with `seed` for `robots` robots,
+/// uniform over a disc of radius `jitter` (m), from a generator seeded by
+/// the run's own seed (so a run's starts do not depend on how many runs
+/// the sweep has).
 pub fn offsets(seed: u64, robots: usize, jitter: f64) -> Vec<[f64; 2]> {
     if jitter <= 0.0 {
         return vec![[0.0, 0.0]; robots];

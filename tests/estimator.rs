@@ -202,3 +202,31 @@ fn with_zero_noise_and_the_right_model_the_filter_converges_from_a_wrong_start()
         }
     }
 }
+
+#[test]
+fn odometry_pulls_u_to_the_rim_speed_only_while_the_wheels_roll() {
+    // u = 1 m/s, every wheel at 2 m/s rim speed (26.67 rad/s at r 0.075):
+    // with small torques and forces one aid step closes `gain` of the gap;
+    // with a large torque, or a large estimated force (a wheel spinning up
+    // or locked), it leaves u alone.
+    let m = robot_model(1);
+    let n = m.n();
+    let f0 = m.force0();
+    let mut x = DVector::zeros(n);
+    x[0] = 1.0;
+    for k in 0..4 {
+        x[3 + k] = 2.0 / 0.075;
+    }
+    let filter =
+        |x: &DVector<f64>| Ekbf::new(m.clone(), vec![DMatrix::zeros(n, 8)], x.clone(), 0.01);
+    let mut f = filter(&x);
+    f.aid_with_odometry(&[0.05; 4], 0.1, 0.25);
+    assert!((f.x[0] - 1.25).abs() < 1e-12, "{}", f.x[0]);
+    let mut f = filter(&x);
+    f.aid_with_odometry(&[0.05, 0.05, 0.3, 0.05], 0.1, 0.25);
+    assert_eq!(f.x[0], 1.0);
+    x[f0 + 2] = 3.0; // 3 N x 0.075 m = 0.225 N m > 0.1
+    let mut f = filter(&x);
+    f.aid_with_odometry(&[0.05; 4], 0.1, 0.25);
+    assert_eq!(f.x[0], 1.0);
+}

@@ -220,4 +220,23 @@ impl Ekbf {
         let k = &self.gains[phase.min(self.gains.len() - 1)];
         self.x = &xm + k * (z - self.model.h(&xm, gps));
     }
+
+    /// Odometry aid after [`Ekbf::update`] with torques `t` (N m): if every
+    /// wheel's torque and (hard ground) estimated force x R are below
+    /// `torque` (N m), the wheels are rolling at a slip of a few per cent,
+    /// and u moves by `gain` of its gap to the wheels' mean rim speed.
+    /// (A wheel still spinning up or locked after a torque drop has a small
+    /// torque but not a small force.)
+    pub fn aid_with_odometry(&mut self, t: &[f64], torque: f64, gain: f64) {
+        let (f0, r) = (self.model.force0(), self.model.p.radius);
+        let hard = self.model.formulation == Formulation::Hard;
+        let rolling = (0..t.len())
+            .all(|k| t[k].abs() < torque && (!hard || self.x[f0 + k].abs() * r < torque));
+        if rolling && !t.is_empty() {
+            // The model wheels sit symmetrically about the centre line:
+            // their mean rim speed is u whatever the yaw rate.
+            let rim = (0..t.len()).map(|k| self.x[3 + k]).sum::<f64>() / t.len() as f64 * r;
+            self.x[0] += gain * (rim - self.x[0]);
+        }
+    }
 }

@@ -81,21 +81,7 @@ impl RobotEstimator {
             Some(f) => {
                 f.update(&t, &z);
                 if let Some(o) = self.odometry {
-                    // Rolling: a small torque, and (hard ground) a small
-                    // estimated force, which a wheel still spinning up or
-                    // locked after a torque drop does not have.
-                    let (f0, r) = (self.model.force0(), self.model.p.radius);
-                    let hard = self.model.formulation == Formulation::Hard;
-                    let rolling = (0..t.len()).all(|k| {
-                        t[k].abs() < o.torque && (!hard || f.x[f0 + k].abs() * r < o.torque)
-                    });
-                    if rolling {
-                        // The model wheels sit symmetrically about the centre
-                        // line: their mean rim speed is u whatever the yaw rate.
-                        let nw = t.len().max(1);
-                        let rim = (0..nw).map(|k| f.x[3 + k]).sum::<f64>() / nw as f64 * r;
-                        f.x[0] += o.gain * (rim - f.x[0]);
-                    }
+                    f.aid_with_odometry(&t, o.torque, o.gain);
                 }
             }
             None => {

@@ -507,13 +507,13 @@ impl World {
             o.transmittable.push(t_max);
             o.slip_set_point.push(set_point);
         }
-        self.gate_slip_mode(&mut o);
         if self.feed == crate::scenario::Feed::Ekbf
             && let Some(e) = &self.estimators[k]
             && let Some(est) = e.estimate()
         {
             self.estimated_view(&mut o, k, e, &est, fraction);
         }
+        self.gate_slip_mode(&mut o);
         o
     }
 
@@ -543,7 +543,6 @@ impl World {
             o.transmittable[i] = t_max;
             o.slip_set_point[i] = set;
         }
-        self.gate_slip_mode(o);
         o.others = (0..self.robots.len())
             .filter(|&j| j != k)
             .map(|j| match &self.estimators[j] {
