@@ -151,12 +151,15 @@
          (damping ratio ~0.55 on a 2.5 kg corner; DESIGN.md measured that the
          damper is essential), relaxation lengths 2 cm (~1/4 of the radius,
          the usual order for solid tyres), rolling resistance 0.015 (hard
-         rubber on a hard floor), low-speed damping of the tyre deflection
+         rubber on a hard floor; a Coulomb torque on the spin, static at
+         rest, on any ground), low-speed damping of the tyre deflection
          150 N s/m below 0.5 m/s (keeps the relaxation spring from ringing at
          standstill), 3 lateral slices; the slip lag's rate never falls below
          that of 0.01 m/s (relaxation 2 s at rest: a tyre deflection that
-         holds the robot), and rolling resistance builds up over 0.05 m/s
-         (tanh of the rim speed, so it does not chatter at standstill).
+         holds the robot), and the direction of travel builds up over
+         0.05 m/s (tanh of the mean hub and rim speed: the soil's
+         direction-dependent shear and the caster's drag fade to 0 at rest
+         rather than chatter).
        motor: 24 V BLDC with 3:1 planetary gearhead, at the wheel: the paper's
          peak-efficiency point 0.27 N m at 1275 rpm (133.5 rad/s) lies on a
          full-voltage line with no-load speed 155 rad/s (11.6 m/s, above

@@ -61,13 +61,37 @@ pub struct SpinStep {
     pub torque: f64,
     /// Viscous drivetrain torque over the step (reaction on the carrier), N m.
     pub damping_torque: f64,
+    /// Rolling-resistance torque over the step, N m (opposing positive
+    /// spin; at rest the static reaction that held the wheel).
+    pub rolling_torque: f64,
+}
+
+/// Backward-Euler spin update with a Coulomb torque of limit `limit` (N m):
+/// `a` = I w0 + dt (T - T_ground) is the momentum the step would reach
+/// without it, `denom` = I + dt (b + k) its implicit divisor. A wheel whose
+/// step momentum stays within dt x limit ends at rest, held by a static
+/// reaction; otherwise the full limit opposes the new spin. Returns the spin
+/// (rad/s) and the Coulomb torque (N m). Stable and dissipative for any step,
+/// and no creep: the rolling resistance holds a wheel that a small torque
+/// (a gentle slope) acts on.
+fn coulomb(a: f64, denom: f64, limit: f64, dt: f64) -> (f64, f64) {
+    let reach = dt * limit;
+    if a.abs() <= reach {
+        (0.0, a / dt)
+    } else {
+        let t = limit.copysign(a);
+        ((a - dt * t) / denom, t)
+    }
 }
 
 impl Spin {
     /// Advance the spin by `dt` under a command, given the ground's
-    /// resistive torque `t_ground` (N m, opposing positive spin). Viscous
-    /// damping `b` and the speed loop's proportional part are implicit, so
-    /// the loop is stable for any gain at the physics step.
+    /// resistive torque `t_ground` (N m, opposing positive spin) and the
+    /// limit of the tyre's rolling resistance `rolling` (N m, a Coulomb
+    /// torque against the spin, static at rest). Viscous damping `b`, the
+    /// speed loop's proportional part and the rolling resistance are
+    /// implicit, so the loop is stable for any gain at the physics step.
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         cmd: DriveCommand,
@@ -75,12 +99,20 @@ impl Spin {
         inertia: f64,
         b: f64,
         t_ground: f64,
+        rolling: f64,
         dt: f64,
     ) -> SpinStep {
         let (lo, hi) = motor.range(self.omega);
         let w0 = self.omega;
-        let solve = |t: f64| (inertia * w0 + dt * (t - t_ground)) / (inertia + dt * b);
-        let (torque, omega) = match cmd {
+        let solve = |t: f64| {
+            coulomb(
+                inertia * w0 + dt * (t - t_ground),
+                inertia + dt * b,
+                rolling,
+                dt,
+            )
+        };
+        let (torque, (omega, rolling_torque)) = match cmd {
             DriveCommand::Torque(t) => {
                 let t = t.clamp(lo, hi);
                 (t, solve(t))
@@ -91,8 +123,12 @@ impl Spin {
                 ki,
                 cap,
             } => {
-                let w = (inertia * w0 + dt * (kp * target + self.integral - t_ground))
-                    / (inertia + dt * (kp + b));
+                let (w, r) = coulomb(
+                    inertia * w0 + dt * (kp * target + self.integral - t_ground),
+                    inertia + dt * (kp + b),
+                    rolling,
+                    dt,
+                );
                 let t = kp * (target - w) + self.integral;
                 let (lo, hi) = (lo.max(-cap), hi.min(cap));
                 if t < lo || t > hi {
@@ -101,7 +137,7 @@ impl Spin {
                 } else {
                     // Anti-windup: integrate only while unsaturated.
                     self.integral += ki * (target - w) * dt;
-                    (t, w)
+                    (t, (w, r))
                 }
             }
         };
@@ -112,6 +148,7 @@ impl Spin {
         SpinStep {
             torque,
             damping_torque: b * omega,
+            rolling_torque,
         }
     }
 }
@@ -144,7 +181,7 @@ mod tests {
         };
         let (i, b, dt) = (0.005, 0.01, 1e-4);
         for _ in 0..10000 {
-            s.step(DriveCommand::Torque(0.0), &M, i, b, 0.0, dt);
+            s.step(DriveCommand::Torque(0.0), &M, i, b, 0.0, 0.0, dt);
         }
         let exact = 100.0 * (-b * 1.0 / i).exp();
         assert!(
@@ -152,6 +189,42 @@ mod tests {
             "{} vs {exact}",
             s.omega
         );
+    }
+
+    #[test]
+    fn rolling_resistance_holds_below_its_limit_and_decelerates_above() {
+        let (i, dt, limit) = (0.005, 1e-3, 0.02);
+        // Below the limit: a wheel at rest stays at rest, with the static
+        // reaction equal to the applied torque.
+        let mut s = Spin::default();
+        for _ in 0..1000 {
+            let st = s.step(DriveCommand::Torque(0.015), &M, i, 0.0, 0.0, limit, dt);
+            assert_eq!(s.omega, 0.0);
+            assert!((st.rolling_torque - 0.015).abs() < 1e-12);
+        }
+        // Above it: I w' = T - limit, the analytic ramp (exact for Euler).
+        let mut s = Spin::default();
+        for _ in 0..1000 {
+            s.step(DriveCommand::Torque(0.05), &M, i, 0.0, 0.0, limit, dt);
+        }
+        let want = (0.05 - limit) / i * 1.0;
+        assert!((s.omega - want).abs() < 1e-9, "{} vs {want}", s.omega);
+        // Coasting: decelerates at limit / I, stops at w0 I / limit and stays.
+        let mut s = Spin {
+            omega: 4.0,
+            ..Default::default()
+        };
+        let stop = 4.0 * i / limit;
+        let mut t = 0.0;
+        while t < stop - 2.0 * dt {
+            s.step(DriveCommand::Torque(0.0), &M, i, 0.0, 0.0, limit, dt);
+            t += dt;
+            assert!(s.omega > 0.0);
+        }
+        for _ in 0..1000 {
+            s.step(DriveCommand::Torque(0.0), &M, i, 0.0, 0.0, limit, dt);
+        }
+        assert_eq!(s.omega, 0.0);
     }
 
     #[test]
@@ -166,7 +239,7 @@ mod tests {
         };
         let mut last = 0.0;
         for _ in 0..2000 {
-            s.step(cmd, &M, 0.005, 0.0, 0.0, 1e-3);
+            s.step(cmd, &M, 0.005, 0.0, 0.0, 0.0, 1e-3);
             assert!(s.omega <= 10.0 + 1e-9, "overshoot {}", s.omega);
             assert!(s.omega >= last - 1e-12);
             last = s.omega;

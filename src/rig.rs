@@ -68,9 +68,11 @@ fn rig_urdf(carriage: f64, radius: f64, width: f64) -> String {
   <joint name="wheel_joint" type="continuous">
     <parent link="carriage"/><child link="wheel"/><origin xyz="0 0 0"/><axis xyz="0 1 0"/>
   </joint>
+  <!-- No tyre rolling resistance: the rig measures the soil alone, as a
+       rigid test wheel does (the robot's tyres add theirs on any ground). -->
   <terrasim>
     <tyre radial_stiffness="30000" radial_damping="300" relaxation_length="0.02"
-          lateral_relaxation_length="0.02" rolling_resistance="0.015"
+          lateral_relaxation_length="0.02" rolling_resistance="0"
           low_speed_damping="150" low_speed="0.5" slices="3"
           slip_speed_floor="0.01" rolling_speed="0.05"/>
     <motor stall_torque="50" no_load_speed="2000" torque_limit="50"/>

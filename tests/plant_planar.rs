@@ -135,6 +135,7 @@ impl Planar {
                     radius: self.radius,
                     width: 0.076,
                     sinkage: 0.0,
+                    travel: (0.5 * (u + wr) / self.rr_speed).tanh(),
                 });
                 let speed = u.abs().max(wr.abs());
                 if speed < self.v_low {
@@ -143,11 +144,21 @@ impl Planar {
                     f.fx += c * self.sigma * s_dot;
                     f.fy -= c * self.sigma_y * ta_dot;
                 }
-                let t_rr = self.rr * fz * self.radius * (wr / self.rr_speed).tanh();
-                rr_sum += t_rr;
                 let (lo, hi) = self.motor.range(om);
                 let t = (self.torque[i] * (t / self.ramp).min(1.0)).clamp(lo, hi);
-                out[3 + i] = (t - f.fx * self.radius - t_rr - self.b * om) / self.iw;
+                // Rolling resistance, a Coulomb torque: limit x sign(w) while
+                // the wheel turns, the static reaction (up to the limit)
+                // while it is at rest (a launch from rest leaves w = 0 only
+                // once, so the switch is exact for RK4 here).
+                let limit = self.rr * fz * self.radius;
+                let t_net = t - f.fx * self.radius - self.b * om;
+                let t_rr = if om != 0.0 {
+                    limit * om.signum()
+                } else {
+                    t_net.clamp(-limit, limit)
+                };
+                rr_sum += t_rr;
+                out[3 + i] = (t_net - t_rr) / self.iw;
                 out[7 + i] = s_dot;
                 out[11 + i] = ta_dot;
                 fx_sum += f.fx;

@@ -203,3 +203,122 @@ fn bad_library_values_name_file_surface_and_field() {
         "{e}"
     );
 }
+
+/// The BNP 1987 longitudinal law written out from the published
+/// coefficients (terramechanics.md §3.2), independently of `MfCurve`:
+/// force in N at load `fz_kn` kN and SAE slip `kappa_pct` %.
+fn bnp_long_reference(fz_kn: f64, kappa_pct: f64) -> f64 {
+    let a = [-21.3, 1144.0, 49.6, 226.0, 0.069, -0.006, 0.056, 0.486];
+    let c = 1.65;
+    let d = a[0] * fz_kn * fz_kn + a[1] * fz_kn;
+    let bcd = (a[2] * fz_kn * fz_kn + a[3] * fz_kn) * (-a[4] * fz_kn).exp();
+    let b = bcd / (c * d);
+    let e = a[5] * fz_kn * fz_kn + a[6] * fz_kn + a[7];
+    let phi = (1.0 - e) * b * kappa_pct + e * (b * kappa_pct).atan();
+    d * (c * phi.atan()).sin()
+}
+
+fn mf_fx(m: &dyn TyreModel, fz: f64, slip: f64, travel: f64) -> f64 {
+    m.forces(&TyreContact {
+        slip,
+        normal_load: fz,
+        radius: 0.3,
+        travel,
+        ..Default::default()
+    })
+    .fx
+}
+
+#[test]
+fn magic_formula_sees_sae_slip_and_is_odd_in_it() {
+    // terrasim slip s -> SAE kappa: driving s / (1 - s), braking s
+    // (DESIGN.md). The published curve at 4 kN: mu_x(10 %) = 1.0586
+    // (terramechanics.md §5.4), reached at s = 0.1 / 1.1 driving and at
+    // s = -0.1 braking, with opposite signs.
+    let lib = library();
+    let m = lib.get("asphalt_dry_mf").unwrap().model.clone();
+    let fz = 4000.0;
+    for kappa in [0.02, 0.05, 0.1, 0.3, 0.5, 0.9] {
+        let want = bnp_long_reference(4.0, 100.0 * kappa);
+        let drive = mf_fx(m.as_ref(), fz, kappa / (1.0 + kappa), 1.0);
+        let brake = mf_fx(m.as_ref(), fz, -kappa, 1.0);
+        // 1e-9 relative: the same formula, evaluated two ways.
+        assert!(
+            (drive - want).abs() < 1e-9 * want,
+            "kappa {kappa}: {drive} vs {want}"
+        );
+        assert!(
+            (brake + want).abs() < 1e-9 * want,
+            "kappa -{kappa}: {brake} vs {}",
+            -want
+        );
+    }
+    assert!((mf_fx(m.as_ref(), fz, 0.1 / 1.1, 1.0) / fz - 1.0586).abs() < 1e-3);
+    // The case at the robot's load: s = 0.5 is kappa = 100 %
+    // (driving), s = -0.5 is kappa = -50 % (braking); past the peak the
+    // published curve falls, so braking at 50 % pulls harder than driving
+    // at 100 % (before the fix: 23.26 N driving vs 19.87 N braking).
+    let w = 24.5;
+    let (d, b) = (
+        mf_fx(m.as_ref(), w, 0.5, 1.0),
+        mf_fx(m.as_ref(), w, -0.5, 1.0),
+    );
+    let (rd, rb) = (
+        bnp_long_reference(w / 1000.0, 100.0),
+        bnp_long_reference(w / 1000.0, 50.0),
+    );
+    assert!(
+        (d - rd).abs() < 1e-9 * rd && (b + rb).abs() < 1e-9 * rb,
+        "{d} {b} vs {rd} {rb}"
+    );
+    assert!(-b > d, "braking {b} N vs driving {d} N");
+    // Rolling backward is the mirrored problem: driving backward at slip
+    // -s gives the negated forward force at s.
+    for s in [0.05, 0.2, 0.6] {
+        let f = mf_fx(m.as_ref(), w, s, 1.0);
+        let r = mf_fx(m.as_ref(), w, -s, -1.0);
+        assert!((f + r).abs() < 1e-12, "s {s}: {f} vs {r}");
+    }
+    // A wheel spinning against its travel (s in (1, 2]) is on the sliding
+    // side: kappa = s / (s - 1) from infinity down to 200 %.
+    let slide = mf_fx(m.as_ref(), w, 1.5, 1.0);
+    let want = bnp_long_reference(w / 1000.0, 100.0 * 1.5 / 0.5);
+    assert!((slide - want).abs() < 1e-9 * want, "{slide} vs {want}");
+}
+
+#[test]
+fn magic_formula_peak_slip_is_the_argmax_of_its_own_curve() {
+    // Independent: a dense scan of the force the model returns, against
+    // peak_slip; and the low-load published peak, kappa = 14.5 % at
+    // 24.5 N (terramechanics.md §3.3), i.e. s = 0.145 / 1.145.
+    let lib = library();
+    for name in ["asphalt_dry_mf", "asphalt_wet_mf", "snow_mf", "ice_mf"] {
+        let m = lib.get(name).unwrap().model.clone();
+        for fz in [24.5, 100.0, 4000.0] {
+            let (s, _) = scan_peak(|s| mf_fx(m.as_ref(), fz, s, 1.0), 0.0, 0.9, 900_000);
+            let p = m.peak_slip(fz).unwrap();
+            assert!(
+                (p - s).abs() < 2e-5,
+                "{name} at {fz} N: peak_slip {p}, curve peaks at {s}"
+            );
+        }
+    }
+    let m = lib.get("asphalt_dry_mf").unwrap().model.clone();
+    let p = m.peak_slip(24.5).unwrap();
+    assert!((p - 0.145 / 1.145).abs() < 1e-3, "{p}");
+}
+
+#[test]
+fn burckhardt_is_odd_in_slip_and_saturates_past_one() {
+    let lib = library();
+    for name in ["robot_dry", "robot_wet", "asphalt_dry", "ice"] {
+        let m = lib.get(name).unwrap().model.clone();
+        for s in [0.01, 0.1, 0.3, 0.7, 1.0] {
+            let (f, b) = (pure(m.as_ref(), s), pure(m.as_ref(), -s));
+            assert!((f + b).abs() < 1e-12, "{name} s {s}: {f} vs {b}");
+        }
+        // Burckhardt's lambda is a magnitude in [0, 1]: beyond it the
+        // locked/spinning value.
+        assert!((pure(m.as_ref(), 1.7) - pure(m.as_ref(), 1.0)).abs() < 1e-12);
+    }
+}

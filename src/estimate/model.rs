@@ -255,7 +255,7 @@ impl Model {
                 let s = if den < 1e-6 {
                     0.0
                 } else {
-                    ((rim - uk) / den).clamp(-1.0, 1.0)
+                    ((rim - uk) / den).clamp(-2.0, 2.0)
                 };
                 (s, vk.atan2(uk.abs().max(1e-6)))
             })

@@ -147,7 +147,8 @@ pub struct TyreData {
     pub relaxation_length: f64,
     /// Lateral relaxation length, m.
     pub lateral_relaxation_length: f64,
-    /// Rolling-resistance coefficient on hard ground (-).
+    /// Rolling-resistance coefficient of the tyre (-), on any ground: a
+    /// Coulomb torque coefficient x load x radius on the spin.
     pub rolling_resistance: f64,
     /// Low-speed damping of the tyre deflection, N s/m (fades out by `low_speed`).
     pub low_speed_damping: f64,
@@ -155,8 +156,9 @@ pub struct TyreData {
     pub low_speed: f64,
     /// Speed floor of the slip lag's rate, m/s (keeps it finite at rest).
     pub slip_speed_floor: f64,
-    /// Speed over which rolling resistance builds up from standstill
-    /// (tanh smoothing of its sign), m/s.
+    /// Speed over which the direction of travel builds up from rest (tanh
+    /// of the mean hub and rim speed; it weights the soil's
+    /// direction-dependent shear and smooths the caster's drag), m/s.
     pub rolling_speed: f64,
     /// Lateral slices sampled across the wheel width.
     pub slices: usize,

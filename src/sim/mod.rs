@@ -256,6 +256,7 @@ impl World {
                 root,
                 r.drive.clone(),
                 models,
+                ground,
                 &mut physics,
             ));
         }
@@ -602,7 +603,12 @@ impl World {
             if control {
                 r.control(t);
             }
-            r.apply_forces(&mut self.physics.bodies, &self.terrain, self.dt);
+            r.apply_forces(
+                &mut self.physics.bodies,
+                &mut self.physics.impulse_joints,
+                &self.terrain,
+                self.dt,
+            );
         }
         for &(ri, bi, torque, t0, t1) in &self.disturbances {
             if (t0..t1).contains(&self.tick) {
@@ -613,6 +619,12 @@ impl World {
         }
         let t1 = std::time::Instant::now();
         self.physics.step_with_events(&self.hooks, &());
+        // Every body keeps rapier's default of no extra solver iterations,
+        // so each substep is dt / iterations.
+        let substep = self.dt / self.physics.integration_parameters.num_solver_iterations as f64;
+        for r in &mut self.robots {
+            r.read_holds(&self.physics.impulse_joints, substep);
+        }
         self.profile.terrasim_s += (t1 - t0).as_secs_f64();
         self.profile.rapier_s += t1.elapsed().as_secs_f64();
         self.tick += 1;

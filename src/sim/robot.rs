@@ -91,7 +91,18 @@ pub struct RobotSim {
     efficiency: Vec<Option<Vec<[f64; 3]>>>,
     /// Mechanical energy the motors delivered, J.
     pub energy: f64,
+    /// Net mechanical work of the motors (delivered minus taken back), J.
+    pub work: f64,
+    /// Per wheel, on robots that may meet soil: a rapier joint to the ground
+    /// whose velocity motor (target 0, force capped at the compaction
+    /// resistance) is an implicit Coulomb resistance on the hub's travel.
+    hubs: Vec<ImpulseJointHandle>,
 }
+
+/// Damping of the hub hold's velocity motor, N s/m: stiff enough that the
+/// solver treats it as a velocity constraint, so only its force cap (the
+/// compaction resistance) decides what it does.
+const HUB_HOLD_DAMPING: f32 = 1e6;
 
 /// Convert glam f32 to f64.
 pub fn d(v: Vector) -> DVec3 {
@@ -137,6 +148,7 @@ fn shape_frame(fr: &Frame, g: &Geometry) -> Frame {
 
 impl RobotSim {
     /// Insert a robot into the world with its root frame at `root`.
+    #[allow(clippy::too_many_arguments)]
     pub fn insert(
         index: u32,
         name: &str,
@@ -144,6 +156,7 @@ impl RobotSim {
         root: Frame,
         drive: DriveSpec,
         models: Vec<Arc<dyn TyreModel>>,
+        ground: RigidBodyHandle,
         world: &mut PhysicsWorld,
     ) -> Self {
         let mut bodies = Vec::new();
@@ -212,6 +225,29 @@ impl RobotSim {
                 .set_local_frame2(Pose::from_parts(Vector::ZERO, arc.as_quat()));
             world.insert_impulse_joint(bodies[p.parent], bodies[p.child], j);
         }
+        // Compaction resistance holds the hub: a joint per wheel to the ground
+        // with no locked axis, only a velocity motor along the wheel's
+        // heading, so rapier's solver applies it implicitly (static at rest,
+        // -Rc sgn(v) in travel, never a push). Its ground frame is moved to
+        // the wheel every tick (rapier applies a free axis's force at it).
+        let hubs = if models.iter().any(|m| m.deformable()) {
+            desc.wheels
+                .iter()
+                .map(|w| {
+                    let rot = DQuat::from_rotation_arc(DVec3::Y, w.axis);
+                    let j = GenericJointBuilder::new(JointAxesMask::empty())
+                        .local_frame1(Pose::from_parts(f(w.centre), rot.as_quat()))
+                        .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+                        .motor_velocity(JointAxis::LinX, 0.0, HUB_HOLD_DAMPING)
+                        .motor_max_force(JointAxis::LinX, 0.0)
+                        .contacts_enabled(true)
+                        .build();
+                    world.insert_impulse_joint(bodies[w.body], ground, j)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let t = &desc.tyre;
         let radial = desc
             .wheels
@@ -263,6 +299,8 @@ impl RobotSim {
             drive,
             models,
             energy: 0.0,
+            work: 0.0,
+            hubs,
         }
     }
 
@@ -322,7 +360,13 @@ impl RobotSim {
 
     /// Compute and apply every wheel and caster force of this tick, advance
     /// wheel spins and slip states.
-    pub fn apply_forces(&mut self, bodies: &mut RigidBodySet, terrain: &Terrain, dt: f64) {
+    pub fn apply_forces(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        terrain: &Terrain,
+        dt: f64,
+    ) {
         for &h in &self.bodies {
             let rb = &mut bodies[h];
             rb.reset_forces(false);
@@ -353,20 +397,36 @@ impl RobotSim {
             ws.slip
                 .update(&self.slip_params, cp.v_long, cp.v_lat, wr, dt);
             let model = &self.models[cp.surface as usize];
-            // On soil the penetration splits into tyre deflection and sinkage;
-            // the tyre spring then carries k (d - z) = W_soil(z).
-            let sinkage = model.sinkage(cp.penetration, tyre.radial_stiffness, ws.slip.slip);
-            let normal_load = (cp.normal_load - tyre.radial_stiffness * sinkage).max(0.0);
-            let input = TyreContact {
+            // Direction of travel from the mean of hub and rim speed: +-1 once
+            // rolling, fading to 0 at rest over the rolling speed.
+            let travel = (0.5 * (cp.v_long + wr) / tyre.rolling_speed).tanh();
+            let mut input = TyreContact {
                 slip: ws.slip.slip,
                 slip_angle: ws.slip.slip_angle(),
-                normal_load,
-                sinkage,
+                normal_load: 0.0,
+                sinkage: 0.0,
                 speed: cp.v_long,
                 radius: wd.radius,
                 width: wd.width,
+                travel,
             };
+            // On soil the penetration splits into tyre deflection and sinkage;
+            // the tyre spring then carries k (d - z) = W_soil(z).
+            input.sinkage =
+                model.sinkage(cp.penetration, tyre.radial_stiffness, input.travel_slip());
+            let normal_load = (cp.normal_load - tyre.radial_stiffness * input.sinkage).max(0.0);
+            input.normal_load = normal_load;
+            let sinkage = input.sinkage;
             let mut tf = model.forces(&input);
+            // Soil: the compaction resistance, through the hub hold (an
+            // implicit Coulomb resistance on the hub's travel).
+            if let Some(&jh) = self.hubs.get(k)
+                && let Some(j) = joints.get_mut(jh, false)
+            {
+                j.data
+                    .set_local_frame2(Pose::from_parts(f(centre), rot.as_quat()))
+                    .set_motor_max_force(JointAxis::LinX, tf.compaction as f32);
+            }
             // Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
             // relaxation spring), load-scaled and faded out by `low_speed`.
             let speed = cp.v_long.abs().max(wr.abs());
@@ -378,23 +438,22 @@ impl RobotSim {
                 tf.fy -= c * self.slip_params.sigma_lat * ws.slip.tan_alpha_rate;
                 tf.resistive_torque += dfx * wd.radius;
             }
-            // Hard ground: the tyre's rolling resistance; on soil the
-            // compaction resistance is already in the drawbar pull.
-            let t_rr = if model.deformable() {
-                0.0
-            } else {
-                tyre.rolling_resistance * normal_load * wd.radius * (wr / tyre.rolling_speed).tanh()
-            };
-            let resistive_torque = tf.resistive_torque + t_rr;
+            // Resistance to rolling, a Coulomb torque on the spin (static at
+            // rest, so a robot holds on a grade below it): the tyre's own
+            // hysteresis, on soil too (it flexes under the same load).
+            let rolling = tyre.rolling_resistance * normal_load * wd.radius;
             let step = ws.spin.step(
                 cmd,
                 &self.motor,
                 wd.spin_inertia,
                 b_visc,
-                resistive_torque,
+                tf.resistive_torque,
+                rolling,
                 dt,
             );
+            let resistive_torque = tf.resistive_torque + step.rolling_torque;
             self.energy += (step.torque * ws.spin.omega).max(0.0) * dt;
+            self.work += step.torque * ws.spin.omega * dt;
             let force = cp.forward * tf.fx + cp.lateral * tf.fy + cp.normal * normal_load;
             // Ground force at the contact point, minus its moment about the
             // axle (that moment is the wheel's resistive torque), plus the
@@ -456,6 +515,20 @@ impl RobotSim {
             let z = rb.position().rotation.as_dquat() * DVec3::Z;
             let r = d(rb.angvel()).dot(z);
             rb.add_torque(f(-z * self.desc.drive.yaw_damping * r), false);
+        }
+    }
+
+    /// After rapier's step: add the force the hub hold applied (read from its
+    /// motor impulse) to each wheel's reported longitudinal force, so `fx`
+    /// is the whole ground force along the wheel (on soil: the shear's
+    /// thrust less the compaction resistance, the drawbar pull). `substep`
+    /// is the solver's substep, s: rapier keeps the last substep's impulse,
+    /// each capped at the force times the substep.
+    pub fn read_holds(&mut self, joints: &ImpulseJointSet, substep: f64) {
+        for (ws, &jh) in self.wheels.iter_mut().zip(&self.hubs) {
+            if let Some(m) = joints.get(jh).and_then(|j| j.data.motor(JointAxis::LinX)) {
+                ws.out.fx += m.impulse as f64 / substep;
+            }
         }
     }
 

@@ -55,6 +55,7 @@ impl TyreModel for Burckhardt {
             fy: my * c.normal_load,
             fz: c.normal_load,
             resistive_torque: fx * c.radius,
+            compaction: 0.0,
         }
     }
 
@@ -162,31 +163,36 @@ impl MagicFormulaBnp {
 
 impl TyreModel for MagicFormulaBnp {
     fn forces(&self, c: &TyreContact) -> TyreForces {
-        // Pacejka's theoretical slip: sigma_x = kappa/(1+kappa), sigma_y = tan(a)/(1+kappa),
-        // with SAE kappa from terrasim's slip s (driving: kappa = s/(1-s); braking: kappa = s).
-        let s = c.slip.clamp(-1.0, 1.0);
-        let one_plus_kappa = if s > 0.0 {
-            1.0 / (1.0 - s).max(1e-3)
-        } else {
-            1.0 + s
-        };
-        let kappa = one_plus_kappa - 1.0;
-        let denom = one_plus_kappa.max(1e-3);
-        let sx = kappa / denom;
-        let sy = -c.slip_angle.clamp(-1.4, 1.4).tan() / denom;
         let fz = c.normal_load;
+        // BNP is fitted to SAE practical slip kappa = (wR - v) / |v| (in %),
+        // odd in kappa without shifts. In the direction of travel terrasim's
+        // slip s maps to it as: driving (|wR| >= |v|) kappa = s / |1 - s|
+        // (infinite at s = 1, a wheel spinning at rest; from 2 down as
+        // s -> 2, spinning against the travel), braking kappa = s. Rolling
+        // backward is the mirrored problem.
+        let s = c.travel_slip().clamp(-2.0, 2.0);
+        let kappa = if s > 0.0 {
+            s / (1.0 - s).abs().max(1e-3)
+        } else {
+            s
+        };
+        // Combined slip: the practical slip vector (kappa, tan a), each pure
+        // curve evaluated at its magnitude and shared by direction, so pure
+        // slip gives the published curves exactly; the lateral force, odd
+        // in the slip angle, is the same in either direction of travel.
         let (mx, my) = combine(
-            sx,
-            sy,
-            |sig| self.pure_mu(fz, sig, 0.0).0,
-            |sig| self.pure_mu(fz, 0.0, sig.atan()).1,
+            kappa,
+            -c.slip_angle.clamp(-1.4, 1.4).tan(),
+            |k| self.pure_mu(fz, k, 0.0).0,
+            |t| self.pure_mu(fz, 0.0, t.atan()).1,
         );
-        let fx = mx * fz;
+        let fx = c.direction() * mx * fz;
         TyreForces {
             fx,
             fy: my * fz,
             fz,
             resistive_torque: fx * c.radius,
+            compaction: 0.0,
         }
     }
 

@@ -17,9 +17,11 @@ pub use soil::{Soil, SoilWheel, WheelSoil, WongReece};
 pub use soil_library::SoilLibrary;
 
 /// What a tyre model is told about one wheel's contact, in the contact frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TyreContact {
-    /// Slip ratio s = (wR - v) / max(|wR|, |v|), in [-1, 1] (DESIGN.md convention).
+    /// Slip ratio s = (wR - v) / max(|wR|, |v|), in [-2, 2] (DESIGN.md
+    /// convention: |s| <= 1 while wR and v share a sign, up to 2 when the
+    /// wheel spins against its travel).
     pub slip: f64,
     /// Slip angle a = atan2(v_lat, |v_long|) of the rim contact velocity, rad.
     pub slip_angle: f64,
@@ -33,6 +35,40 @@ pub struct TyreContact {
     pub radius: f64,
     /// Wheel width, m.
     pub width: f64,
+    /// Direction of travel in [-1, 1]: +1 rolling forward, -1 rolling
+    /// backward (the mirrored problem), in between at walking pace and 0 at
+    /// rest, where a direction-dependent resistance has no direction to
+    /// oppose. The force element sets it from the mean of the hub and rim
+    /// speeds; the default is +1, the state tyre laws are published for.
+    pub travel: f64,
+}
+
+impl Default for TyreContact {
+    fn default() -> Self {
+        Self {
+            slip: 0.0,
+            slip_angle: 0.0,
+            normal_load: 0.0,
+            sinkage: 0.0,
+            speed: 0.0,
+            radius: 0.0,
+            width: 0.0,
+            travel: 1.0,
+        }
+    }
+}
+
+impl TyreContact {
+    /// Sign of the direction of travel (+1 at rest).
+    pub fn direction(&self) -> f64 {
+        if self.travel < 0.0 { -1.0 } else { 1.0 }
+    }
+
+    /// Slip seen in the direction of travel (the mirrored problem's slip
+    /// when rolling backward): positive driving, negative braking.
+    pub fn travel_slip(&self) -> f64 {
+        self.direction() * self.slip
+    }
 }
 
 /// Forces a tyre model returns, in the contact frame.
@@ -46,6 +82,13 @@ pub struct TyreForces {
     pub fz: f64,
     /// Torque the ground exerts against the wheel's spin, N m (hard ground: fx R).
     pub resistive_torque: f64,
+    /// Deformable ground: the compaction resistance, N (>= 0), which `fx`
+    /// does not include. It opposes travel, never pushes: the force element
+    /// applies it against the hub's travel while rolling and, at walking
+    /// pace and at rest, as a static resistance to rolling (a Coulomb
+    /// torque R x this on the spin, like the tyre's rolling resistance), so a
+    /// wheel at rest in its rut is held up to it. 0 on hard ground.
+    pub compaction: f64,
 }
 
 /// A wheel-ground force law: slip, slip angle, load (and, on soil, sinkage) in;

@@ -11,7 +11,7 @@
 /// Per-wheel slip state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SlipState {
-    /// Longitudinal slip (terrasim convention, [-1, 1]).
+    /// Longitudinal slip (terrasim convention, [-2, 2]).
     pub slip: f64,
     /// Tangent of the lateral slip angle (-).
     pub tan_alpha: f64,
@@ -41,7 +41,7 @@ impl SlipState {
     /// lateral speed `v_lat` (m/s) and its rolling speed `wr` = w R (m/s).
     pub fn update(&mut self, p: &SlipParams, v: f64, v_lat: f64, wr: f64, dt: f64) {
         let vref = wr.abs().max(v.abs()).max(p.v_floor);
-        let s_ss = ((wr - v) / vref).clamp(-1.0, 1.0);
+        let s_ss = ((wr - v) / vref).clamp(-2.0, 2.0);
         let s_new = relax(self.slip, s_ss, vref / p.sigma_long, dt);
         self.slip_rate = (s_new - self.slip) / dt;
         self.slip = s_new;
@@ -79,6 +79,21 @@ mod tests {
     }
 
     #[test]
+    fn slip_keeps_its_range_when_spinning_against_the_travel() {
+        // Hub 1 m/s backward, rim 1 m/s forward: s = (1 + 1) / 1 = 2.
+        let p = SlipParams {
+            sigma_long: 0.02,
+            sigma_lat: 0.02,
+            v_floor: 0.01,
+        };
+        let mut s = SlipState::default();
+        for _ in 0..1000 {
+            s.update(&p, -1.0, 0.0, 1.0, 1e-3);
+        }
+        assert!((s.slip - 2.0).abs() < 1e-9, "{}", s.slip);
+    }
+
+    #[test]
     fn bounded_at_standstill_for_any_step() {
         let p = SlipParams {
             sigma_long: 0.02,
@@ -89,7 +104,7 @@ mod tests {
             let mut s = SlipState::default();
             for _ in 0..1000 {
                 s.update(&p, 0.0, 0.0, 1e-3, dt);
-                assert!(s.slip.abs() <= 1.0 && s.slip.is_finite());
+                assert!(s.slip.abs() <= 2.0 && s.slip.is_finite());
             }
         }
     }

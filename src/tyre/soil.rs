@@ -8,6 +8,16 @@
 //! the shear displacement is computed from q = v / (w r) directly
 //! (driving: q = 1 - s, Wong's i = s; braking: q = 1 / (1 + s)), so braking
 //! reverses the shear without a separate law.
+//!
+//! The integrals describe a wheel rolling forward into fresh soil. In the
+//! simulation ([`SoilWheel`]'s [`TyreModel`] impl) a wheel rolling backward
+//! sees the mirrored problem (F(s) = -F_fwd(-s)), and the drawbar pull is
+//! split into the shear's thrust and the compaction resistance
+//! Rc = r b int sigma sin(theta): the thrust and torque fade from the
+//! travelling law to their part odd in slip as the wheel comes to rest, and
+//! Rc is handed to the force element, which applies it against the hub's
+//! travel while rolling and as a static resistance to rolling at rest, so a
+//! wheel at rest is held by the soil and never driven by it.
 
 use super::{TyreContact, TyreForces, TyreModel};
 
@@ -87,17 +97,10 @@ pub struct WheelSoil {
     pub lateral: f64,
     /// Resistive torque about the axle, N m.
     pub torque: f64,
-}
-
-impl From<WheelSoil> for TyreForces {
-    fn from(f: WheelSoil) -> Self {
-        TyreForces {
-            fx: f.drawbar_pull,
-            fy: f.lateral,
-            fz: f.load,
-            resistive_torque: f.torque,
-        }
-    }
+    /// Compaction resistance r b int sigma sin(theta), N (>= 0): the part of
+    /// the drawbar pull's deficit the normal stress makes; the shear's thrust
+    /// is `drawbar_pull + compaction`.
+    pub compaction: f64,
 }
 
 /// The Wong-Reece model for one soil and wheel size.
@@ -188,7 +191,7 @@ impl WongReece {
         // Power substitution: theta1 - theta = L u^m on the front, theta = L u^m
         // on the rear, m = max(1, 1/n), so sigma ~ u^(m n) is smooth in u.
         let m = (1.0 / self.soil.n).max(1.0);
-        let mut acc = [0.0; 4];
+        let mut acc = [0.0; 5];
         let mut add = |theta: f64, wdt: f64| {
             let st = self.stress(theta, theta1, theta_m, q, tb);
             let (sn, cs) = theta.sin_cos();
@@ -196,6 +199,7 @@ impl WongReece {
             acc[1] += wdt * (st.tau * cs - st.sigma * sn);
             acc[2] += wdt * st.tau;
             acc[3] += wdt * st.tau_y;
+            acc[4] += wdt * st.sigma * sn;
         };
         let front = theta1 - theta_m;
         let rear = theta_m;
@@ -215,6 +219,7 @@ impl WongReece {
             drawbar_pull: r * b * acc[1],
             lateral: -r * b * acc[3],
             torque: r * r * b * acc[2],
+            compaction: r * b * acc[4],
         }
     }
 
@@ -250,7 +255,8 @@ impl WongReece {
 }
 
 /// A Wong-Reece wheel with precomputed force tables, for the physics tick:
-/// load W, drawbar pull DP and resistive torque T over (sinkage, slip), and
+/// load W, drawbar pull DP, resistive torque T and compaction resistance Rc
+/// over (sinkage, slip), and
 /// the lateral force over (sinkage, slip, slip angle) (the longitudinal
 /// integrals do not depend on the slip angle in this model). The load table
 /// also drives the series split of penetration into tyre deflection and soil
@@ -260,8 +266,10 @@ impl WongReece {
 /// Grids: sinkage through the entry angle, log-spaced in theta1 from
 /// acos(1 - 1e-6) to 60 deg (a sinkage of half the radius, beyond which a
 /// rigid-wheel model is no guide; larger sinkages are clamped to it), dense
-/// at small sinkage, where clays sit; slip uniform over [-0.9, 1]; slip angle b = 1.4 v^2 (dense near 0, where the lateral shear mobilises) over
-/// [0, 1.4] rad (odd symmetry for negative angles).
+/// at small sinkage, where clays sit; slip uniform over [-1, 1] (beyond, the
+/// shear is fully mobilised: clamped); slip angle b = 1.4 v^2 (dense near 0,
+/// where the lateral shear mobilises) over [0, 1.4] rad (odd symmetry for
+/// negative angles).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SoilWheel {
     /// The model.
@@ -276,6 +284,7 @@ pub struct SoilWheel {
     support: Vec<f64>,
     dp: Vec<f64>,
     torque: Vec<f64>,
+    rc: Vec<f64>,
     /// [b][s][z] table.
     lateral: Vec<f64>,
 }
@@ -285,9 +294,9 @@ const Z_MIN_FRACTION: f64 = 1e-6;
 const NZ: usize = 128;
 /// Largest tabulated entry angle (sinkage r / 2), rad.
 const THETA1_MAX: f64 = std::f64::consts::FRAC_PI_3;
-const NS: usize = 81;
+const NS: usize = 85;
 const NB: usize = 25;
-const S_MIN: f64 = -0.9;
+const S_MIN: f64 = -1.0;
 const B_MAX: f64 = 1.4;
 
 /// Slip from the grid coordinate (uniform: braking at large sinkage bends
@@ -361,7 +370,7 @@ fn cache_key(model: &WongReece) -> u64 {
 }
 
 /// Bump when the table's formulas change.
-const TABLE_VERSION: f64 = 2.0;
+const TABLE_VERSION: f64 = 3.0;
 
 /// Running maximum along sinkage of each slip row, from 0: a load that never
 /// falls as the wheel sinks deeper (the series split relies on it; the
@@ -394,14 +403,14 @@ impl SoilWheel {
     /// `cache_dir`); a cache that cannot be read or written is rebuilt.
     pub fn new(soil: Soil, radius: f64, width: f64) -> Self {
         let model = WongReece::new(soil, radius, width);
-        let n = NZ * NS * (3 + NB);
+        let n = NZ * NS * (4 + NB);
         let path = cache_dir().map(|d| d.join(format!("soil-{:016x}.f64", cache_key(&model))));
         if let Some(v) = path.as_deref().and_then(|p| read_cache(p, n)) {
             return Self::from_flat(model, &v);
         }
         let t = Self::new_uncached_from(model);
         if let Some(p) = path {
-            let flat: Vec<u8> = [&t.load, &t.dp, &t.torque, &t.lateral]
+            let flat: Vec<u8> = [&t.load, &t.dp, &t.torque, &t.rc, &t.lateral]
                 .into_iter()
                 .flatten()
                 .flat_map(|x| x.to_le_bytes())
@@ -444,7 +453,8 @@ impl SoilWheel {
             load: v[..m].to_vec(),
             dp: v[m..2 * m].to_vec(),
             torque: v[2 * m..3 * m].to_vec(),
-            lateral: v[3 * m..].to_vec(),
+            rc: v[3 * m..4 * m].to_vec(),
+            lateral: v[4 * m..].to_vec(),
         }
     }
 
@@ -459,6 +469,7 @@ impl SoilWheel {
         let mut load = Vec::with_capacity(NZ * NS);
         let mut dp = Vec::with_capacity(NZ * NS);
         let mut torque = Vec::with_capacity(NZ * NS);
+        let mut rc = Vec::with_capacity(NZ * NS);
         let mut lateral = vec![0.0; NZ * NS * NB];
         for (is, &us) in u.iter().enumerate() {
             let s = slip_of(us);
@@ -469,6 +480,7 @@ impl SoilWheel {
                 load.push(f.load);
                 dp.push(f.drawbar_pull);
                 torque.push(f.torque);
+                rc.push(f.compaction);
                 for (ib, &vb) in v.iter().enumerate().skip(1) {
                     lateral[(ib * NS + is) * NZ + iz] =
                         model.forces_at(z, s, B_MAX * vb * vb).lateral;
@@ -484,6 +496,7 @@ impl SoilWheel {
             load,
             dp,
             torque,
+            rc,
             lateral,
         }
     }
@@ -562,13 +575,40 @@ impl SoilWheel {
             // Tabulated for |b|; the lateral force is odd in the slip angle.
             lateral: lat * beta.signum() * k,
             torque: Self::bilinear(&self.torque, iz, tz, is, ts) * k,
+            compaction: Self::bilinear(&self.rc, iz, tz, is, ts) * k,
         }
+    }
+}
+
+/// The Wong-Reece wheel in the simulation, from the forward-travel law
+/// `at(z, s, beta)`: rolling backward is the mirrored problem
+/// (F(s) = -F_fwd(-s)); the thrust and resistive torque are split into
+/// their parts odd and even in slip, the even part weighted by the travel
+/// (so at rest only the odd part acts: zero at zero slip, a spring about
+/// it, never a push); the compaction resistance is returned apart, for the
+/// force element to apply against the hub's travel.
+fn travelling(c: &TyreContact, at: impl Fn(f64, f64, f64) -> WheelSoil) -> TyreForces {
+    let s = c.slip.clamp(-1.0, 1.0);
+    let fwd = at(c.sinkage, s, c.slip_angle);
+    let mirror = at(c.sinkage, -s, c.slip_angle);
+    let thrust = |f: &WheelSoil| f.drawbar_pull + f.compaction;
+    let travel = c.travel.clamp(-1.0, 1.0);
+    let blend = |a: f64, b: f64| 0.5 * (a - b) + travel * 0.5 * (a + b);
+    // Load, lateral force and compaction in the travel direction's frame
+    // (the lateral force of the mirrored problem is odd twice over).
+    let frame = if c.direction() > 0.0 { &fwd } else { &mirror };
+    TyreForces {
+        fx: blend(thrust(&fwd), thrust(&mirror)),
+        fy: frame.lateral,
+        fz: frame.load,
+        resistive_torque: blend(fwd.torque, mirror.torque),
+        compaction: frame.compaction,
     }
 }
 
 impl TyreModel for SoilWheel {
     fn forces(&self, c: &TyreContact) -> TyreForces {
-        self.forces_at(c.sinkage, c.slip, c.slip_angle).into()
+        travelling(c, |z, s, b| self.forces_at(z, s, b))
     }
 
     fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
@@ -644,7 +684,7 @@ impl TyreModel for SoilWheel {
 
 impl TyreModel for WongReece {
     fn forces(&self, c: &TyreContact) -> TyreForces {
-        self.forces_at(c.sinkage, c.slip, c.slip_angle).into()
+        travelling(c, |z, s, b| self.forces_at(z, s, b))
     }
 
     fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
