@@ -207,6 +207,10 @@ pub fn run_with_history(
             .filter(|r| !r.estimate.is_empty())
             .map(|r| crate::record::EstimationSummary::of(&r.name, &r.estimate))
             .collect(),
+        physics_substeps: world.substeps,
+        stable_step_s: world.stable_step.dt,
+        stable_step_element: world.stable_step.element.clone(),
+        warnings: world.monitor.warnings.clone(),
     };
     let sp = opts.out.join("summary.json");
     std::fs::write(&sp, serde_json::to_string_pretty(&summary).expect("json")).map_err(io(&sp))?;
@@ -240,6 +244,20 @@ pub fn describe(s: &RunSummary) -> String {
         "{}: {:.2} s simulated in {:.2} s wall ({:.1}x real time), MCAP {} bytes\n",
         s.scenario, s.simulated_s, s.wall_s, s.realtime_factor, s.mcap_bytes
     );
+    if s.physics_substeps > 1 {
+        out += &format!(
+            "  physics substepped {}x per tick: dt exceeds the stable step {:.2} ms of {}\n",
+            s.physics_substeps,
+            s.stable_step_s * 1e3,
+            s.stable_step_element
+        );
+    }
+    for w in &s.warnings {
+        out += &format!(
+            "  warning: {} {} from {:.3} s ({} ticks, worst {:.3}): {}\n",
+            w.robot, w.kind, w.first_s, w.ticks, w.worst, w.detail
+        );
+    }
     for r in &s.robots {
         out += &format!(
             "  {}: distance {:.2} m, peak speed {:.2} m/s, final ({:.2}, {:.2}) yaw {:.1} deg, max |pivot| {:.2} deg, wheel unloaded {:.3} s, energy {:.1} J\n",

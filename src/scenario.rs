@@ -94,6 +94,9 @@ pub struct Scenario {
     /// The constant-gain EKBF on every robot (`[estimator]`; none: no estimation).
     #[serde(default)]
     pub estimator: Option<EstimatorSpec>,
+    /// What the run watches for and what it does then (`[monitor]`).
+    #[serde(default)]
+    pub monitor: MonitorSpec,
     /// File this was read from (not part of the TOML).
     #[serde(skip)]
     pub file: PathBuf,
@@ -128,6 +131,70 @@ impl Default for RecordSpec {
     fn default() -> Self {
         Self {
             rate_hz: default_rate(),
+        }
+    }
+}
+
+/// What a run does when a robot leaves the terrain.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum OnEvent {
+    /// Stop the run with a report (outputs so far stay readable).
+    #[default]
+    Stop,
+    /// Record a warning in summary.json and go on.
+    Warn,
+}
+
+/// The `[monitor]` table: the run's own checks of its physics.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MonitorSpec {
+    /// A robot's root leaving the terrain's extent: `stop` (default) or `warn`.
+    #[serde(default)]
+    pub leave_terrain: OnEvent,
+    /// Energy from nothing: a robot's mechanical energy above its initial
+    /// energy plus the work of motors and disturbances, as a fraction of the
+    /// energy in play (initial kinetic energy plus the motors' and
+    /// disturbances' energy, at least 10 J): a warning past `energy_warn`
+    /// (default 0.02) ...
+    #[serde(default = "default_energy_warn")]
+    pub energy_warn: f64,
+    /// ... and a stop past `energy_stop` (default 0.5).
+    #[serde(default = "default_energy_stop")]
+    pub energy_stop: f64,
+    /// A pivot past its limit by more than this, degrees: a warning (default 1) ...
+    #[serde(default = "default_joint_warn")]
+    pub joint_warn_deg: f64,
+    /// ... and by more than this a stop (default 10).
+    #[serde(default = "default_joint_stop")]
+    pub joint_stop_deg: f64,
+}
+
+fn default_energy_warn() -> f64 {
+    0.02
+}
+
+fn default_energy_stop() -> f64 {
+    0.5
+}
+
+fn default_joint_warn() -> f64 {
+    1.0
+}
+
+fn default_joint_stop() -> f64 {
+    10.0
+}
+
+impl Default for MonitorSpec {
+    fn default() -> Self {
+        Self {
+            leave_terrain: OnEvent::Stop,
+            energy_warn: default_energy_warn(),
+            energy_stop: default_energy_stop(),
+            joint_warn_deg: default_joint_warn(),
+            joint_stop_deg: default_joint_stop(),
         }
     }
 }
@@ -536,6 +603,7 @@ impl Scenario {
             metrics: Default::default(),
             sensors: Default::default(),
             estimator: None,
+            monitor: Default::default(),
             file,
         }
     }
@@ -620,6 +688,25 @@ impl Scenario {
         let dt = self.finite("dt", self.dt)?;
         if !(1e-5..=0.01).contains(&dt) {
             return Err(self.err("dt", format!("a physics step in [1e-5, 0.01] s, got {dt}")));
+        }
+        let m = &self.monitor;
+        for (field, warn, stop) in [
+            ("energy", m.energy_warn, m.energy_stop),
+            ("joint", m.joint_warn_deg, m.joint_stop_deg),
+        ] {
+            let unit = if field == "joint" { "_deg" } else { "" };
+            if !(warn.is_finite() && warn > 0.0) {
+                return Err(self.err(
+                    format!("monitor.{field}_warn{unit}"),
+                    format!("a positive number, got {warn}"),
+                ));
+            }
+            if !(stop.is_finite() && stop >= warn) {
+                return Err(self.err(
+                    format!("monitor.{field}_stop{unit}"),
+                    format!("a number >= {field}_warn{unit} ({warn}), got {stop}"),
+                ));
+            }
         }
         if !(1..=64).contains(&self.solver_iterations) {
             return Err(self.err(

@@ -120,14 +120,17 @@ struct Trace {
     /// The scale the excess is judged against: initial kinetic energy plus
     /// the motors' delivered energy, J.
     scale: f64,
+    /// What the run's own monitor reported.
+    warnings: Vec<terrasim::sim::Warning>,
 }
 
 fn run(ground: Ground, grade: f64, torque: f64, v0: f64, duration: f64) -> Trace {
     let s = scenario(ground, grade, torque, duration);
     let mut w = World::build(&s).unwrap();
-    // One step fills rapier's mass properties; then launch and measure.
-    w.step().unwrap();
+    // Launch, then one step fills rapier's mass properties (and the run's
+    // own monitor takes its initial energy there too); then measure.
     launch(&mut w, v0);
+    w.step().unwrap();
     let e0 = energy(&w);
     let work0 = w.robots[0].work;
     let ke0 = 0.5 * 10.0 * v0 * v0;
@@ -137,6 +140,7 @@ fn run(ground: Ground, grade: f64, torque: f64, v0: f64, duration: f64) -> Trace
         x: Vec::with_capacity(ticks),
         excess: f64::NEG_INFINITY,
         scale: ke0,
+        warnings: Vec::new(),
     };
     for _ in 0..ticks {
         w.step().unwrap();
@@ -146,6 +150,7 @@ fn run(ground: Ground, grade: f64, torque: f64, v0: f64, duration: f64) -> Trace
         t.excess = t.excess.max(energy(&w) - e0 - work);
     }
     t.scale += w.robots[0].energy;
+    t.warnings = w.monitor.warnings.clone();
     t
 }
 
@@ -166,6 +171,13 @@ fn assert_no_energy_from_nothing(g: Ground, what: &str, t: &Trace) {
         "{} {what}: energy grew {:.3} J beyond the work put in (allowed {allowed:.3} J)",
         g.name(),
         t.excess
+    );
+    // The run's own monitor (`[monitor]`) agrees: nothing to report.
+    assert!(
+        t.warnings.is_empty(),
+        "{} {what}: {:?}",
+        g.name(),
+        t.warnings
     );
 }
 

@@ -51,6 +51,16 @@ pub struct RunSummary {
     pub formation: Option<crate::metrics::FormationMetrics>,
     /// Per robot with an estimator: RMS errors of its estimates against the truth.
     pub estimation: Vec<EstimationSummary>,
+    /// Physics substeps per tick (1 unless `dt` exceeds the stable step).
+    pub physics_substeps: u32,
+    /// The stable physics step of the robots' force elements, s, and the
+    /// element that sets it.
+    pub stable_step_s: f64,
+    /// See `stable_step_s`.
+    pub stable_step_element: String,
+    /// What the run's monitor saw (`[monitor]`): robots leaving the
+    /// terrain, energy from nothing, pivots past their limits.
+    pub warnings: Vec<crate::sim::Warning>,
 }
 
 /// How well one robot's filter did over a run (record samples where the

@@ -4,7 +4,9 @@
 
 pub mod estimation;
 mod hooks;
+pub mod monitor;
 mod robot;
+pub mod stability;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -26,6 +28,8 @@ use crate::sensors::{Sensors, Truth};
 use crate::terrain::{BlockMax, SurfaceMap, Terrain, TerrainError, heightfield_collider};
 use crate::tyre::{Soil, SoilLibrary, SoilWheel, SurfaceLibrary, SurfaceLibraryError, TyreModel};
 pub use estimation::{PlanarSample, RobotEstimator};
+pub use monitor::{Monitor, Warning};
+pub use stability::StableStep;
 
 /// Why a world could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
@@ -52,6 +56,18 @@ pub enum SimError {
     /// The estimator's gain file is missing or does not fit.
     #[error(transparent)]
     Gain(#[from] crate::estimate::GainError),
+    /// The run's monitor stopped it (`[monitor]`).
+    #[error("run stopped at t = {time:.3} s (tick {tick}): robot `{robot}`: {what}")]
+    Stopped {
+        /// Tick.
+        tick: u64,
+        /// Time, s.
+        time: f64,
+        /// Robot name.
+        robot: String,
+        /// What was seen.
+        what: String,
+    },
     /// The simulation blew up.
     #[error("simulation diverged at t = {time:.3} s (tick {tick}): robot `{robot}`: {what}")]
     Diverged {
@@ -150,6 +166,13 @@ pub struct World {
     pub sensor_every: u64,
     /// What the formation controllers observe.
     pub feed: crate::scenario::Feed,
+    /// The run's watch over its own physics (`[monitor]`).
+    pub monitor: Monitor,
+    /// Physics substeps per tick: the tick `dt` split so that each substep
+    /// is within the stable step of every robot's force element.
+    pub substeps: u32,
+    /// The smallest stable step over the robots, and what sets it.
+    pub stable_step: StableStep,
 }
 
 /// Wall time spent in each stage of the tick (for the benchmark).
@@ -205,6 +228,10 @@ impl World {
         physics.integration_parameters.dt = s.dt as f32;
         physics.integration_parameters.num_solver_iterations = s.solver_iterations;
         let ground = physics.insert_body(RigidBodyBuilder::fixed());
+        let mut stable = StableStep {
+            dt: f64::INFINITY,
+            element: String::new(),
+        };
         physics.insert_collider(
             heightfield_collider(&terrain.grid)
                 .friction(0.5)
@@ -247,8 +274,16 @@ impl World {
                 ));
             }
             let root = place(&desc, &terrain, r.position, r.yaw_deg.to_radians());
+            check_start(s, k, &desc, &root, &terrain)?;
             let models = models_for(&kinds, &desc, &mut soil_cache)
                 .map_err(|e| field(format!("robot[{k}].urdf"), e))?;
+            let st = stability::stable_step(&desc, &models);
+            if st.dt < stable.dt {
+                stable = StableStep {
+                    dt: st.dt,
+                    element: format!("robot `{}`: {}", r.name, st.element),
+                };
+            }
             robots.push(RobotSim::insert(
                 k as u32,
                 &r.name,
@@ -379,6 +414,17 @@ impl World {
                 v
             }
         };
+        let extent = [
+            terrain.grid.x0,
+            terrain.grid.y0,
+            terrain.grid.x0 + terrain.grid.size_x(),
+            terrain.grid.y0 + terrain.grid.size_y(),
+        ];
+        let monitor = Monitor::new(s.monitor, extent, robots.len());
+        // A tick longer than the stable step is split into substeps; the
+        // controllers, sensors and recorder still run per tick.
+        let substeps = (s.dt / stable.dt).ceil().clamp(1.0, 1e6) as u32;
+        physics.integration_parameters.dt = (s.dt / substeps as f64) as f32;
         let block_max = BlockMax::new(&terrain.grid);
         let grid_copy = terrain.grid.clone();
         Ok(Self {
@@ -404,6 +450,9 @@ impl World {
                 .formation
                 .as_ref()
                 .map_or(Default::default(), |f| f.estimator),
+            monitor,
+            substeps,
+            stable_step: stable,
         })
     }
 
@@ -599,61 +648,105 @@ impl World {
         if control {
             self.run_controllers(t);
         }
-        for r in &mut self.robots {
-            if control {
+        if control {
+            for r in &mut self.robots {
                 r.control(t);
             }
-            r.apply_forces(
-                &mut self.physics.bodies,
-                &mut self.physics.impulse_joints,
-                &self.terrain,
-                self.dt,
-            );
         }
-        for &(ri, bi, torque, t0, t1) in &self.disturbances {
-            if (t0..t1).contains(&self.tick) {
-                let rb = &mut self.physics.bodies[self.robots[ri].bodies[bi]];
-                let w = rb.rotation().as_dquat() * torque;
-                rb.add_torque(robot::f(w), false);
+        let h = self.dt / self.substeps as f64;
+        let mut t0 = t0;
+        for _ in 0..self.substeps {
+            for r in &mut self.robots {
+                r.apply_forces(
+                    &mut self.physics.bodies,
+                    &mut self.physics.impulse_joints,
+                    &self.terrain,
+                    h,
+                );
             }
+            for &(ri, bi, torque, on, off) in &self.disturbances {
+                if (on..off).contains(&self.tick) {
+                    let rb = &mut self.physics.bodies[self.robots[ri].bodies[bi]];
+                    let w = rb.rotation().as_dquat() * torque;
+                    rb.add_torque(robot::f(w), false);
+                    let work = w.dot(robot::d(rb.angvel())) * h;
+                    self.robots[ri].disturbance_work += work;
+                }
+            }
+            let t1 = std::time::Instant::now();
+            self.physics.step_with_events(&self.hooks, &());
+            // Every body keeps rapier's default of no extra solver
+            // iterations, so each solver substep is h / iterations.
+            let solver = h / self.physics.integration_parameters.num_solver_iterations as f64;
+            for r in &mut self.robots {
+                r.read_holds(&self.physics.impulse_joints, solver);
+            }
+            let t2 = std::time::Instant::now();
+            self.profile.terrasim_s += (t1 - t0).as_secs_f64();
+            self.profile.rapier_s += (t2 - t1).as_secs_f64();
+            t0 = t2;
         }
-        let t1 = std::time::Instant::now();
-        self.physics.step_with_events(&self.hooks, &());
-        // Every body keeps rapier's default of no extra solver iterations,
-        // so each substep is dt / iterations.
-        let substep = self.dt / self.physics.integration_parameters.num_solver_iterations as f64;
-        for r in &mut self.robots {
-            r.read_holds(&self.physics.impulse_joints, substep);
-        }
-        self.profile.terrasim_s += (t1 - t0).as_secs_f64();
-        self.profile.rapier_s += t1.elapsed().as_secs_f64();
         self.tick += 1;
         self.check()
     }
 
-    fn check(&self) -> Result<(), SimError> {
-        for r in &self.robots {
+    fn check(&mut self) -> Result<(), SimError> {
+        let time = self.time();
+        for (k, r) in self.robots.iter().enumerate() {
             for &h in &r.bodies {
                 let rb = &self.physics.bodies[h];
-                let p = rb.translation();
+                let p = robot::d(rb.translation());
                 let v = rb.linvel();
+                // A body more than a metre below the ground under it has
+                // fallen through (the contact is never that deep).
+                let ground = if p.is_finite() {
+                    self.terrain.grid.height(p.x, p.y)
+                } else {
+                    0.0
+                };
                 let bad = if !p.is_finite() || !v.is_finite() || !rb.angvel().is_finite() {
                     Some("non-finite body state".to_string())
                 } else if v.length() > 100.0 {
                     Some(format!("body speed {:.1} m/s exceeds 100 m/s", v.length()))
-                } else if p.z < -100.0 {
-                    Some(format!("fell through the terrain (z = {:.1} m)", p.z))
+                } else if p.z < ground - 1.0 {
+                    Some(format!(
+                        "fell through the terrain (z = {:.2} m, ground {ground:.2} m below it)",
+                        p.z
+                    ))
                 } else {
                     None
                 };
                 if let Some(what) = bad {
                     return Err(SimError::Diverged {
                         tick: self.tick,
-                        time: self.time(),
+                        time,
                         robot: r.name.clone(),
                         what,
                     });
                 }
+            }
+            // Body masses are filled in by rapier's first step.
+            if self.tick == 0 {
+                continue;
+            }
+            let (energy, kinetic) = r.mechanical_energy(&self.physics.bodies);
+            let p = robot::d(self.physics.bodies[r.bodies[0]].translation());
+            let reading = monitor::Reading {
+                energy,
+                kinetic,
+                motor_work: r.work,
+                motor_energy: r.energy,
+                disturbance_work: r.disturbance_work,
+                position: [p.x, p.y],
+                joint_excess: r.joint_excess(&self.physics.bodies),
+            };
+            if let Err(stop) = self.monitor.watch(k, &r.name, time, &reading) {
+                return Err(SimError::Stopped {
+                    tick: self.tick,
+                    time,
+                    robot: stop.robot,
+                    what: stop.what,
+                });
             }
         }
         Ok(())
@@ -753,6 +846,93 @@ fn formation_controller(
             vec![]
         },
     }
+}
+
+/// A robot's start must put all of it on the terrain and clear of every
+/// obstacle: an error naming `robot[k].position` otherwise.
+fn check_start(
+    s: &Scenario,
+    k: usize,
+    desc: &RobotDesc,
+    root: &Frame,
+    terrain: &Terrain,
+) -> Result<(), SimError> {
+    let g = &terrain.grid;
+    let (x0, y0) = (g.x0, g.y0);
+    let (x1, y1) = (x0 + g.size_x(), y0 + g.size_y());
+    let err = |expected: String| SimError::Field {
+        file: s.file.clone(),
+        field: format!("robot[{k}].position"),
+        expected,
+    };
+    // Ground contacts (wheel and caster centres, a radius each way) and the
+    // corners of every collision box, in the world plane.
+    let mut reach: f64 = 0.0;
+    let mut points: Vec<(String, DVec3, f64)> = Vec::new();
+    for w in &desc.wheels {
+        points.push((
+            w.link.clone(),
+            desc.bodies[w.body]
+                .frame
+                .mul(&Frame {
+                    rot: DQuat::IDENTITY,
+                    pos: w.centre,
+                })
+                .pos,
+            w.radius,
+        ));
+    }
+    for c in &desc.casters {
+        points.push((
+            c.link.clone(),
+            desc.bodies[c.body]
+                .frame
+                .mul(&Frame {
+                    rot: DQuat::IDENTITY,
+                    pos: c.centre,
+                })
+                .pos,
+            c.radius,
+        ));
+    }
+    for b in &desc.bodies {
+        for sh in &b.collisions {
+            if let crate::robot::urdf::Geometry::Box(size) = sh.geometry {
+                let f = b.frame.mul(&sh.frame);
+                for corner in 0..4 {
+                    let sx = if corner & 1 == 0 { -0.5 } else { 0.5 };
+                    let sy = if corner & 2 == 0 { -0.5 } else { 0.5 };
+                    let p = f.pos + f.rot * DVec3::new(sx * size[0], sy * size[1], 0.0);
+                    points.push((b.name.clone(), p, 0.0));
+                }
+            }
+        }
+    }
+    for (name, p, radius) in &points {
+        let w = root.pos + root.rot * *p;
+        reach = reach.max((w.x - root.pos.x).hypot(w.y - root.pos.y) + radius);
+        let inside =
+            w.x - radius >= x0 && w.x + radius <= x1 && w.y - radius >= y0 && w.y + radius <= y1;
+        if !inside {
+            return Err(err(format!(
+                "a start with the whole robot on the terrain (x {x0}..{x1}, y {y0}..{y1} m); \
+                 `{name}` of {} would stand at ({:.2}, {:.2})",
+                desc.file.display(),
+                w.x,
+                w.y
+            )));
+        }
+    }
+    for (i, o) in s.obstacle.iter().enumerate() {
+        let (clear, _) = o.footprint().clearance([root.pos.x, root.pos.y]);
+        if clear < reach {
+            return Err(err(format!(
+                "a start clear of every obstacle: the robot reaches {reach:.2} m from its \
+                 position, obstacle[{i}] is {clear:.2} m from it"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Root frame that puts a robot's wheels on the terrain at (x, y) with heading

@@ -93,6 +93,8 @@ pub struct RobotSim {
     pub energy: f64,
     /// Net mechanical work of the motors (delivered minus taken back), J.
     pub work: f64,
+    /// Work of the scenario's disturbance torques on this robot, J.
+    pub disturbance_work: f64,
     /// Per wheel, on robots that may meet soil: a rapier joint to the ground
     /// whose velocity motor (target 0, force capped at the compaction
     /// resistance) is an implicit Coulomb resistance on the hub's travel.
@@ -300,6 +302,7 @@ impl RobotSim {
             models,
             energy: 0.0,
             work: 0.0,
+            disturbance_work: 0.0,
             hubs,
         }
     }
@@ -569,6 +572,34 @@ impl RobotSim {
             }
             None => (f64::INFINITY, 1.0),
         }
+    }
+
+    /// Mechanical energy of the robot: its bodies' kinetic and potential
+    /// energy (m g z of the centre of mass) and its wheels' spin energy, and
+    /// the kinetic part alone, J. Rapier fills in body masses at the first
+    /// step: before it, both read 0.
+    pub fn mechanical_energy(&self, bodies: &RigidBodySet) -> (f64, f64) {
+        let mut kinetic = 0.0;
+        let mut potential = 0.0;
+        for &h in &self.bodies {
+            let rb = &bodies[h];
+            kinetic += rb.kinetic_energy() as f64;
+            potential += rb.mass() as f64 * GRAVITY * rb.center_of_mass().z as f64;
+        }
+        for (ws, wd) in self.wheels.iter().zip(&self.desc.wheels) {
+            kinetic += 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega;
+        }
+        (kinetic + potential, kinetic)
+    }
+
+    /// How far the pivot furthest past its limit is past it, rad (<= 0
+    /// while every pivot is within its limits; -inf without pivots).
+    pub fn joint_excess(&self, bodies: &RigidBodySet) -> f64 {
+        self.pivot_angles(bodies)
+            .iter()
+            .zip(&self.desc.pivots)
+            .map(|(a, p)| (p.limits[0] - a).max(a - p.limits[1]))
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Angle of each pivot (child relative to parent about the pivot axis), rad.
