@@ -868,33 +868,20 @@ fn check_start(
     // Ground contacts (wheel and caster centres, a radius each way) and the
     // corners of every collision box, in the world plane.
     let mut reach: f64 = 0.0;
-    let mut points: Vec<(String, DVec3, f64)> = Vec::new();
-    for w in &desc.wheels {
-        points.push((
-            w.link.clone(),
-            desc.bodies[w.body]
-                .frame
-                .mul(&Frame {
-                    rot: DQuat::IDENTITY,
-                    pos: w.centre,
-                })
-                .pos,
-            w.radius,
-        ));
-    }
-    for c in &desc.casters {
-        points.push((
-            c.link.clone(),
-            desc.bodies[c.body]
-                .frame
-                .mul(&Frame {
-                    rot: DQuat::IDENTITY,
-                    pos: c.centre,
-                })
-                .pos,
-            c.radius,
-        ));
-    }
+    let contact = |link: &str, body: usize, centre: DVec3, radius: f64| {
+        let b = &desc.bodies[body];
+        (link.to_string(), b.frame.pos + b.frame.rot * centre, radius)
+    };
+    let mut points: Vec<(String, DVec3, f64)> = desc
+        .wheels
+        .iter()
+        .map(|w| contact(&w.link, w.body, w.centre, w.radius))
+        .chain(
+            desc.casters
+                .iter()
+                .map(|c| contact(&c.link, c.body, c.centre, c.radius)),
+        )
+        .collect();
     for b in &desc.bodies {
         for sh in &b.collisions {
             if let crate::robot::urdf::Geometry::Box(size) = sh.geometry {
