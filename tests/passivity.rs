@@ -54,7 +54,10 @@ fn carrying_soils() -> Vec<(String, SoilWheel)> {
 
 /// A one-robot scenario on `grade` (dz/dx; 0: flat) of `ground`, with a
 /// constant torque on every wheel, 1 ms steps, control at the physics rate.
-fn scenario(ground: Ground, grade: f64, torque: f64, duration: f64) -> Scenario {
+fn scenario(urdf: &str, ground: Ground, grade: f64, torque: f64, duration: f64) -> Scenario {
+    // robot.urdf drives four wheels, robot_2wd.urdf two (and rolls a caster).
+    let driven = if urdf.contains("2wd") { 2 } else { 4 };
+    let torques = vec![torque.to_string(); driven].join(", ");
     let terrain = if grade == 0.0 {
         "kind = \"flat\"\nsize = [600.0, 40.0]".to_string()
     } else {
@@ -74,9 +77,9 @@ soil_library = "../terrain/soils.toml"
 default = "{}"
 [[robot]]
 name = "r0"
-urdf = "../robot.urdf"
+urdf = "../{urdf}"
 position = [0.0, 0.0]
-drive = {{ mode = "torque", torque = [{torque}, {torque}, {torque}, {torque}] }}
+drive = {{ mode = "torque", torque = [{torques}] }}
 "#,
         ground.name()
     );
@@ -125,7 +128,11 @@ struct Trace {
 }
 
 fn run(ground: Ground, grade: f64, torque: f64, v0: f64, duration: f64) -> Trace {
-    let s = scenario(ground, grade, torque, duration);
+    run_robot("robot.urdf", ground, grade, torque, v0, duration)
+}
+
+fn run_robot(urdf: &str, ground: Ground, grade: f64, torque: f64, v0: f64, duration: f64) -> Trace {
+    let s = scenario(urdf, ground, grade, torque, duration);
     let mut w = World::build(&s).unwrap();
     // Launch, then one step fills rapier's mass properties (and the run's
     // own monitor takes its initial energy there too); then measure.
@@ -185,20 +192,23 @@ fn assert_no_energy_from_nothing(g: Ground, what: &str, t: &Trace) {
 fn zero_torque_from_rest_stays_at_rest_on_every_ground() {
     let (hard, soils) = (hard_surfaces(), carrying_soils());
     let mut failures = Vec::new();
-    for g in grounds(&hard, &soils) {
-        let t = run(g, 0.0, 0.0, 0.0, 5.0);
-        let moved = t.x.iter().map(|x| (x - t.x[0]).abs()).fold(0.0, f64::max);
-        eprintln!(
-            "{}: at rest moved {:.4} mm, energy excess {:.4} J",
-            g.name(),
-            moved * 1e3,
-            t.excess
-        );
-        // The issue's bound: < 1 cm in 5 s (before: sand -6.8 m/s after 5 s).
-        if moved >= 0.01 {
-            failures.push(format!("{}: moved {moved:.4} m", g.name()));
+    // Both robots: the 2WD's caster has its own ground law.
+    for urdf in ["robot.urdf", "robot_2wd.urdf"] {
+        for g in grounds(&hard, &soils) {
+            let t = run_robot(urdf, g, 0.0, 0.0, 0.0, 5.0);
+            let moved = t.x.iter().map(|x| (x - t.x[0]).abs()).fold(0.0, f64::max);
+            eprintln!(
+                "{urdf} {}: at rest moved {:.4} mm, energy excess {:.4} J",
+                g.name(),
+                moved * 1e3,
+                t.excess
+            );
+            // The issue's bound: < 1 cm in 5 s (before: sand -6.8 m/s after 5 s).
+            if moved >= 0.01 {
+                failures.push(format!("{urdf} {}: moved {moved:.4} m", g.name()));
+            }
+            assert_no_energy_from_nothing(g, &format!("{urdf} at rest"), &t);
         }
-        assert_no_energy_from_nothing(g, "at rest", &t);
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
@@ -207,12 +217,15 @@ fn zero_torque_from_rest_stays_at_rest_on_every_ground() {
 fn coasting_either_way_only_loses_speed_and_never_comes_back() {
     let (hard, soils) = (hard_surfaces(), carrying_soils());
     let mut failures = Vec::new();
-    for g in grounds(&hard, &soils) {
+    let cases = grounds(&hard, &soils)
+        .into_iter()
+        .flat_map(|g| ["robot.urdf", "robot_2wd.urdf"].map(|u| (u, g)));
+    for (urdf, g) in cases {
         for v0 in [3.0, -3.0] {
-            // Hard ground stops within ~21 s (rolling resistance 0.015 on
+            // Hard ground stops within ~26 s (rolling resistance 0.015 on
             // 13.6 kg of effective mass); soils sooner.
-            let t = run(g, 0.0, 0.0, v0, 30.0);
-            let name = g.name();
+            let t = run_robot(urdf, g, 0.0, 0.0, v0, 30.0);
+            let name = format!("{urdf} {}", g.name());
             let Some(stop) = t.v.iter().position(|v| v.abs() < 1e-3) else {
                 failures.push(format!(
                     "{name} from {v0}: still at {:.3} m/s after 30 s",
@@ -232,9 +245,11 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
                 failures.push(format!("{name} from {v0}: speed grew by {grew:.4} m/s"));
             }
             // Once stopped it never comes back: the only motion left is the
-            // elastic return of the tyre deflection that braked it
-            // (x = F sigma / (dF/ds): 0.07 mm for the rolling resistance on
-            // robot_dry), bounded at 0.5 mm and 1 cm/s, and nothing after it.
+            // elastic return of the deflections that braked it (the tyre's,
+            // x = F sigma / (dF/ds): 0.07 mm for the rolling resistance on
+            // robot_dry; the soil's shear: 1.3 mm for the 2WD on loose
+            // dry_sand, K = 25 mm, whose free caster holds nothing),
+            // bounded at 2 mm and 1 cm/s, and nothing after it.
             let back = t.x[stop..]
                 .iter()
                 .map(|x| (t.x[stop] - x) * v0.signum())
@@ -254,7 +269,7 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
                 last * 1e3,
                 t.excess
             );
-            if back > 5e-4 || back_speed > 1e-2 || last > 1e-4 {
+            if back > 2e-3 || back_speed > 1e-2 || last > 1e-4 {
                 failures.push(format!(
                     "{name} from {v0}: came back {:.2} mm at up to {:.2} mm/s, {:.3} mm in the last second",
                     back * 1e3,

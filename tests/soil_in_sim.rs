@@ -85,3 +85,58 @@ fn clay_strip_raises_slip_and_slows_the_robot() {
     // Back on hard ground the sinkage is zero again.
     assert_eq!(w.robots[0].wheels[0].out.sinkage, 0.0);
 }
+
+#[test]
+fn the_2wd_caster_sinks_into_sand_by_its_own_size() {
+    // The caster ball (robot_2wd.urdf: radius 0.04 m) is a rigid wheel of its
+    // radius whose width b gives a ball's front contact area at its sinkage,
+    // b = pi sqrt(r z / 2) (README). At rest on dry_sand_robot its sinkage
+    // must be the direct Wong-Reece solution for its load at that width,
+    // within 1 % (the tabulated series split, as for the wheels), and the
+    // loads must sum to m g. Before, a hard ball on every ground: 0 mm.
+    let text = r#"
+name = "caster_rest"
+duration = 2.0
+surface_library = "../terrain/surfaces.toml"
+soil_library = "../terrain/soils.toml"
+solver_iterations = 4
+[terrain]
+kind = "flat"
+size = [20.0, 20.0]
+[surface]
+default = "dry_sand_robot"
+[[robot]]
+name = "r0"
+urdf = "../robot_2wd.urdf"
+position = [0.0, 0.0]
+drive = { mode = "torque", torque = [0.0, 0.0] }
+"#;
+    let s = common::scenario("caster_rest", text);
+    let mut w = World::build(&s).unwrap();
+    for _ in 0..s.ticks() {
+        w.step().unwrap();
+    }
+    let r = &w.robots[0];
+    let (load, sinkage) = (r.caster_loads[0], r.caster_sinkage[0]);
+    let total: f64 = r.wheels.iter().map(|x| x.out.fz).sum::<f64>() + load;
+    assert!((total - 98.1).abs() / 98.1 < 0.005, "loads sum to {total}");
+    let lib = SoilLibrary::load(&common::repo("terrain/soils.toml")).unwrap();
+    let soil = lib.get("dry_sand_robot").unwrap().clone();
+    // The width's fixed point at the mean static load per contact (as built).
+    let mut b = 0.04;
+    for _ in 0..6 {
+        let z = WongReece::new(soil.clone(), 0.04, b)
+            .sinkage_for_load(98.1 / 3.0, 0.0)
+            .unwrap();
+        b = std::f64::consts::PI * (0.04 * z / 2.0).sqrt();
+    }
+    let b = (b * 1e6).round() / 1e6;
+    let z = WongReece::new(soil, 0.04, b)
+        .sinkage_for_load(load, 0.0)
+        .unwrap();
+    assert!(sinkage > 1e-3, "the ball sinks: {sinkage}");
+    assert!(
+        (sinkage - z).abs() / z < 0.01,
+        "caster sinkage {sinkage} vs direct {z} at {load} N (width {b})"
+    );
+}

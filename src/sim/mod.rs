@@ -117,19 +117,62 @@ fn models_for(
                         desc.file.display()
                     ));
                 }
-                if let Some(m) = cache
-                    .iter()
-                    .find(|c| c.0 == soil.name && c.1 == w0.radius && c.2 == w0.width)
-                {
-                    return Ok(m.3.clone());
-                }
-                let m: Arc<dyn TyreModel> =
-                    Arc::new(SoilWheel::new(soil.clone(), w0.radius, w0.width));
-                cache.push((soil.name.clone(), w0.radius, w0.width, m.clone()));
-                Ok(m)
+                Ok(soil_model(soil, w0.radius, w0.width, cache))
             }
         })
         .collect()
+}
+
+/// Per caster of `desc`, per surface: the soil's law for the caster ball,
+/// `None` on hard ground. The ball is taken as a rigid wheel of its radius
+/// whose width gives the same front contact area at the static sinkage: a
+/// ball sunk z touches a half disc of area pi r z, a wheel of width b about
+/// b sqrt(2 r z), so b = pi sqrt(r z / 2), found by iterating the sinkage
+/// of the direct Wong-Reece solution at the mean static load per contact.
+fn caster_models_for(
+    kinds: &[SurfaceKind],
+    desc: &RobotDesc,
+    cache: &mut SoilCache,
+) -> Vec<Vec<Option<Arc<dyn TyreModel>>>> {
+    let contacts = (desc.wheels.len() + desc.casters.len()).max(1) as f64;
+    let load = desc.total_mass() * GRAVITY / contacts;
+    desc.casters
+        .iter()
+        .map(|c| {
+            kinds
+                .iter()
+                .map(|k| match k {
+                    SurfaceKind::Hard(_) => None,
+                    SurfaceKind::Soil(soil) => {
+                        let mut b = c.radius;
+                        for _ in 0..6 {
+                            let m = crate::tyre::WongReece::new(soil.clone(), c.radius, b);
+                            match m.sinkage_for_load(load, 0.0) {
+                                Some(z) => b = std::f64::consts::PI * (c.radius * z / 2.0).sqrt(),
+                                None => break,
+                            }
+                        }
+                        // Rounded so the table cache sees one width per soil.
+                        let b = (b * 1e6).round() / 1e6;
+                        Some(soil_model(soil, c.radius, b, cache))
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The tabulated soil model of a wheel size, built once per run.
+fn soil_model(soil: &Soil, radius: f64, width: f64, cache: &mut SoilCache) -> Arc<dyn TyreModel> {
+    if let Some(m) = cache
+        .iter()
+        .find(|c| c.0 == soil.name && c.1 == radius && c.2 == width)
+    {
+        return m.3.clone();
+    }
+    let m: Arc<dyn TyreModel> = Arc::new(SoilWheel::new(soil.clone(), radius, width));
+    cache.push((soil.name.clone(), radius, width, m.clone()));
+    m
 }
 
 /// A built world ready to step.
@@ -278,6 +321,7 @@ impl World {
             let models = models_for(&kinds, &desc, &mut soil_cache)
                 .map_err(|e| field(format!("robot[{k}].urdf"), e))?;
             let st = stability::stable_step(&desc, &models);
+            let caster_models = caster_models_for(&kinds, &desc, &mut soil_cache);
             if st.dt < stable.dt {
                 stable = StableStep {
                     dt: st.dt,
@@ -291,6 +335,7 @@ impl World {
                 root,
                 r.drive.clone(),
                 models,
+                caster_models,
                 ground,
                 &mut physics,
             ));

@@ -72,6 +72,12 @@ pub struct RobotSim {
     pub wheels: Vec<WheelSim>,
     /// Caster normal loads of the last tick, N.
     pub caster_loads: Vec<f64>,
+    /// Caster soil sinkages of the last tick, m (0 on hard ground).
+    pub caster_sinkage: Vec<f64>,
+    /// Per caster, per surface: the soil's law for the caster ball (a
+    /// Wong-Reece wheel of the ball's radius and equivalent width), `None`
+    /// on hard ground.
+    caster_models: Vec<Vec<Option<Arc<dyn TyreModel>>>>,
     /// Open-loop drive.
     pub drive: DriveSpec,
     /// Tyre model per surface index, for this robot's wheel size.
@@ -158,6 +164,7 @@ impl RobotSim {
         root: Frame,
         drive: DriveSpec,
         models: Vec<Arc<dyn TyreModel>>,
+        caster_models: Vec<Vec<Option<Arc<dyn TyreModel>>>>,
         ground: RigidBodyHandle,
         world: &mut PhysicsWorld,
     ) -> Self {
@@ -295,6 +302,8 @@ impl RobotSim {
             held: vec![DriveCommand::Torque(0.0); desc.wheels.len()],
             formation_torque: Vec::new(),
             caster_loads: vec![0.0; desc.casters.len()],
+            caster_sinkage: vec![0.0; desc.casters.len()],
+            caster_models,
             radial,
             bodies,
             desc,
@@ -492,18 +501,46 @@ impl RobotSim {
             let depth = c.radius - (centre.z - hgt) * n.z;
             let com = d(rb.center_of_mass());
             let v = d(rb.linvel()) + d(rb.angvel()).cross(centre - com);
+            // On soil the ball sinks as a wheel does (the tyre spring and the
+            // soil in series) and bulldozes: its compaction resistance at
+            // zero slip (a swivelling ball rolls free) adds to its rolling
+            // resistance.
+            let soil = self.caster_models[k]
+                [terrain.surfaces.surface_at(centre.x, centre.y) as usize]
+                .as_ref();
+            let sinkage = match soil {
+                Some(m) if depth > 0.0 => m.sinkage(depth, tyre.radial_stiffness, 0.0),
+                _ => 0.0,
+            };
             let load = if depth > 0.0 {
-                (tyre.radial_stiffness * depth - tyre.radial_damping * v.dot(n)).max(0.0)
+                (tyre.radial_stiffness * (depth - sinkage) - tyre.radial_damping * v.dot(n))
+                    .max(0.0)
             } else {
                 0.0
             };
+            let compaction = match soil {
+                Some(m) if load > 0.0 => {
+                    m.forces(&TyreContact {
+                        normal_load: load,
+                        sinkage,
+                        radius: c.radius,
+                        ..Default::default()
+                    })
+                    .compaction
+                }
+                _ => 0.0,
+            };
             self.caster_loads[k] = load;
+            self.caster_sinkage[k] = sinkage;
             let vt = v - n * v.dot(n);
             let vs = vt.length();
-            // A freely swivelling ball: only rolling resistance, opposite the
-            // ground velocity, smoothed below `low_speed`.
+            // A freely swivelling ball: its resistance opposes the ground
+            // velocity, smoothed below the rolling speed (the driven wheels
+            // hold the robot at rest).
             let drag = if vs > 1e-9 {
-                -vt / vs * (c.rolling_resistance * load * (vs / tyre.rolling_speed).tanh())
+                -vt / vs
+                    * ((c.rolling_resistance * load + compaction)
+                        * (vs / tyre.rolling_speed).tanh())
             } else {
                 DVec3::ZERO
             };
