@@ -232,12 +232,13 @@ fn the_three_robot_runs_settle_from_shifted_starts_too() {
     // A claim that holds only from one start is a tuning accident (before
     // the steering fixes, which robot failed changed with a 0.3 m shift).
     // From the eight starts, all three robots settle on high adhesion, and
-    // with slip control on low adhesion, in at least 7 (measured: 8 and 8).
+    // with slip control on low adhesion, in at least 7 (measured: 8 and 7).
     for n in ["fig9_on", "fig10_on"] {
         let ok = shifted(n)
             .iter()
             .filter(|m| m.robots.iter().all(|r| r.settling_s.is_some()))
             .count();
+        eprintln!("{n}: all three settle from {ok} of {} starts", SHIFTS.len());
         assert!(
             ok >= 7,
             "{n}: all three settle from {ok} of {} starts",
@@ -253,8 +254,8 @@ fn slip_control_keeps_directional_control_on_low_adhesion() {
     // well and into each other's way; with it they keep control. Over the
     // eight starts (so one lucky start cannot decide it), slip control must
     // cut the mean overshoot by at least a quarter and raise the mean
-    // closest approach between robots by at least 40 % (measured: 5.8 ->
-    // 3.2 m and 4.7 -> 8.9 m).
+    // closest approach between robots by at least 40 % (measured: 6.5 ->
+    // 3.1 m and 4.0 -> 8.8 m).
     let mean = |n: &'static str, f: &dyn Fn(&FormationMetrics) -> f64| {
         let m = shifted(n);
         m.iter().map(f).sum::<f64>() / m.len() as f64
@@ -270,6 +271,10 @@ fn slip_control_keeps_directional_control_on_low_adhesion() {
     };
     let (ov_off, ov_on) = (mean("fig10_off", &overshoot), mean("fig10_on", &overshoot));
     let (cl_off, cl_on) = (mean("fig10_off", &closest), mean("fig10_on", &closest));
+    eprintln!(
+        "low adhesion over the starts: mean overshoot {ov_off:.2} -> {ov_on:.2} m, \
+         mean closest approach {cl_off:.2} -> {cl_on:.2} m"
+    );
     assert!(
         ov_on <= 0.75 * ov_off,
         "mean overshoot {ov_off:.2} -> {ov_on:.2} m"
@@ -306,11 +311,17 @@ fn fig5_with_the_estimator_in_the_loop_holds_over_sensor_noise_seeds() {
     // One noise seed can pass by luck (seed 1 once passed while seeds 2, 5
     // and 6 overshot 11-20 m). Over seeds 1-6: the mean overshoot is at most
     // 0.6x fig4_low's, no seed overshoots as far as no slip control does,
-    // and every seed settles (measured: 2.1-4.4 m, mean 3.5 m; 16-22 s).
+    // and every seed settles (measured: 2.4-4.8 m, mean 3.75 m; 16-22 s).
     let off = single("fig4_low").overshoot_m;
     let runs = seeded("fig5_low_ekbf");
     let ov: Vec<f64> = runs.iter().map(|m| m.robots[0].overshoot_m).collect();
     let mean = ov.iter().sum::<f64>() / ov.len() as f64;
+    eprintln!(
+        "fig5_low_ekbf over seeds: overshoot {ov:.2?} m, mean {mean:.2} m vs fig4_low {off:.2} m; settling {:.1?} s",
+        runs.iter()
+            .map(|m| m.robots[0].settling_s.unwrap_or(f64::NAN))
+            .collect::<Vec<_>>()
+    );
     assert!(
         mean <= 0.6 * off,
         "mean {mean:.2} m over {ov:?} vs {off:.2} m"
@@ -330,7 +341,7 @@ fn fig10_with_the_estimator_in_the_loop_puts_all_three_in_the_ring() {
     // sensor-noise seeds 1-6 all three settle in at least 4 (measured 5: in
     // the sixth two robots end 1.0 and 1.7 m out, pushed by their
     // neighbours while the ring spreads), where the truth-fed fig10_on
-    // settles from 8 of 8 starts.
+    // settles from 7 of 8 starts.
     for r in &metrics("fig10_on_ekbf").robots {
         assert!(r.settling_s.is_some(), "{r:?}");
     }
@@ -338,5 +349,6 @@ fn fig10_with_the_estimator_in_the_loop_puts_all_three_in_the_ring() {
         .iter()
         .filter(|m| m.robots.iter().all(|r| r.settling_s.is_some()))
         .count();
+    eprintln!("fig10_on_ekbf: all three settle with {ok} of 6 seeds");
     assert!(ok >= 4, "all three settle with {ok} of 6 seeds");
 }
