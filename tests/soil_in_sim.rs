@@ -134,6 +134,15 @@ drive = { mode = "torque", torque = [0.0, 0.0] }
     let z = WongReece::new(soil, 0.04, b)
         .sinkage_for_load(load, 0.0)
         .unwrap();
+    let rc = WongReece::new(lib.get("dry_sand_robot").unwrap().clone(), 0.04, b)
+        .forces_at(z, 0.0, 0.0)
+        .compaction;
+    eprintln!(
+        "caster: load {load:.2} N, sinkage {:.2} mm (direct {:.2} mm), width {b:.4} m, compaction {rc:.2} N ({:.3} of its load)",
+        sinkage * 1e3,
+        z * 1e3,
+        rc / load
+    );
     assert!(sinkage > 1e-3, "the ball sinks: {sinkage}");
     assert!(
         (sinkage - z).abs() / z < 0.01,
