@@ -27,6 +27,11 @@ fn two_robots_meeting_head_on_collide_and_do_not_pass_through() {
         min_gap > 0.45,
         "robots passed into each other: gap {min_gap}"
     );
+    // And they met (4 m apart, ~1.4 m/s each by the meeting): the chassis
+    // faces touch at a 0.5 m gap; 0.6 allows the wheels' rims, which reach
+    // 0.0375 m beyond them, to touch first. Fails if collisions are culled
+    // (the gap goes negative) or if the robots never move (it stays 4 m).
+    assert!(min_gap < 0.6, "the robots never met: closest gap {min_gap}");
     assert!(
         w.root_pose(1).0.x > w.root_pose(0).0.x,
         "robots swapped sides"
@@ -92,6 +97,13 @@ fn a_chassis_hitting_a_terrain_step_is_stopped_by_rapier_contact() {
         max_x < -0.15,
         "the chassis went through the step: x = {max_x}"
     );
+    // It reached the step (from x = -2 at 0.4 N m): its centre came within
+    // 10 cm of where the chassis front meets the face. Fails if the robot
+    // never moves or stops short.
+    assert!(
+        max_x > -0.35,
+        "the robot never reached the step: x = {max_x}"
+    );
 }
 
 #[test]
@@ -112,6 +124,51 @@ fn the_4wd_climbs_a_steeper_sand_grade_than_the_2wd() {
         reach("scenarios/sand_slope_2wd.toml"),
     );
     assert!(x4 > 1.0 && x2 > 0.5, "both climb a little: {x4} {x2}");
+    // The 4WD's stall against an independent steady-state balance (the
+    // soil from tests/common/wong_reece.rs; each wheel carries m g cos(t) /
+    // 4, spinning at slip 1 as the 20 rad/s speed loop keeps it): it climbs
+    // while 4 DP(1) > m g sin(t), and once stopped the hub hold keeps it up
+    // to 4 (DP(1) + 2 Rc) = 4 (thrust + Rc), so it stays where it stops.
+    // It stops past the climb limit by momentum (arriving at ~1.4 m/s; the
+    // grade is 0.1 x): at most 1 m further (0.1 in grade; measured 0.35 m)
+    // and below the hold limit. Fails if the compaction resistance is
+    // dropped (the climb limit rises by ~0.2) or doubled (it stops short).
+    let raw = common::wong_reece::soil("dry_sand_robot");
+    let (r, b, mg) = (0.075, 0.076, 10.0 * 9.81);
+    let at = |t: f64| {
+        let w = mg * t.cos() / 4.0;
+        let z = common::wong_reece::sinkage(&raw, r, b, w, 1.0);
+        let f = common::wong_reece::forces(&raw, r, b, z, 1.0, 0.0, 20_000);
+        (f[1], f[4])
+    };
+    let grade_where = |push: &dyn Fn(f64) -> f64| {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..30 {
+            let t = 0.5 * (lo + hi);
+            if 4.0 * push(t) > mg * t.sin() {
+                lo = t;
+            } else {
+                hi = t;
+            }
+        }
+        (0.5 * (lo + hi)).tan()
+    };
+    let climb = grade_where(&|t| at(t).0);
+    let hold = grade_where(&|t| {
+        let (dp, rc) = at(t);
+        dp + 2.0 * rc
+    });
+    eprintln!(
+        "4WD reached grade {:.3} (climb limit {climb:.3}, hold limit {hold:.3}); 2WD {:.3}",
+        0.1 * x4,
+        0.1 * x2
+    );
+    let top = (climb + 0.1).min(hold);
+    assert!(
+        (climb..=top).contains(&(0.1 * x4)),
+        "4WD grade {:.3} outside [{climb:.3}, {top:.3}]",
+        0.1 * x4
+    );
     assert!(
         x4 > x2 + 0.5,
         "4WD (grade {:.0} %) must beat 2WD (grade {:.0} %)",

@@ -78,13 +78,16 @@ fn single(name: &str) -> &'static terrasim::metrics::RobotMetrics {
 #[test]
 fn fig4_low_adhesion_overshoots_far_more_than_high() {
     // Fig. 4: the gains tuned on high adhesion are well damped there and
-    // overshoot by ~10 m on low adhesion. Thresholds: at least 1.5x (the
-    // controller issue's reading of "much more"), and 5-15 m, the paper's
-    // ~10 m within a factor of 2 (our robot_wet is a calibration, not the
-    // paper's unknown tyre data).
+    // overshoot by ~10 m on low adhesion. Measured: 0.0 m and 9.46 m. High
+    // adhesion: at most 0.5 m (5 % of h0; the 100 Hz record at 10 m/s
+    // resolves 0.1 m); fails if the dissipation is halved (the 13000 ->
+    // 6000 sweep gave 12.8 m on dry). Low: 5-15 m, the paper's ~10 m within
+    // a factor of 2 (robot_wet is a calibration, not the paper's unknown
+    // tyre data), and at least 5 m more than on high adhesion.
     let (hi, lo) = (single("fig4_high"), single("fig4_low"));
+    assert!(hi.overshoot_m <= 0.5, "high adhesion overshoot {hi:?}");
     assert!(
-        lo.overshoot_m >= 1.5 * hi.overshoot_m,
+        lo.overshoot_m >= hi.overshoot_m + 5.0,
         "low {lo:?} vs high {hi:?}"
     );
     assert!((5.0..=15.0).contains(&lo.overshoot_m), "{lo:?}");
@@ -124,16 +127,22 @@ fn fig5_slip_control_cuts_the_low_adhesion_overshoot_and_leaves_high_alone() {
 }
 
 #[test]
-fn high_adhesion_peak_speeds_are_the_papers_8_to_12_m_s() {
-    // Fig. 4 and Table III: ~10-11.2 m/s peaks on high adhesion (the robot's
-    // measured top speed is 10-12 m/s), every robot of Fig. 9.
+fn high_adhesion_peak_speeds_are_the_papers_10_to_11_m_s() {
+    // Fig. 4 and Table III: 10-11.2 m/s peaks on high adhesion, every robot
+    // of Fig. 9 (measured: 10.5 m/s single robot, 11.0 m/s Fig. 9). Band:
+    // the paper's 10-11.2 m/s less 0.5 m/s below (the reading of its
+    // figures), and above, the motor's no-load speed 155 rad/s x 0.075 m
+    // = 11.625 m/s, which no robot may pass. Fails if the no-load speed is
+    // 20 % low (9.3 m/s) or the drive loses a fifth of its torque to a
+    // wrong envelope (peaks ~9 m/s).
+    let band = 9.5..=11.625;
     for n in ["fig4_high", "fig5_high"] {
         let r = single(n);
-        assert!((8.0..=12.0).contains(&r.peak_speed_mps), "{n}: {r:?}");
+        assert!(band.contains(&r.peak_speed_mps), "{n}: {r:?}");
     }
     for n in ["fig9_off", "fig9_on"] {
         for r in &metrics(n).robots {
-            assert!((8.0..=12.0).contains(&r.peak_speed_mps), "{n}: {r:?}");
+            assert!(band.contains(&r.peak_speed_mps), "{n}: {r:?}");
         }
     }
 }
@@ -161,9 +170,11 @@ fn slip_control_cuts_the_centre_robots_low_adhesion_overshoot() {
 fn assert_no_contact(names: &[&str]) {
     for &n in names {
         for r in &metrics(n).robots {
-            if let Some(d) = r.min_robot_distance_m {
-                assert!(d > 1.0, "{n}: {r:?}");
-            }
+            // Every robot of these runs has neighbours: the metric must exist.
+            let d = r
+                .min_robot_distance_m
+                .unwrap_or_else(|| panic!("{n}: no closest-approach metric for {}", r.name));
+            assert!(d > 1.0, "{n}: {r:?}");
         }
     }
 }

@@ -1,14 +1,21 @@
-//! The single-wheel rig inside the full 3D simulation against the direct
-//! Wong-Reece solution for the same load and slip.
+//! The single-wheel rig inside the full 3D simulation against an
+//! independent Wong-Reece solution (tests/common/wong_reece.rs) for the same
+//! load and slip: the tables, the series split, the hub hold and the rig
+//! together. Fails if, e.g., the compaction resistance is not applied (DP
+//! +30 % on clay at s = 0.2), or a soil's units are converted wrongly.
 
 mod common;
 
 use terrasim::rig::{RigRequest, run_rig};
-use terrasim::tyre::{SoilLibrary, WongReece};
+
+/// The reference's drawbar pull (N) and torque (N m).
+struct Direct {
+    drawbar_pull: f64,
+    torque: f64,
+}
 
 #[test]
 fn rig_steady_state_matches_direct_wong_reece_within_one_percent() {
-    let lib = SoilLibrary::load(&common::repo("terrain/soils.toml")).unwrap();
     for (soil, slip) in [
         ("lean_clay_robot", 0.2),
         ("lean_clay_robot", 0.5),
@@ -25,17 +32,24 @@ fn rig_steady_state_matches_direct_wong_reece_within_one_percent() {
             scratch: std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rig"),
         };
         let r = run_rig(&req).unwrap();
-        // Reference: the direct integration at the load and slip the rig
-        // actually held (the carriage weight, and the spin/speed ratio).
-        let m = WongReece::new(lib.get(soil).unwrap().clone(), 0.075, 0.076);
+        // Reference: an independent Wong-Reece (tests/common/wong_reece.rs:
+        // the soil read from the TOML with its units converted by hand, plain
+        // Simpson, no production code) at the load and slip the rig actually
+        // held (the carriage weight, and the spin/speed ratio).
+        let raw = common::wong_reece::soil(soil);
         assert!(
             (r.load - 24.525).abs() / 24.525 < 0.005,
             "{soil}: load {}",
             r.load
         );
         assert!((r.slip - slip).abs() < 0.005, "{soil}: slip {}", r.slip);
-        let z = m.sinkage_for_load(r.load, r.slip).unwrap();
-        let d = m.forces_at(z, r.slip, 0.0);
+        let z = common::wong_reece::sinkage(&raw, 0.075, 0.076, r.load, r.slip);
+        let [_, dp, t, _, _] =
+            common::wong_reece::forces(&raw, 0.075, 0.076, z, r.slip, 0.0, 200_000);
+        let d = Direct {
+            drawbar_pull: dp,
+            torque: t,
+        };
         // 1 %, the bound: the rig reads the tabulated soil (within
         // 0.5 %) through the tyre-soil series split.
         assert!(

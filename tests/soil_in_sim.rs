@@ -3,7 +3,6 @@
 mod common;
 
 use terrasim::sim::World;
-use terrasim::tyre::{SoilLibrary, WongReece};
 
 #[test]
 fn resting_sinkage_matches_the_direct_wong_reece_solution() {
@@ -34,15 +33,16 @@ fn resting_sinkage_matches_the_direct_wong_reece_solution() {
     for _ in 0..s.ticks() {
         w.step().unwrap();
     }
-    let lib = SoilLibrary::load(&common::repo("terrain/soils.toml")).unwrap();
-    let m = WongReece::new(lib.get("lean_clay_robot").unwrap().clone(), 0.075, 0.076);
+    // Reference: the independent Wong-Reece of tests/common (the soil's
+    // units converted there, plain Simpson).
+    let raw = common::wong_reece::soil("lean_clay_robot");
     let total: f64 = w.robots[0].wheels.iter().map(|x| x.out.fz).sum();
     assert!(
         (total - 10.0 * 9.81).abs() / (10.0 * 9.81) < 0.005,
         "loads sum to m g: {total}"
     );
     for x in &w.robots[0].wheels {
-        let z = m.sinkage_for_load(x.out.fz, x.out.slip).unwrap();
+        let z = common::wong_reece::sinkage(&raw, 0.075, 0.076, x.out.fz, x.out.slip);
         assert!(
             (x.out.sinkage - z).abs() / z < 0.01,
             "sinkage {} vs direct {z} at load {}",
@@ -120,23 +120,17 @@ drive = { mode = "torque", torque = [0.0, 0.0] }
     let (load, sinkage) = (r.caster_loads[0], r.caster_sinkage[0]);
     let total: f64 = r.wheels.iter().map(|x| x.out.fz).sum::<f64>() + load;
     assert!((total - 98.1).abs() / 98.1 < 0.005, "loads sum to {total}");
-    let lib = SoilLibrary::load(&common::repo("terrain/soils.toml")).unwrap();
-    let soil = lib.get("dry_sand_robot").unwrap().clone();
-    // The width's fixed point at the mean static load per contact (as built).
+    // Reference: the independent Wong-Reece of tests/common, with the
+    // width's fixed point at the mean static load per contact (as built).
+    let raw = common::wong_reece::soil("dry_sand_robot");
     let mut b = 0.04;
     for _ in 0..6 {
-        let z = WongReece::new(soil.clone(), 0.04, b)
-            .sinkage_for_load(98.1 / 3.0, 0.0)
-            .unwrap();
+        let z = common::wong_reece::sinkage(&raw, 0.04, b, 98.1 / 3.0, 0.0);
         b = std::f64::consts::PI * (0.04 * z / 2.0).sqrt();
     }
     let b = (b * 1e6).round() / 1e6;
-    let z = WongReece::new(soil, 0.04, b)
-        .sinkage_for_load(load, 0.0)
-        .unwrap();
-    let rc = WongReece::new(lib.get("dry_sand_robot").unwrap().clone(), 0.04, b)
-        .forces_at(z, 0.0, 0.0)
-        .compaction;
+    let z = common::wong_reece::sinkage(&raw, 0.04, b, load, 0.0);
+    let rc = common::wong_reece::forces(&raw, 0.04, b, z, 0.0, 0.0, 200_000)[4];
     eprintln!(
         "caster: load {load:.2} N, sinkage {:.2} mm (direct {:.2} mm), width {b:.4} m, compaction {rc:.2} N ({:.3} of its load)",
         sinkage * 1e3,

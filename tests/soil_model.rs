@@ -61,86 +61,104 @@ fn n_equal_one_load_and_compaction_integrals_are_analytic() {
     );
 }
 
-/// A deliberately plain integration of the same formulas: composite Simpson
-/// on theta in [0, theta1], no substitution, many points.
-fn plain(s: &Soil, z: f64, slip: f64) -> (f64, f64, f64) {
-    let t1 = (1.0 - z / R).acos();
-    let tm = ((s.c1 + s.c2 * slip.abs()) * t1).clamp(0.0, t1);
-    let q = if slip >= 0.0 {
-        1.0 - slip
-    } else {
-        1.0 / (1.0 + slip)
-    };
-    let k_eq = (s.kc / B + s.kphi) * R.powf(s.n);
-    let f = |t: f64| {
-        let a = if t >= tm {
-            t.cos() - t1.cos()
-        } else {
-            (t1 - t * (t1 - tm) / tm).cos() - t1.cos()
-        };
-        let sigma = k_eq * a.max(0.0).powf(s.n);
-        let j = R * ((t1 - t) - q * (t1.sin() - t.sin()));
-        let tau =
-            (s.cohesion + sigma * s.phi.tan()) * (1.0 - (-j.abs() / s.k_shear).exp()) * j.signum();
-        (
-            sigma * t.cos() + tau * t.sin(),
-            tau * t.cos() - sigma * t.sin(),
-            tau,
-        )
-    };
-    let n = 200_000;
-    let h = t1 / n as f64;
-    let mut acc = (0.0, 0.0, 0.0);
-    for k in 0..=n {
-        let w = if k == 0 || k == n {
-            1.0
-        } else if k % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        let (a, b, c) = f(k as f64 * h);
-        acc.0 += w * a;
-        acc.1 += w * b;
-        acc.2 += w * c;
-    }
-    (
-        R * B * acc.0 * h / 3.0,
-        R * B * acc.1 * h / 3.0,
-        R * R * B * acc.2 * h / 3.0,
-    )
-}
-
 #[test]
-fn production_quadrature_matches_a_plain_one_for_every_soil() {
-    // Within 0.1 % (the bound): load and torque relative to
-    // themselves, drawbar pull (which crosses zero) relative to the load.
+fn production_quadrature_matches_an_independent_one_for_every_soil() {
+    // The reference (tests/common/wong_reece.rs) reads each soil from the
+    // TOML and converts its units itself, and integrates by plain Simpson:
+    // so a wrong unit conversion in the library (a cohesion 20 % off moves
+    // clay's DP(0.2) by ~18 %), a wrong lateral shear or a wrong compaction
+    // integral fails here, not only a wrong quadrature. Within 0.1 % (the
+    // soil issue's bound): load, torque, compaction and lateral force
+    // relative to themselves, drawbar pull (which crosses zero) relative to
+    // the load.
     let lib = library();
     for name in lib.names() {
         let s = lib.get(name).unwrap();
+        let raw = common::wong_reece::soil(name);
         let m = WongReece::new(s.clone(), R, B);
         let z0 = m
             .sinkage_for_load(W.min(0.5 * m.capacity(0.2)), 0.2)
             .unwrap();
         for z in [0.5 * z0, z0, 2.0 * z0] {
-            for slip in [-0.3, 0.1, 0.5, 1.0] {
-                let f = m.forces_at(z, slip, 0.0);
-                let (w, dp, t) = plain(s, z, slip);
+            for (slip, beta) in [(-0.3, 0.0), (0.1, 0.1), (0.5, 0.3), (1.0, 0.0)] {
+                let f = m.forces_at(z, slip, beta);
+                let [w, dp, t, fy, rc] =
+                    common::wong_reece::forces(&raw, R, B, z, slip, beta, 200_000);
+                let close =
+                    |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-3 * scale.abs().max(1e-9);
                 assert!(
-                    (f.load - w).abs() <= 1e-3 * w.abs(),
+                    close(f.load, w, w),
                     "{name} z={z} s={slip}: W {} vs {w}",
                     f.load
                 );
                 assert!(
-                    (f.drawbar_pull - dp).abs() <= 1e-3 * w.abs(),
+                    close(f.drawbar_pull, dp, w),
                     "{name} z={z} s={slip}: DP {} vs {dp}",
                     f.drawbar_pull
                 );
                 assert!(
-                    (f.torque - t).abs() <= 1e-3 * t.abs().max(1e-9),
+                    close(f.torque, t, t),
                     "{name} z={z} s={slip}: T {} vs {t}",
                     f.torque
                 );
+                assert!(
+                    close(f.compaction, rc, rc),
+                    "{name} z={z} s={slip}: Rc {} vs {rc}",
+                    f.compaction
+                );
+                assert!(
+                    close(f.lateral, fy, fy),
+                    "{name} z={z} s={slip} b={beta}: Fy {} vs {fy}",
+                    f.lateral
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_calibrated_soils_give_the_curves_soils_toml_states() {
+    // terrain/soils.toml states the robot-scale calibrations' curves (at
+    // the static wheel load W = 24.53 N); the independent model must give
+    // them, to the digits stated (half a unit of the last digit), so the
+    // numbers there are guarded: lean_clay_robot sinkage 0.55-0.63 mm,
+    // DP(0.2) 4.6 N, DP(0.5) 12.3 N, DP(1) 23.3 N, T(1) 1.87 N m;
+    // dry_sand_robot sinkage 8.1-8.3 mm, DP(0.2) 3.6 N, DP(0.5) 7.0 N,
+    // DP(1) 8.7 N, T(1) 1.00 N m.
+    let load = 24.525;
+    for (name, (z_lo, z_hi), dps, t1) in [
+        (
+            "lean_clay_robot",
+            (0.55e-3, 0.63e-3),
+            [(0.2, 4.6), (0.5, 12.3), (1.0, 23.3)],
+            1.87,
+        ),
+        (
+            "dry_sand_robot",
+            (8.1e-3, 8.3e-3),
+            [(0.2, 3.6), (0.5, 7.0), (1.0, 8.7)],
+            1.00,
+        ),
+    ] {
+        let raw = common::wong_reece::soil(name);
+        // Sinkage over the driving slips (0.1-1), as the file states it.
+        for s in [0.1, 0.2, 0.5, 1.0] {
+            let z = common::wong_reece::sinkage(&raw, R, B, load, s);
+            assert!(
+                z >= z_lo - 0.005e-3 && z <= z_hi + 0.005e-3,
+                "{name} s={s}: sinkage {:.3} mm",
+                z * 1e3
+            );
+        }
+        for (s, want) in dps {
+            let z = common::wong_reece::sinkage(&raw, R, B, load, s);
+            let [_, dp, t, _, _] = common::wong_reece::forces(&raw, R, B, z, s, 0.0, 200_000);
+            assert!(
+                (dp - want).abs() <= 0.05,
+                "{name}: DP({s}) {dp:.3} vs {want}"
+            );
+            if s == 1.0 {
+                assert!((t - t1).abs() <= 0.005, "{name}: T(1) {t:.4} vs {t1}");
             }
         }
     }

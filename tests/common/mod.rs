@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
+pub mod wong_reece;
+
 use std::path::{Path, PathBuf};
 
 use terrasim::scenario::Scenario;
