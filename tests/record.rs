@@ -169,3 +169,80 @@ fn estimator_runs_record_estimate_and_truth_on_parallel_channels() {
         assert!(out.join(f).exists(), "{f}");
     }
 }
+
+/// CRC-32 (IEEE 802.3, reflected, as MCAP uses), written out here so the
+/// check does not lean on the writer's own library.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+#[test]
+fn the_mcap_reads_back_through_its_summary_footer_and_crcs() {
+    // What a viewer that seeks does (Foxglove reads the summary first):
+    // footer -> summary section -> chunk indexes -> chunks, with every CRC
+    // checked. Fails on broken summary offsets, a summary or data section
+    // that does not match its CRC, a chunk whose CRC is wrong, statistics
+    // that disagree with the messages, or chunk indexes that point at the
+    // wrong bytes.
+    let (out, _) = run_into("record_summary", None);
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    assert_eq!(crc32(b"123456789"), 0xCBF4_3926, "the CRC-32 check value");
+    // Streamed with chunk CRCs validated.
+    let mut streamed: BTreeMap<String, u64> = BTreeMap::new();
+    let opts = mcap::read::Options::ValidateChunkCrcs.into();
+    for m in mcap::MessageStream::new_with_options(&bytes, opts).unwrap() {
+        *streamed
+            .entry(m.unwrap().channel.topic.clone())
+            .or_default() += 1;
+    }
+    let total: u64 = streamed.values().sum();
+    // Footer: the summary starts inside the file, and the CRCs match.
+    let footer = mcap::read::footer(&bytes).unwrap();
+    let start = footer.summary_start as usize;
+    assert!(start > 0 && start < bytes.len(), "summary start {start}");
+    let end = bytes.len() - 8 - 4; // magic, then the CRC field itself
+    assert_eq!(footer.summary_crc, crc32(&bytes[start..end]), "summary CRC");
+    // The data end record sits right before the summary: opcode 0x0F, length 4, CRC.
+    let data_end = start - 13;
+    assert_eq!(bytes[data_end], 0x0F, "data end record before the summary");
+    let data_crc = u32::from_le_bytes(bytes[data_end + 9..data_end + 13].try_into().unwrap());
+    assert_eq!(data_crc, crc32(&bytes[..data_end]), "data section CRC");
+    // Summary: statistics and channels agree with the streamed messages.
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    let stats = summary.stats.as_ref().expect("statistics");
+    assert_eq!(stats.message_count, total);
+    for (id, n) in &stats.channel_message_counts {
+        let topic = &summary.channels[id].topic;
+        assert_eq!(streamed.get(topic), Some(n), "{topic}");
+    }
+    assert_eq!(summary.channels.len(), streamed.len());
+    // Every chunk through its index: the messages it holds, within its
+    // stated time range, add up to the whole.
+    let mut via_index = 0u64;
+    assert!(!summary.chunk_indexes.is_empty());
+    for ci in &summary.chunk_indexes {
+        for m in summary.stream_chunk(&bytes, ci).unwrap() {
+            let m = m.unwrap();
+            assert!(
+                (ci.message_start_time..=ci.message_end_time).contains(&m.log_time),
+                "{} outside its chunk's time range",
+                m.log_time
+            );
+            via_index += 1;
+        }
+    }
+    assert_eq!(via_index, total);
+}
