@@ -1,5 +1,5 @@
 //! Regression tests of the paper's claims (Ray et al. 2006, Figs 4, 5, 9,
-//! 10 and Table III, as restated in NOTES.md), on the bundled scenarios run
+//! 10 and Table III; the values each test states), on the bundled scenarios run
 //! in the full 3D simulation. Each threshold says why it is what it is.
 
 mod common;

@@ -1,5 +1,5 @@
 //! The Wong-Reece soil model against the check cases of
-//! ../shared/reference/terramechanics.md §5, a plain quadrature written here,
+//! the analytic n = 1 integrals, the independent Wong-Reece of tests/common,
 //! and the behaviour the soil issue requires of every library soil.
 
 mod common;
@@ -250,9 +250,10 @@ fn fresh_snow_cannot_carry_the_robot() {
 
 #[test]
 fn large_vehicle_soils_reproduce_the_small_wheel_pitfall() {
-    // terramechanics.md §1.6 [computed there]: dry sand sinks 13-16 mm with
-    // DP/W ~ -0.14 at i = 0.1; WES lean clay sinks ~0.02 mm with DP/W ~ 0.01 at
-    // i = 0.2. Tolerance 15 %: the note gives two digits.
+    // The small-wheel pitfall (computed for this project from Wong's Table
+    // 2.3 rows and the robot's 0.075 m x 0.076 m wheel at 24.5 N): dry sand
+    // sinks 13-16 mm with DP/W ~ -0.14 at i = 0.1; WES lean clay sinks
+    // ~0.02 mm with DP/W ~ 0.01 at i = 0.2. Tolerance 15 %: two digits given.
     let sand = model("dry_sand");
     let z = sand.sinkage_for_load(W, 0.1).unwrap();
     assert!((0.013..=0.016).contains(&z), "{z}");
@@ -267,7 +268,7 @@ fn large_vehicle_soils_reproduce_the_small_wheel_pitfall() {
 
 #[test]
 fn robot_calibrations_meet_the_papers_fig_3b() {
-    // NOTES.md: lean clay net Fx to roughly 20-25 N by slip 1, dry sand less,
+    // Ray et al. 2006, Fig. 3b: lean clay net Fx to roughly 20-25 N by slip 1, dry sand less,
     // resistive torque up to ~2 N m, and DP r <= T at every driving slip.
     let at = |m: &WongReece, s: f64| m.forces_at(m.sinkage_for_load(W, s).unwrap(), s, 0.0);
     let clay = model("lean_clay_robot");

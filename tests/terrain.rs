@@ -199,7 +199,8 @@ fn heightmap_errors_name_the_file_and_what_was_expected() {
 
 #[test]
 fn peer_bench_heightfield_loads_as_published() {
-    // ../shared/peer-bench/terrain.py: 256 x 256, 50 x 50 m, heights 0..0.18 m.
+    // The peer bench's grid (terrain/terrain_256.f32 is its copy): 256 x 256,
+    // 50 x 50 m, heights 0..0.18 m.
     let g = HeightSource::File {
         path: "terrain_256.f32".into(),
         format: HeightFormat::RawF32,

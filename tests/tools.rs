@@ -81,7 +81,7 @@ fn table3_runs_the_four_scenarios_and_tabulates_them_beside_the_paper() {
             .count(),
         6
     );
-    // The paper's decoded cells stand beside ours (NOTES.md: 32 / 19 s
+    // The paper's decoded cells stand beside ours (Table III: 32 / 19 s
     // flanking high adhesion, 15.7 / 12.5 m centre low adhesion).
     assert!(md.contains("| 32 |") && md.contains("| 19 |"), "{md}");
     assert!(md.contains("| 15.7 |") && md.contains("| 12.5 |"), "{md}");

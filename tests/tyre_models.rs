@@ -1,5 +1,8 @@
-//! Hard-surface tyre laws against the check cases of
-//! ../shared/reference/terramechanics.md §5 and the paper's constraints.
+//! Hard-surface tyre laws against published check cases (Burckhardt 1993's
+//! dry/wet asphalt and snow sets as tabulated in Kiencke & Nielsen,
+//! Automotive Control Systems, whose peaks follow in closed form; the
+//! Bakker-Nyborg-Pacejka 1987 (SAE 870421) coefficients, evaluated here by a
+//! separate formula) and the paper's constraints (Ray et al. 2006).
 
 use std::path::Path;
 
@@ -134,7 +137,7 @@ fn combined_slip_shares_one_friction_budget() {
 
 #[test]
 fn robot_surfaces_satisfy_the_papers_constraints() {
-    // NOTES.md, Fig. 6: with <= 0.85 N m per wheel the front wheel passes its
+    // Ray et al. 2006, Fig. 6: with <= 0.85 N m per wheel the front wheel passes its
     // force peak. At the threshold the rear wheels deliver
     // F = (0.85 - Iw a / R) / R each with a = 4 F / m (the wheel's inertia
     // takes Iw a / R), and the acceleration moves m a h / (2 L) off each
@@ -205,7 +208,8 @@ fn bad_library_values_name_file_surface_and_field() {
 }
 
 /// The BNP 1987 longitudinal law written out from the published
-/// coefficients (terramechanics.md §3.2), independently of `MfCurve`:
+/// coefficients (SAE 870421: a1..a8 longitudinal, C = 1.65; Fz in kN, slip
+/// in %), independently of `MfCurve`:
 /// force in N at load `fz_kn` kN and SAE slip `kappa_pct` %.
 fn bnp_long_reference(fz_kn: f64, kappa_pct: f64) -> f64 {
     let a = [-21.3, 1144.0, 49.6, 226.0, 0.069, -0.006, 0.056, 0.486];
@@ -233,7 +237,7 @@ fn mf_fx(m: &dyn TyreModel, fz: f64, slip: f64, travel: f64) -> f64 {
 fn magic_formula_sees_sae_slip_and_is_odd_in_it() {
     // terrasim slip s -> SAE kappa: driving s / (1 - s), braking s
     // (DESIGN.md). The published curve at 4 kN: mu_x(10 %) = 1.0586
-    // (terramechanics.md §5.4), reached at s = 0.1 / 1.1 driving and at
+    // (the BNP 1987 set's value there), reached at s = 0.1 / 1.1 driving and at
     // s = -0.1 braking, with opposite signs.
     let lib = library();
     let m = lib.get("asphalt_dry_mf").unwrap().model.clone();
@@ -290,7 +294,7 @@ fn magic_formula_sees_sae_slip_and_is_odd_in_it() {
 fn magic_formula_peak_slip_is_the_argmax_of_its_own_curve() {
     // Independent: a dense scan of the force the model returns, against
     // peak_slip; and the low-load published peak, kappa = 14.5 % at
-    // 24.5 N (terramechanics.md §3.3), i.e. s = 0.145 / 1.145.
+    // 24.5 N (the BNP 1987 set in its low-load limit), i.e. s = 0.145 / 1.145.
     let lib = library();
     for name in ["asphalt_dry_mf", "asphalt_wet_mf", "snow_mf", "ice_mf"] {
         let m = lib.get(name).unwrap().model.clone();

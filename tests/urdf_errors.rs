@@ -47,7 +47,7 @@ fn expect_err(name: &str, text: &str, element: &str, words: &[&str]) {
 
 #[test]
 fn shipped_robots_match_the_paper() {
-    // NOTES.md / Table I: 10 kg, Izz 0.24 kg m^2 about the CoM, track 0.44,
+    // Ray et al. 2006, Table I: 10 kg, Izz 0.24 kg m^2 about the CoM, track 0.44,
     // wheelbase 0.35, R 0.075, width 0.076, Iw 0.005. URDF numbers are
     // rounded to 6-7 digits: tolerance 1e-4 relative.
     for (f, n_wheels, n_pivots) in [("robot.urdf", 4, 1), ("robot_2wd.urdf", 2, 0)] {

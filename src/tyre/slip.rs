@@ -63,19 +63,52 @@ mod tests {
     use super::*;
 
     #[test]
-    fn converges_to_kinematic_slip_at_speed() {
+    fn matches_the_relaxation_ode_integrated_by_rk4() {
+        // Reference: sigma ds/dt = (wR - v) - V s, V = max(|wR|, |v|, floor)
+        // (the relaxation-length law), integrated by RK4 at 1 us, against the
+        // update at 1 ms and in one 50 ms step (exact for held inputs, so
+        // both agree to RK4's own error). Fails if the rate is V / sigma
+        // taken from another speed, or the steady state is not the
+        // kinematic slip (wR - v) / V.
         let p = SlipParams {
             sigma_long: 0.02,
-            sigma_lat: 0.02,
-            v_floor: 0.02,
+            sigma_lat: 0.03,
+            v_floor: 0.01,
         };
-        let mut s = SlipState::default();
-        for _ in 0..200 {
-            s.update(&p, 2.0, 0.1, 2.5, 1e-3);
+        let (v, v_lat, wr): (f64, f64, f64) = (2.0, 0.1, 2.5);
+        let rk4 = |sigma: f64, f: &dyn Fn(f64) -> f64, t_end: f64| {
+            let h = 1e-6;
+            let mut x = 0.0;
+            let d = |x: f64| f(x) / sigma;
+            for _ in 0..(t_end / h).round() as usize {
+                let k1 = d(x);
+                let k2 = d(x + 0.5 * h * k1);
+                let k3 = d(x + 0.5 * h * k2);
+                let k4 = d(x + h * k3);
+                x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            }
+            x
+        };
+        let vref = wr.max(v);
+        let s_ref = rk4(p.sigma_long, &|s| (wr - v) - vref * s, 0.05);
+        let t_ref = rk4(p.sigma_lat, &|t| v_lat - v * t, 0.05);
+        let mut fine = SlipState::default();
+        for _ in 0..50 {
+            fine.update(&p, v, v_lat, wr, 1e-3);
         }
-        // Kinematic reference: s = (2.5 - 2.0) / 2.5, tan a = 0.1 / 2.0.
-        assert!((s.slip - 0.2).abs() < 1e-9);
-        assert!((s.tan_alpha - 0.05).abs() < 1e-9);
+        let mut coarse = SlipState::default();
+        coarse.update(&p, v, v_lat, wr, 0.05);
+        for st in [fine, coarse] {
+            assert!((st.slip - s_ref).abs() < 1e-9, "{} vs {s_ref}", st.slip);
+            assert!(
+                (st.tan_alpha - t_ref).abs() < 1e-9,
+                "{} vs {t_ref}",
+                st.tan_alpha
+            );
+        }
+        // And it is still on its way: 0.05 s is 6 time constants sigma / V
+        // for the slip but only 3.3 for the angle.
+        assert!(s_ref > 0.199 && t_ref < 0.0499, "{s_ref} {t_ref}");
     }
 
     #[test]
