@@ -169,6 +169,35 @@ fn the_4wd_climbs_a_steeper_sand_grade_than_the_2wd() {
         "4WD grade {:.3} outside [{climb:.3}, {top:.3}]",
         0.1 * x4
     );
+    // The 2WD the same way: its two driven wheels (robot_2wd.urdf: CoM
+    // 0.235 m behind the front axle of a 0.35 m base, ~0.09 m up, so they
+    // carry m g (0.671 cos t - 0.26 sin t)) against the grade and the ball
+    // caster's compaction resistance (radius 0.04 m, its equivalent width
+    // from the fixed point at the mean static load per contact, as built)
+    // plus its rolling resistance 0.03 at the rest of the load.
+    let (rc_ball, mut bw) = (0.04, 0.04);
+    for _ in 0..6 {
+        let z = common::wong_reece::sinkage(&raw, rc_ball, bw, mg / 3.0, 0.0);
+        bw = std::f64::consts::PI * (rc_ball * z / 2.0).sqrt();
+    }
+    let bw = (bw * 1e6).round() / 1e6;
+    let climb2 = grade_where(&|t| {
+        let front = mg * (0.671 * t.cos() - 0.26 * t.sin());
+        let caster = mg * t.cos() - front;
+        let zw = common::wong_reece::sinkage(&raw, r, b, front / 2.0, 1.0);
+        let dp = common::wong_reece::forces(&raw, r, b, zw, 1.0, 0.0, 20_000)[1];
+        let zc = common::wong_reece::sinkage(&raw, rc_ball, bw, caster, 0.0);
+        let rc = common::wong_reece::forces(&raw, rc_ball, bw, zc, 0.0, 0.0, 20_000)[4];
+        // grade_where compares 4 x this with m g sin t.
+        (2.0 * dp - rc - 0.03 * caster) / 4.0
+    });
+    eprintln!("2WD climb limit {climb2:.3}");
+    assert!(
+        (climb2..=climb2 + 0.1).contains(&(0.1 * x2)),
+        "2WD grade {:.3} outside [{climb2:.3}, {:.3}]",
+        0.1 * x2,
+        climb2 + 0.1
+    );
     assert!(
         x4 > x2 + 0.5,
         "4WD (grade {:.0} %) must beat 2WD (grade {:.0} %)",
