@@ -38,14 +38,17 @@ fn fig3_curves_are_written_and_carry_the_model_values() {
         .map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
     assert!((peak - 0.329886 * load).abs() < 1e-3 * load, "{peak}");
-    // Soil CSV: lean clay's drawbar pull at slip 1 is its calibration target.
+    // Soil CSV: lean clay's drawbar pull at slip 1, 23.3 N as
+    // terrain/soils.toml states it (and tests/soil_model.rs checks against
+    // an independent integration), to the stated digit: the curve drawn is
+    // the model's, at the sinkage solved per slip.
     let csv = std::fs::read_to_string(out.join("soil_dp_vs_slip.csv")).unwrap();
     let last = csv
         .lines()
         .find(|l| l.starts_with("lean_clay_robot,1,"))
         .unwrap();
     let dp: f64 = last.split(',').nth(2).unwrap().parse().unwrap();
-    assert!((20.0..=25.0).contains(&dp), "{dp}");
+    assert!((dp - 23.3).abs() <= 0.05, "{dp}");
     // A soil that cannot carry the load is a clear error.
     let bad = CurvesRequest {
         surfaces: vec![],
