@@ -44,15 +44,19 @@ fn pivot_follows_the_terrain_twist_and_keeps_all_wheels_loaded() {
         max_twist.to_degrees() > 8.0,
         "the terrain must twist the robot"
     );
-    // 1.5 deg: the axle roll from two contact points ignores the tyres' unequal
-    // deflection (1-2 mm over 0.44 m = 0.2-0.3 deg) and the chassis' own roll
-    // dynamics at 0.35 m/s over 1.4 m waves.
+    // 1.5 deg (measured 0.69): the axle roll from two contact points ignores
+    // the tyres' unequal deflection (1-2 mm over 0.44 m = 0.2-0.3 deg) and the
+    // chassis' own roll dynamics at 0.35 m/s over 1.4 m waves.
     assert!(
         worst.to_degrees() < 1.5,
         "pivot tracks the twist within 1.5 deg, worst {:.2}",
         worst.to_degrees()
     );
-    assert!(min_load > 0.0, "every wheel keeps load");
+    // Every wheel keeps most of its 24.5 N static load (measured: at least
+    // 20.2 N over 12.9 deg of twist): a pivot that does not turn freely (a
+    // stuck or over-damped joint) unloads a wheel of the pair on the twist,
+    // as a rigid 4WD chassis would. Bound: half the static load.
+    assert!(min_load > 12.26, "every wheel keeps load: min {min_load:.2} N");
 }
 
 #[test]
@@ -84,7 +88,10 @@ fn pivot_stops_at_its_60_degree_limit() {
     }
     let end = w.pivot_angles(0)[0].abs().to_degrees();
     println!("end {end:.3} deg, peak {:.3} deg", peak.to_degrees());
-    // The criterion: it stops at 60 +- 1 deg (also while it gets there).
+    // The plant issue's criterion: it stops at 60 +- 1 deg (also while it
+    // gets there; measured 60.002 at rest, 60.08 at the peak). Fails if the
+    // limit is not applied (the 30 N m pair spins the unit round) or is
+    // compliant (rapier's multibody limits overshoot by degrees).
     assert!((end - 60.0).abs() < 1.0, "rests at {end}");
     assert!(
         peak.to_degrees() < 61.0,
