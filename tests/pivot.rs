@@ -53,9 +53,10 @@ fn pivot_follows_the_terrain_twist_and_keeps_all_wheels_loaded() {
         worst.to_degrees()
     );
     // Every wheel keeps most of its 24.5 N static load (measured: at least
-    // 20.2 N over 12.9 deg of twist): a pivot that does not turn freely (a
-    // stuck or over-damped joint) unloads a wheel of the pair on the twist,
-    // as a rigid 4WD chassis would. Bound: half the static load.
+    // 20.2 N over 12.9 deg of twist). A rigid chassis could not: 12.9 deg
+    // across the 0.44 m track is 0.10 m of height to take up, a hundred
+    // times the 0.8 mm static tyre deflection, so one wheel would lift off
+    // (load 0). Bound: half the static load.
     assert!(min_load > 12.26, "every wheel keeps load: min {min_load:.2} N");
 }
 
