@@ -57,7 +57,10 @@ fn pivot_follows_the_terrain_twist_and_keeps_all_wheels_loaded() {
     // across the 0.44 m track is 0.10 m of height to take up, a hundred
     // times the 0.8 mm static tyre deflection, so one wheel would lift off
     // (load 0). Bound: half the static load.
-    assert!(min_load > 12.26, "every wheel keeps load: min {min_load:.2} N");
+    assert!(
+        min_load > 12.26,
+        "every wheel keeps load: min {min_load:.2} N"
+    );
 }
 
 #[test]
