@@ -123,6 +123,10 @@ fn models_for(
         .collect()
 }
 
+/// Per caster, per surface: the soil's law for the caster ball (`None` on
+/// hard ground).
+type CasterModels = Vec<Vec<Option<Arc<dyn TyreModel>>>>;
+
 /// Per caster of `desc`, per surface: the soil's law for the caster ball,
 /// `None` on hard ground. The ball is taken as a rigid wheel of its radius
 /// whose width gives the same front contact area at the static sinkage: a
@@ -133,7 +137,7 @@ fn caster_models_for(
     kinds: &[SurfaceKind],
     desc: &RobotDesc,
     cache: &mut SoilCache,
-) -> Vec<Vec<Option<Arc<dyn TyreModel>>>> {
+) -> CasterModels {
     let contacts = (desc.wheels.len() + desc.casters.len()).max(1) as f64;
     let load = desc.total_mass() * GRAVITY / contacts;
     desc.casters
@@ -290,6 +294,8 @@ impl World {
         let mut robots = Vec::new();
         let mut cache: Vec<(PathBuf, Arc<RobotDesc>)> = Vec::new();
         let mut soil_cache = Vec::new();
+        // Caster laws per URDF: the width's fixed point is a few ms per soil.
+        let mut caster_cache: Vec<(PathBuf, CasterModels)> = Vec::new();
         for (k, r) in s.robot.iter().enumerate() {
             let path = s.resolve(&r.urdf);
             let desc = match cache.iter().find(|(p, _)| *p == path) {
@@ -321,7 +327,14 @@ impl World {
             let models = models_for(&kinds, &desc, &mut soil_cache)
                 .map_err(|e| field(format!("robot[{k}].urdf"), e))?;
             let st = stability::stable_step(&desc, &models);
-            let caster_models = caster_models_for(&kinds, &desc, &mut soil_cache);
+            let caster_models = match caster_cache.iter().find(|(p, _)| *p == path) {
+                Some((_, m)) => m.clone(),
+                None => {
+                    let m = caster_models_for(&kinds, &desc, &mut soil_cache);
+                    caster_cache.push((path.clone(), m.clone()));
+                    m
+                }
+            };
             if st.dt < stable.dt {
                 stable = StableStep {
                     dt: st.dt,
