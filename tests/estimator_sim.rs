@@ -57,7 +57,9 @@ fn fig6_front_left_slip_force_and_peak_are_estimated() {
         let peak_force = moving.iter().map(|(t, _)| t.force[0]).fold(0.0, f64::max);
         let force_err = rms(moving.iter().map(|(t, e)| e.force[0] - t.force[0]));
         // Measured 3.3-3.8 % of the peak (spread 0.2 %): below 4.5 %. Fails
-        // if the force states' process noise is 4x off either way.
+        // if the force states' process noise (q_force) is 4x too high (5.8 %,
+        // checked); a 4x lower one still passes: it smooths the forces, which
+        // on this ramp costs little.
         assert!(
             force_err < 0.045 * peak_force,
             "seed {seed}: front-left force RMS error {force_err} vs peak {peak_force}"
