@@ -133,8 +133,8 @@ fn high_adhesion_peak_speeds_are_the_papers_10_to_11_m_s() {
     // the paper's 10-11.2 m/s less 0.5 m/s below (the reading of its
     // figures), and above, the motor's no-load speed 155 rad/s x 0.075 m
     // = 11.625 m/s, which no robot may pass. Fails if the no-load speed is
-    // 20 % low (9.3 m/s) or the drive loses a fifth of its torque to a
-    // wrong envelope (peaks ~9 m/s).
+    // 20 % low (a 9.3 m/s cap) or 20 % high (checked: the peaks pass the
+    // bound).
     let band = 9.5..=11.625;
     for n in ["fig4_high", "fig5_high"] {
         let r = single(n);
