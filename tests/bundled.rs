@@ -22,9 +22,18 @@ fn every_bundled_scenario_validates_builds_and_runs_a_second() {
         for _ in 0..(1.0 / s.dt) as u64 {
             w.step().unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         }
+        // The run's own monitor has nothing to say about a bundled run
+        // (energy from nothing, pivots past their limits, off the terrain).
+        assert!(
+            w.monitor.warnings.is_empty(),
+            "{}: {:?}",
+            p.display(),
+            w.monitor.warnings
+        );
         n += 1;
     }
-    assert!(n >= 11, "found {n} scenarios");
+    // The 27 bundled scenarios (a missing one fails here).
+    assert!(n >= 27, "found {n} scenarios");
     for u in ["robot.urdf", "robot_2wd.urdf"] {
         assert!(matches!(
             check(&common::repo(u)).unwrap(),
