@@ -156,13 +156,18 @@ pub struct MonitorSpec {
     /// Energy from nothing: a robot's mechanical energy above its initial
     /// energy plus the work of motors and disturbances, as a fraction of the
     /// energy in play (initial kinetic energy plus the motors' and
-    /// disturbances' energy, at least 10 J): a warning past `energy_warn`
-    /// (default 0.02) ...
+    /// disturbances' energy, at least `energy_floor_j`): a warning past
+    /// `energy_warn` (default 0.02) ...
     #[serde(default = "default_energy_warn")]
     pub energy_warn: f64,
     /// ... and a stop past `energy_stop` (default 0.5).
     #[serde(default = "default_energy_stop")]
     pub energy_stop: f64,
+    /// The least energy in play the gain is judged against, J (default 10:
+    /// a robot at rest has next to none, and f32 body state alone makes
+    /// ~1e-3 J of noise in m g z).
+    #[serde(default = "default_energy_floor")]
+    pub energy_floor_j: f64,
     /// A pivot past its limit by more than this, degrees: a warning (default 1) ...
     #[serde(default = "default_joint_warn")]
     pub joint_warn_deg: f64,
@@ -179,6 +184,10 @@ fn default_energy_stop() -> f64 {
     0.5
 }
 
+fn default_energy_floor() -> f64 {
+    10.0
+}
+
 fn default_joint_warn() -> f64 {
     1.0
 }
@@ -193,6 +202,7 @@ impl Default for MonitorSpec {
             leave_terrain: OnEvent::Stop,
             energy_warn: default_energy_warn(),
             energy_stop: default_energy_stop(),
+            energy_floor_j: default_energy_floor(),
             joint_warn_deg: default_joint_warn(),
             joint_stop_deg: default_joint_stop(),
         }
@@ -690,6 +700,12 @@ impl Scenario {
             return Err(self.err("dt", format!("a physics step in [1e-5, 0.01] s, got {dt}")));
         }
         let m = &self.monitor;
+        if !(m.energy_floor_j.is_finite() && m.energy_floor_j > 0.0) {
+            return Err(self.err(
+                "monitor.energy_floor_j",
+                format!("a positive energy in J, got {}", m.energy_floor_j),
+            ));
+        }
         for (field, warn, stop) in [
             ("energy", m.energy_warn, m.energy_stop),
             ("joint", m.joint_warn_deg, m.joint_stop_deg),

@@ -264,6 +264,7 @@ fn monitor_thresholds_are_validated() {
         ),
         ("joint_warn_deg = nan", "monitor.joint_warn_deg"),
         ("joint_stop_deg = 0.5", "monitor.joint_stop_deg"),
+        ("energy_floor_j = -1.0", "monitor.energy_floor_j"),
     ] {
         let text = text(
             t,

@@ -84,33 +84,19 @@ fn production_quadrature_matches_an_independent_one_for_every_soil() {
                 let f = m.forces_at(z, slip, beta);
                 let [w, dp, t, fy, rc] =
                     common::wong_reece::forces(&raw, R, B, z, slip, beta, 200_000);
-                let close =
-                    |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-3 * scale.abs().max(1e-9);
-                assert!(
-                    close(f.load, w, w),
-                    "{name} z={z} s={slip}: W {} vs {w}",
-                    f.load
-                );
-                assert!(
-                    close(f.drawbar_pull, dp, w),
-                    "{name} z={z} s={slip}: DP {} vs {dp}",
-                    f.drawbar_pull
-                );
-                assert!(
-                    close(f.torque, t, t),
-                    "{name} z={z} s={slip}: T {} vs {t}",
-                    f.torque
-                );
-                assert!(
-                    close(f.compaction, rc, rc),
-                    "{name} z={z} s={slip}: Rc {} vs {rc}",
-                    f.compaction
-                );
-                assert!(
-                    close(f.lateral, fy, fy),
-                    "{name} z={z} s={slip} b={beta}: Fy {} vs {fy}",
-                    f.lateral
-                );
+                // (quantity, production, reference, scale of the 0.1 % bound)
+                for (q, got, want, scale) in [
+                    ("W", f.load, w, w),
+                    ("DP", f.drawbar_pull, dp, w),
+                    ("T", f.torque, t, t),
+                    ("Rc", f.compaction, rc, rc),
+                    ("Fy", f.lateral, fy, fy),
+                ] {
+                    assert!(
+                        (got - want).abs() <= 1e-3 * scale.abs().max(1e-9),
+                        "{name} z={z} s={slip} b={beta}: {q} {got} vs {want}"
+                    );
+                }
             }
         }
     }

@@ -292,18 +292,19 @@ impl World {
             expected,
         };
         let mut robots = Vec::new();
-        let mut cache: Vec<(PathBuf, Arc<RobotDesc>)> = Vec::new();
         let mut soil_cache = Vec::new();
-        // Caster laws per URDF: the width's fixed point is a few ms per soil.
-        let mut caster_cache: Vec<(PathBuf, CasterModels)> = Vec::new();
+        // Per URDF, once: the description and its casters' soil laws (the
+        // ball's width fixed point is a few ms per soil).
+        let mut cache: Vec<(PathBuf, Arc<RobotDesc>, CasterModels)> = Vec::new();
         for (k, r) in s.robot.iter().enumerate() {
             let path = s.resolve(&r.urdf);
-            let desc = match cache.iter().find(|(p, _)| *p == path) {
-                Some((_, d)) => d.clone(),
+            let (desc, caster_models) = match cache.iter().find(|(p, _, _)| *p == path) {
+                Some((_, d, c)) => (d.clone(), c.clone()),
                 None => {
                     let d = Arc::new(RobotDesc::load(&path)?);
-                    cache.push((path.clone(), d.clone()));
-                    d
+                    let c = caster_models_for(&kinds, &d, &mut soil_cache);
+                    cache.push((path.clone(), d.clone(), c.clone()));
+                    (d, c)
                 }
             };
             let n_driven = desc.wheels.iter().filter(|w| w.driven).count();
@@ -327,14 +328,6 @@ impl World {
             let models = models_for(&kinds, &desc, &mut soil_cache)
                 .map_err(|e| field(format!("robot[{k}].urdf"), e))?;
             let st = stability::stable_step(&desc, &models);
-            let caster_models = match caster_cache.iter().find(|(p, _)| *p == path) {
-                Some((_, m)) => m.clone(),
-                None => {
-                    let m = caster_models_for(&kinds, &desc, &mut soil_cache);
-                    caster_cache.push((path.clone(), m.clone()));
-                    m
-                }
-            };
             if st.dt < stable.dt {
                 stable = StableStep {
                     dt: st.dt,

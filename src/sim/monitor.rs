@@ -69,10 +69,6 @@ pub struct Monitor {
     watches: Vec<Watch>,
     /// Everything seen so far.
     pub warnings: Vec<Warning>,
-    /// Energy gain is judged against at least this much energy in play, J
-    /// (a robot at rest has next to none; f32 body state alone makes
-    /// ~1e-3 J of noise in m g z).
-    floor: f64,
 }
 
 /// Why the watch stopped a run.
@@ -92,7 +88,6 @@ impl Monitor {
             extent,
             watches: vec![Watch::default(); robots],
             warnings: Vec::new(),
-            floor: 10.0,
         }
     }
 
@@ -147,8 +142,8 @@ impl Monitor {
         let e0 = w.e0.unwrap_or(r.energy);
         let disturbance = r.disturbance_work - w.disturbance0;
         let gain = r.energy - e0 - (r.motor_work - w.work0) - disturbance;
-        let scale =
-            (w.kinetic0 + (r.motor_energy - w.delivered0) + disturbance.abs()).max(self.floor);
+        let scale = (w.kinetic0 + (r.motor_energy - w.delivered0) + disturbance.abs())
+            .max(self.spec.energy_floor_j);
         if gain > self.spec.energy_warn * scale {
             let what = format!(
                 "mechanical energy {gain:.2} J above its initial value plus the work put in \

@@ -249,6 +249,8 @@ impl RobotSim {
                         .motor_model(JointAxis::LinX, MotorModel::ForceBased)
                         .motor_velocity(JointAxis::LinX, 0.0, HUB_HOLD_DAMPING)
                         .motor_max_force(JointAxis::LinX, 0.0)
+                        // The ground body carries the terrain: its contacts
+                        // with the chassis (bellying out) must stay on.
                         .contacts_enabled(true)
                         .build();
                     world.insert_impulse_joint(bodies[w.body], ground, j)
