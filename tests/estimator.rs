@@ -185,16 +185,19 @@ fn with_zero_noise_and_the_right_model_the_filter_converges_from_a_wrong_start()
             x = m.step(&x, u, dt);
             ekbf.update(u, &m.h(&x, (i + 1) % 100 == 0));
         }
-        // Converged: speed within 1 mm/s, every force within 0.05 N of the truth.
+        // Converged. With zero noise the error left after 60 s is the GPS
+        // loop's decay: measured 7e-10 m/s in u and 1e-14 N in the forces
+        // (both orders). The bounds are ~1000x that, so any bias a wrong
+        // model term leaves in the steady state fails them.
         assert!(
-            (ekbf.x[0] - x[0]).abs() < 1e-3,
+            (ekbf.x[0] - x[0]).abs() < 1e-6,
             "order {order}: u {} vs {}",
             ekbf.x[0],
             x[0]
         );
         for i in 0..6 {
             assert!(
-                (ekbf.x[f0 + i] - x[f0 + i]).abs() < 0.05,
+                (ekbf.x[f0 + i] - x[f0 + i]).abs() < 1e-9,
                 "order {order}: force {i}: {} vs {}",
                 ekbf.x[f0 + i],
                 x[f0 + i]

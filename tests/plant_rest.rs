@@ -31,19 +31,25 @@ fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
         worst_pivot = worst_pivot.max(w.pivot_angles(0)[0].abs().to_degrees());
         worst_drift = worst_drift.max((w.root_pose(0).0 - p0).length());
     }
-    // Thresholds of the plant issue: 0.5 % of m g, 1 mm, 0.1 deg.
+    // Measured: load sum 9e-7 of m g, drift 2e-12 m, pivot 2e-9 deg (the
+    // contact solver holds the robot exactly; what is left is the f32 rigid-
+    // body state). The bounds sit ~100x above that and far below the plant
+    // issue's own (0.5 %, 1 mm, 0.1 deg): a soft-contact or gravity-scale
+    // slip (e.g. wheel masses left out of the load sum: 2 kg of 10) would
+    // leave percent-level errors.
     assert!(
-        worst_load < 0.005,
+        worst_load < 1e-4,
         "load sum off by {:.4} %",
         worst_load * 100.0
     );
-    assert!(worst_drift < 1e-3, "drift {worst_drift} m");
-    assert!(worst_pivot < 0.1, "pivot {worst_pivot} deg");
+    assert!(worst_drift < 1e-6, "drift {worst_drift} m");
+    assert!(worst_pivot < 1e-4, "pivot {worst_pivot} deg");
     // Symmetric robot with CoM at mid wheelbase: each wheel carries m g / 4
-    // (1 % allows for the f32 rigid-body state).
+    // (measured within 3e-5 of it: the f32 rigid-body state; a CoM moved 1 cm
+    // along the 0.35 m wheelbase would move 5.7 % of a wheel's load).
     for x in &w.robots[0].wheels {
         assert!(
-            (x.out.fz - mg / 4.0).abs() / (mg / 4.0) < 0.01,
+            (x.out.fz - mg / 4.0).abs() / (mg / 4.0) < 1e-3,
             "wheel load {}",
             x.out.fz
         );
