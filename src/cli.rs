@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::record::{CsvWriter, History, McapRecorder, RunSummary, SummaryTracker};
+use crate::metrics::{History, RunSummary, SummaryTracker};
+use crate::record::{CsvWriter, McapRecorder};
 use crate::robot::RobotDesc;
 use crate::scenario::Scenario;
 use crate::sim::{SimError, World};
@@ -205,7 +206,7 @@ pub fn run_with_history(
             .robots
             .iter()
             .filter(|r| !r.estimate.is_empty())
-            .map(|r| crate::record::EstimationSummary::of(&r.name, &r.estimate))
+            .map(|r| crate::metrics::EstimationSummary::of(&r.name, &r.estimate))
             .collect(),
         physics_substeps: world.substeps,
         stable_step_s: world.stable_step.dt,

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::cli::{RunError, RunOptions};
-use crate::record::{History, RunSummary};
+use crate::metrics::{History, RunSummary};
 use crate::scenario::Scenario;
 
 /// One variant's run.

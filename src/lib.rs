@@ -7,6 +7,10 @@
 
 #![warn(missing_docs)]
 
+/// Standard gravity, m/s^2, along the world's -z. The one value every model
+/// (body weight, static wheel loads, the accelerometer, energy) uses.
+pub const GRAVITY: f64 = 9.81;
+
 pub mod bench;
 pub mod calibrate;
 pub mod cli;
@@ -27,5 +31,6 @@ pub mod sensors;
 pub mod sim;
 pub mod sweep;
 pub mod table3;
+pub mod table_cache;
 pub mod terrain;
 pub mod tyre;

@@ -7,7 +7,7 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::record::History;
+use crate::metrics::History;
 
 /// A figure that could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -168,7 +168,7 @@ fn time_histories<DB: DrawingBackend>(
     let panels = root.split_evenly((4, 1));
     let many = h.robots.len() > 1;
     let per_robot =
-        |f: &dyn Fn(&crate::record::RobotHistory) -> Vec<f64>| -> Vec<(String, Vec<f64>)> {
+        |f: &dyn Fn(&crate::metrics::RobotHistory) -> Vec<f64>| -> Vec<(String, Vec<f64>)> {
             h.robots.iter().map(|r| (r.name.clone(), f(r))).collect()
         };
     let speed = per_robot(&|r| r.speed.clone());

@@ -9,8 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
-/// Gravity, m/s^2 (world -z).
-const G: f64 = 9.81;
+use crate::GRAVITY as G;
 
 /// Noise of one channel: variance, constant bias and bias drift.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]

@@ -8,7 +8,7 @@ mod common;
 
 use terrasim::cli::{RunOptions, run_with_history};
 use terrasim::estimate::Characteristic;
-use terrasim::record::RobotHistory;
+use terrasim::metrics::RobotHistory;
 use terrasim::scenario::Scenario;
 
 fn run_seed(name: &str, seed: u64) -> RobotHistory {

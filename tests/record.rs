@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use terrasim::cli::{self, RunOptions};
 
-fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::record::RunSummary) {
+fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::metrics::RunSummary) {
     let s = common::flat_one_robot(
         "rec",
         "robot_dry",

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::BodyState;
+use crate::metrics::BodyState;
 use crate::sim::World;
 
 /// Streams the time series to a CSV file.

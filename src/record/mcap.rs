@@ -21,7 +21,7 @@ use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, 
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::Serialize;
 
-use super::BodyState;
+use crate::metrics::BodyState;
 use crate::robot::Frame;
 use crate::robot::urdf::Geometry;
 use crate::sim::World;

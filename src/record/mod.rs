@@ -1,75 +1,10 @@
-//! Run outputs: the MCAP recording (Foxglove well-known schemas for frames
-//! and scene, JSON channels for per-wheel and body state), the optional CSV
-//! time series, and `summary.json`.
+//! Run outputs written to files: the MCAP recording (Foxglove well-known
+//! schemas for frames and scene, JSON channels for per-wheel and body state)
+//! and the optional CSV time series. What is measured lives in
+//! [`crate::metrics`]; this module only writes it.
 
 mod csv;
-mod history;
 mod mcap;
-mod summary;
 
 pub use csv::CsvWriter;
-pub use history::{History, RobotHistory, WheelHistory};
 pub use mcap::{McapRecorder, RecordError};
-pub use summary::{EstimationSummary, RobotSummary, RunSummary, SummaryTracker};
-
-use rapier3d::glamx::{DQuat, DVec3};
-
-use crate::sim::World;
-
-/// Body-level state of one robot at one instant (what `/NAME/state` carries;
-/// serialised as f32 in the MCAP).
-#[derive(Clone, Debug, PartialEq)]
-pub struct BodyState {
-    /// Root position [x, y, z], m.
-    pub position: [f64; 3],
-    /// Roll, pitch, yaw (ZYX Euler) of the root body, rad.
-    pub rpy: [f64; 3],
-    /// CoM velocity in the root body's axes [vx, vy, vz], m/s.
-    pub velocity_body: [f64; 3],
-    /// Ground speed (horizontal), m/s.
-    pub speed: f64,
-    /// Yaw rate, rad/s.
-    pub yaw_rate: f64,
-    /// Pivot angles, rad.
-    pub pivot: Vec<f64>,
-}
-
-impl BodyState {
-    /// Sample robot `k` of a world.
-    pub fn of(w: &World, k: usize) -> Self {
-        let (p, q) = w.root_pose(k);
-        let v = w.robot_velocity(k);
-        let vb = q.inverse() * v;
-        let (yaw, pitch, roll) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
-        let rb = &w.physics.bodies[w.robots[k].bodies[0]];
-        let om = crate::sim::to_f64(rb.angvel());
-        Self {
-            position: p.to_array(),
-            rpy: [roll, pitch, yaw],
-            velocity_body: vb.to_array(),
-            speed: v.truncate().length(),
-            yaw_rate: om.dot(q * DVec3::Z),
-            pivot: w.pivot_angles(k),
-        }
-    }
-}
-
-impl serde::Serialize for BodyState {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        let f = |v: &[f64]| v.iter().map(|x| *x as f32).collect::<Vec<f32>>();
-        let mut st = s.serialize_struct("BodyState", 6)?;
-        st.serialize_field("position", &f(&self.position))?;
-        st.serialize_field("rpy", &f(&self.rpy))?;
-        st.serialize_field("velocity_body", &f(&self.velocity_body))?;
-        st.serialize_field("speed", &(self.speed as f32))?;
-        st.serialize_field("yaw_rate", &(self.yaw_rate as f32))?;
-        st.serialize_field("pivot", &f(&self.pivot))?;
-        st.end()
-    }
-}
-
-/// Quaternion as [x, y, z, w].
-pub fn quat_array(q: DQuat) -> [f64; 4] {
-    [q.x, q.y, q.z, q.w]
-}

@@ -17,8 +17,7 @@ use crate::terrain::Terrain;
 use crate::tyre::slip::SlipParams;
 use crate::tyre::{SlipState, TyreContact, TyreModel};
 
-/// Gravity, m/s^2 (z-up world).
-pub const GRAVITY: f64 = 9.81;
+pub use crate::GRAVITY;
 
 /// What one wheel did in the last tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

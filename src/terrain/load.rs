@@ -2,8 +2,26 @@
 
 use std::path::Path;
 
+use serde::Deserialize;
+
 use super::HeightGrid;
-use super::source::{HeightFormat, TerrainError};
+use super::error::TerrainError;
+
+/// Heightmap file formats.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum HeightFormat {
+    /// Raw little-endian f32 heights in metres, row-major, row 0 at the lowest y
+    /// (the layout of `../shared/peer-bench/terrain_256.f32`).
+    RawF32,
+    /// Grey PNG (8 or 16 bit), north up: image row 0 is the highest y; grey
+    /// levels map linearly onto `height_range`.
+    Png,
+    /// PGM (P2 or P5, 8 or 16 bit), north up, grey levels onto `height_range`.
+    Pgm,
+    /// Comma-separated heights in metres, one grid row per line, first line at the lowest y.
+    Csv,
+}
 
 fn read_err(file: &Path, message: impl Into<String>) -> TerrainError {
     TerrainError::Read {

@@ -3,14 +3,17 @@
 //! from the same grid for chassis-terrain contact.
 
 mod collider;
+mod error;
 mod grid;
 mod load;
 mod source;
 mod surface_map;
 
 pub use collider::heightfield_collider;
+pub use error::TerrainError;
 pub use grid::{BlockMax, HeightGrid};
-pub use source::{HeightFormat, HeightSource, TerrainError};
+pub use load::HeightFormat;
+pub use source::HeightSource;
 pub use surface_map::{LabelImageSpec, RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
 
 /// A built terrain: heights plus which surface lies where.

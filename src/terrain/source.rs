@@ -8,45 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 use super::HeightGrid;
-
-/// Errors building a height grid.
-#[derive(Debug, thiserror::Error)]
-pub enum TerrainError {
-    /// A heightmap file could not be read.
-    #[error("{file}: cannot read heightmap: {message}")]
-    Read {
-        /// The heightmap file.
-        file: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// A heightmap's content or a terrain field is not what was expected.
-    #[error("{file}: field `{field}`: expected {expected}")]
-    Field {
-        /// The file that holds the bad value (scenario or heightmap).
-        file: PathBuf,
-        /// The field (or part of the heightmap) at fault.
-        field: String,
-        /// What was expected, and what was found.
-        expected: String,
-    },
-}
-
-/// Heightmap file formats.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum HeightFormat {
-    /// Raw little-endian f32 heights in metres, row-major, row 0 at the lowest y
-    /// (the layout of `../shared/peer-bench/terrain_256.f32`).
-    RawF32,
-    /// Grey PNG (8 or 16 bit), north up: image row 0 is the highest y; grey
-    /// levels map linearly onto `height_range`.
-    Png,
-    /// PGM (P2 or P5, 8 or 16 bit), north up, grey levels onto `height_range`.
-    Pgm,
-    /// Comma-separated heights in metres, one grid row per line, first line at the lowest y.
-    Csv,
-}
+use super::error::TerrainError;
+use super::load::HeightFormat;
 
 /// Description of a terrain's height grid, as written in a scenario's `[terrain]` table.
 #[derive(Clone, Debug, Deserialize, PartialEq)]

@@ -317,27 +317,12 @@ fn cell(g: &[f64], x: f64) -> (usize, f64) {
     (i, f - i as f64)
 }
 
-/// Where built tables are cached: `$TERRASIM_CACHE`, else
-/// `$XDG_CACHE_HOME/terrasim`, else `~/.cache/terrasim`; `None` turns it off
-/// (`TERRASIM_CACHE=off`).
-fn cache_dir() -> Option<std::path::PathBuf> {
-    match std::env::var_os("TERRASIM_CACHE") {
-        Some(v) if v == "off" => None,
-        Some(v) => Some(v.into()),
-        None => std::env::var_os("XDG_CACHE_HOME")
-            .map(std::path::PathBuf::from)
-            .or_else(|| {
-                std::env::var_os("HOME").map(|h| std::path::PathBuf::from(h).join(".cache"))
-            })
-            .map(|d| d.join("terrasim")),
-    }
-}
-
-/// FNV-1a over the bits of everything a table depends on (parameters, wheel
-/// size, grid layout, quadrature), so a changed input never reads a stale file.
-fn cache_key(model: &WongReece) -> u64 {
+/// Everything a table depends on (parameters, wheel size, grid layout,
+/// quadrature, formula version), as the words of its cache key, so a changed
+/// input never reads a stale file.
+fn cache_words(model: &WongReece) -> [f64; 20] {
     let s = &model.soil;
-    let words = [
+    [
         s.n,
         s.kc,
         s.kphi,
@@ -358,15 +343,7 @@ fn cache_key(model: &WongReece) -> u64 {
         NB as f64,
         model.gauss.x.len() as f64,
         TABLE_VERSION,
-    ];
-    let mut h: u64 = 0xcbf29ce484222325;
-    for w in words {
-        for b in w.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x100000001b3);
-        }
-    }
-    h
+    ]
 }
 
 /// Bump when the table's formulas change.
@@ -387,43 +364,19 @@ fn monotone(load: &[f64]) -> Vec<f64> {
     out
 }
 
-fn read_cache(path: &std::path::Path, n: usize) -> Option<Vec<f64>> {
-    let bytes = std::fs::read(path).ok()?;
-    (bytes.len() == n * 8).then(|| {
-        bytes
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect()
-    })
-}
-
 impl SoilWheel {
     /// Build the model and its tables: ~270k integrations (about 1-2 s on
-    /// one core), so they are cached on disk, keyed by every input (see
-    /// `cache_dir`); a cache that cannot be read or written is rebuilt.
+    /// one core), so they are cached on disk ([`crate::table_cache`]), keyed
+    /// by every input; a cache that cannot be read or written is rebuilt.
     pub fn new(soil: Soil, radius: f64, width: f64) -> Self {
         let model = WongReece::new(soil, radius, width);
         let n = NZ * NS * (4 + NB);
-        let path = cache_dir().map(|d| d.join(format!("soil-{:016x}.f64", cache_key(&model))));
-        if let Some(v) = path.as_deref().and_then(|p| read_cache(p, n)) {
+        let key = crate::table_cache::Key::new("soil", &cache_words(&model));
+        if let Some(v) = key.read(n) {
             return Self::from_flat(model, &v);
         }
         let t = Self::new_uncached_from(model);
-        if let Some(p) = path {
-            let flat: Vec<u8> = [&t.load, &t.dp, &t.torque, &t.rc, &t.lateral]
-                .into_iter()
-                .flatten()
-                .flat_map(|x| x.to_le_bytes())
-                .collect();
-            let tmp = p.with_extension(format!("tmp{}", std::process::id()));
-            // Write then rename, so a concurrent reader never sees half a file.
-            if p.parent()
-                .is_some_and(|d| std::fs::create_dir_all(d).is_ok())
-                && std::fs::write(&tmp, flat).is_ok()
-            {
-                let _ = std::fs::rename(&tmp, &p);
-            }
-        }
+        key.write(&[&t.load, &t.dp, &t.torque, &t.rc, &t.lateral]);
         t
     }
 

@@ -48,7 +48,7 @@ pub struct RunSummary {
     /// Per-robot facts.
     pub robots: Vec<RobotSummary>,
     /// Scores of the robots under formation control (runs with a `[formation]` table).
-    pub formation: Option<crate::metrics::FormationMetrics>,
+    pub formation: Option<super::FormationMetrics>,
     /// Per robot with an estimator: RMS errors of its estimates against the truth.
     pub estimation: Vec<EstimationSummary>,
     /// Physics substeps per tick (1 unless `dt` exceeds the stable step).

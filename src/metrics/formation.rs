@@ -6,8 +6,8 @@
 
 use serde::Serialize;
 
+use super::History;
 use crate::control::Leader;
-use crate::record::History;
 use crate::scenario::{FormationSpec, MetricsSpec};
 
 /// One robot's scores.
@@ -158,7 +158,7 @@ pub fn describe(m: &FormationMetrics) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::RobotHistory;
+    use crate::metrics::RobotHistory;
     use crate::scenario::{LeaderSpec, PidSpec, WellSpec};
 
     fn spec() -> FormationSpec {

@@ -1,0 +1,27 @@
+//! What can go wrong building a terrain: a file that cannot be read, or a
+//! value (in a scenario or a heightmap) that is not what was expected.
+
+use std::path::PathBuf;
+
+/// Errors building a height grid.
+#[derive(Debug, thiserror::Error)]
+pub enum TerrainError {
+    /// A heightmap file could not be read.
+    #[error("{file}: cannot read heightmap: {message}")]
+    Read {
+        /// The heightmap file.
+        file: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A heightmap's content or a terrain field is not what was expected.
+    #[error("{file}: field `{field}`: expected {expected}")]
+    Field {
+        /// The file that holds the bad value (scenario or heightmap).
+        file: PathBuf,
+        /// The field (or part of the heightmap) at fault.
+        field: String,
+        /// What was expected, and what was found.
+        expected: String,
+    },
+}
