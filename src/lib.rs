@@ -11,26 +11,36 @@
 /// (body weight, static wheel loads, the accelerometer, energy) uses.
 pub const GRAVITY: f64 = 9.81;
 
-pub mod bench;
-pub mod calibrate;
-pub mod cli;
-pub mod compare;
+// The models: pure maths on f64 (terrain also builds its rapier
+// heightfield from the same grid).
 pub mod contact;
 pub mod control;
-pub mod curves;
 pub mod drive;
 pub mod estimate;
 pub mod geom;
+pub mod sensors;
+pub mod terrain;
+pub mod tyre;
+
+// The robot description (URDF) and the scenario (TOML): what to simulate,
+// read through one set of input checks.
+pub mod input;
+pub mod robot;
+pub mod scenario;
+
+// The simulation: rapier world, force element, controllers and estimators
+// stepped together.
+pub mod sim;
+
+// A run and what comes out of it: the runner, what it measured, the files it
+// writes, its plots, and the cache of built model tables.
 pub mod metrics;
 pub mod plot;
 pub mod record;
-pub mod rig;
-pub mod robot;
-pub mod scenario;
-pub mod sensors;
-pub mod sim;
-pub mod sweep;
-pub mod table3;
+pub mod run;
 pub mod table_cache;
-pub mod terrain;
-pub mod tyre;
+
+// Many runs (studies) and the tools around the simulator (bench, rig,
+// curves, gain).
+pub mod study;
+pub mod tools;

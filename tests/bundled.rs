@@ -3,7 +3,7 @@
 
 mod common;
 
-use terrasim::cli::{Checked, check};
+use terrasim::run::{Checked, check};
 use terrasim::sim::World;
 
 #[test]

@@ -2,7 +2,7 @@
 
 mod common;
 
-use terrasim::curves::{CurvesRequest, curves};
+use terrasim::tools::curves::{CurvesRequest, curves};
 use terrasim::tyre::{SoilLibrary, SurfaceLibrary};
 
 #[test]

@@ -6,9 +6,9 @@
 
 mod common;
 
-use terrasim::cli::{RunOptions, run_with_history};
 use terrasim::estimate::Characteristic;
 use terrasim::metrics::RobotHistory;
+use terrasim::run::{RunOptions, run_with_history};
 use terrasim::scenario::Scenario;
 
 fn run_seed(name: &str, seed: u64) -> RobotHistory {
@@ -127,7 +127,7 @@ fn the_committed_fig6_gain_is_what_terrasim_gain_computes() {
     // Same scenario and seed -> the same maneuver, measurements and gain, bit
     // for bit (a stale committed file fails here).
     let tmp = std::env::temp_dir().join("terrasim_fig6_gain.json");
-    let (g, _) = terrasim::calibrate::calibrate(&fig6_with_gain(&tmp)).unwrap();
+    let (g, _) = terrasim::tools::gain::calibrate(&fig6_with_gain(&tmp)).unwrap();
     let committed: terrasim::estimate::GainFile = serde_json::from_str(
         &std::fs::read_to_string(common::repo("scenarios/gains/fig6_longitudinal.json")).unwrap(),
     )

@@ -7,8 +7,8 @@ mod common;
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
-use terrasim::cli::{RunOptions, run};
 use terrasim::metrics::FormationMetrics;
+use terrasim::run::{RunOptions, run};
 use terrasim::scenario::Scenario;
 
 const RUNS: [&str; 12] = [

@@ -4,7 +4,7 @@ mod common;
 
 use std::collections::BTreeMap;
 
-use terrasim::cli::{self, RunOptions};
+use terrasim::run::{self, RunOptions};
 
 fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::metrics::RunSummary) {
     let s = common::flat_one_robot(
@@ -17,7 +17,7 @@ fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::metr
     );
     let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
     let _ = std::fs::remove_dir_all(&out);
-    let summary = cli::run(
+    let summary = run::run(
         &s,
         &RunOptions {
             out: out.clone(),
@@ -123,7 +123,7 @@ fn estimator_runs_record_estimate_and_truth_on_parallel_channels() {
     s.duration = 1.0;
     let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("record_est");
     let _ = std::fs::remove_dir_all(&out);
-    cli::run(
+    run::run(
         &s,
         &RunOptions {
             out: out.clone(),

@@ -6,7 +6,7 @@
 
 mod common;
 
-use terrasim::rig::{RigRequest, run_rig};
+use terrasim::tools::rig::{RigRequest, run_rig};
 
 /// The reference's drawbar pull (N) and torque (N m).
 struct Direct {

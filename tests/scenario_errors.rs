@@ -3,7 +3,7 @@
 
 mod common;
 
-use terrasim::cli::{self, RunError, RunOptions};
+use terrasim::run::{self, RunError, RunOptions};
 use terrasim::scenario::Scenario;
 use terrasim::sim::World;
 
@@ -154,7 +154,7 @@ fn a_diverging_run_stops_with_a_report_and_a_readable_mcap() {
         mcap: true,
         ..Default::default()
     };
-    match cli::run(&s, &opts) {
+    match run::run(&s, &opts) {
         Err(RunError::Diverged { error, summary, .. }) => {
             let msg = error.to_string();
             assert!(msg.contains("diverged") && msg.contains("r0"), "{msg}");

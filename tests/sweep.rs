@@ -4,7 +4,7 @@
 mod common;
 
 use terrasim::scenario::Scenario;
-use terrasim::sweep::{self, SweepError, SweepSpec};
+use terrasim::study::sweep::{self, SweepError, SweepSpec};
 
 fn short(name: &str, seconds: f64) -> Scenario {
     let mut s = Scenario::load(&common::repo(&format!("scenarios/{name}.toml"))).unwrap();
@@ -50,9 +50,9 @@ fn runs_take_consecutive_seeds_and_starts_within_the_disc_reproducibly() {
     )
     .unwrap();
     assert!(c[0].offsets.iter().all(|d| *d == [0.0, 0.0]));
-    let plain = terrasim::cli::run(
+    let plain = terrasim::run::run(
         &s,
-        &terrasim::cli::RunOptions {
+        &terrasim::run::RunOptions {
             out: out.join("plain"),
             ..Default::default()
         },

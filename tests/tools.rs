@@ -6,8 +6,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use terrasim::bench::{Case, run_case};
 use terrasim::scenario::Scenario;
+use terrasim::tools::bench::{Case, run_case};
 
 fn scratch(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
@@ -58,7 +58,7 @@ fn table3_runs_the_four_scenarios_and_tabulates_them_beside_the_paper() {
         );
         std::fs::write(scenarios.join(format!("{n}.toml")), text).unwrap();
     }
-    let rows = terrasim::table3::run(&scenarios, &dir.join("out"), false).unwrap();
+    let rows = terrasim::study::table3::run(&scenarios, &dir.join("out"), false).unwrap();
     // Two adhesions x three robots, flanking and centre roles.
     assert_eq!(rows.len(), 6);
     let roles: Vec<_> = rows
@@ -74,7 +74,7 @@ fn table3_runs_the_four_scenarios_and_tabulates_them_beside_the_paper() {
             "{r:?}"
         );
     }
-    let md = terrasim::table3::markdown(&rows);
+    let md = terrasim::study::table3::markdown(&rows);
     assert_eq!(
         md.lines()
             .filter(|l| l.starts_with("| high") || l.starts_with("| low"))
@@ -85,7 +85,7 @@ fn table3_runs_the_four_scenarios_and_tabulates_them_beside_the_paper() {
     // flanking high adhesion, 15.7 / 12.5 m centre low adhesion).
     assert!(md.contains("| 32 |") && md.contains("| 19 |"), "{md}");
     assert!(md.contains("| 15.7 |") && md.contains("| 12.5 |"), "{md}");
-    let [mdp, csvp] = terrasim::table3::write(&rows, &dir.join("out")).unwrap();
+    let [mdp, csvp] = terrasim::study::table3::write(&rows, &dir.join("out")).unwrap();
     assert!(mdp.exists());
     let csv = std::fs::read_to_string(csvp).unwrap();
     assert_eq!(csv.lines().count(), 7, "header and six rows:\n{csv}");
@@ -98,7 +98,7 @@ fn compare_runs_each_urdf_and_tables_and_plots_them() {
     s.duration = 3.0;
     // straight_dry drives four wheels; give the 2WD its two.
     let urdfs = [common::repo("robot.urdf"), common::repo("robot_2wd.urdf")];
-    let four = terrasim::compare::run(&s, &urdfs[..1], &dir).unwrap();
+    let four = terrasim::study::compare::run(&s, &urdfs[..1], &dir).unwrap();
     assert_eq!(four.len(), 1);
     assert_eq!(four[0].label, "robot");
     let d4 = four[0].summary.robots[0].distance_m;
@@ -107,14 +107,14 @@ fn compare_runs_each_urdf_and_tables_and_plots_them() {
         .replace("torque = [0.3, 0.3, 0.3, 0.3]", "torque = [0.3, 0.3]");
     let mut s2 = Scenario::parse(&text, &common::repo("scenarios/straight_dry.toml")).unwrap();
     s2.duration = 3.0;
-    let both = terrasim::compare::run(&s2, &urdfs[1..], &dir).unwrap();
+    let both = terrasim::study::compare::run(&s2, &urdfs[1..], &dir).unwrap();
     let d2 = both[0].summary.robots[0].distance_m;
     // Half the driven wheels at the same per-wheel torque: about half the
     // thrust on the same 10 kg, so clearly less distance in 3 s (fails if
     // the variant's URDF is ignored and the 4WD runs twice).
     assert!(d2 < 0.8 * d4 && d2 > 0.2 * d4, "2WD {d2} m vs 4WD {d4} m");
     let all: Vec<_> = four.into_iter().chain(both).collect();
-    let (header, rows) = terrasim::compare::table(&all);
+    let (header, rows) = terrasim::study::compare::table(&all);
     // Robot, metric, then one column per variant.
     assert_eq!(header[2..], ["robot", "robot_2wd"], "{header:?}");
     let dist = rows
@@ -122,7 +122,7 @@ fn compare_runs_each_urdf_and_tables_and_plots_them() {
         .find(|r| r[1].contains("distance"))
         .unwrap_or_else(|| panic!("{rows:?}"));
     assert_eq!(dist[2], format!("{d4:.1}"), "{dist:?}");
-    let files = terrasim::compare::plot(&all, "straight_dry", &dir).unwrap();
+    let files = terrasim::study::compare::plot(&all, "straight_dry", &dir).unwrap();
     assert!(!files.is_empty());
     for f in files {
         assert!(

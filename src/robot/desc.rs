@@ -212,6 +212,14 @@ impl RobotDesc {
         self.bodies.iter().map(|b| b.mass).sum()
     }
 
+    /// The load on each ground contact (wheels and casters) with the weight
+    /// shared evenly, N: the nominal load the tyre and soil laws are sized
+    /// for (24.5 N for robot.urdf).
+    pub fn static_contact_load(&self) -> f64 {
+        let contacts = (self.wheels.len() + self.casters.len()).max(1) as f64;
+        self.total_mass() * crate::GRAVITY / contacts
+    }
+
     /// Whole-robot CoM in the root frame at zero joint angles, m.
     pub fn total_com(&self) -> DVec3 {
         self.bodies

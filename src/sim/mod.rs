@@ -138,8 +138,7 @@ fn caster_models_for(
     desc: &RobotDesc,
     cache: &mut SoilCache,
 ) -> CasterModels {
-    let contacts = (desc.wheels.len() + desc.casters.len()).max(1) as f64;
-    let load = desc.total_mass() * GRAVITY / contacts;
+    let load = desc.static_contact_load();
     desc.casters
         .iter()
         .map(|c| {

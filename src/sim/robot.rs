@@ -270,8 +270,7 @@ impl RobotSim {
                 slices: t.slices,
             })
             .collect();
-        let contacts = (desc.wheels.len() + desc.casters.len()) as f64;
-        let static_load = desc.total_mass() * GRAVITY / contacts;
+        let static_load = desc.static_contact_load();
         let radius = desc.wheels.first().map_or(0.0, |w| w.radius);
         let efficiency = models
             .iter()

@@ -26,8 +26,6 @@ use std::sync::Arc;
 use crate::robot::RobotDesc;
 use crate::tyre::{TyreContact, TyreModel};
 
-use super::GRAVITY;
-
 /// The stable step of one robot and the element that sets it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StableStep {
@@ -77,8 +75,7 @@ fn slip_stiffness(m: &dyn TyreModel, load: f64, radius: f64, width: f64, k_tyre:
 /// The stable physics step of robot `desc` on the ground laws `models`.
 pub fn stable_step(desc: &RobotDesc, models: &[Arc<dyn TyreModel>]) -> StableStep {
     let t = &desc.tyre;
-    let contacts = (desc.wheels.len() + desc.casters.len()).max(1);
-    let static_load = desc.total_mass() * GRAVITY / contacts as f64;
+    let static_load = desc.static_contact_load();
     // Load transfer, bumps: up to twice the static load on one contact.
     let peak_load = 2.0 * static_load;
     let mut best = (f64::INFINITY, String::from("nothing"));

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::record::McapRecorder;
 use crate::scenario::{DriveSpec, RobotSpec, Scenario};
@@ -74,7 +74,7 @@ impl Case {
 }
 
 /// Result of one case.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CaseResult {
     /// Case letter.
     pub case: String,
@@ -96,8 +96,15 @@ pub struct CaseResult {
     pub rapier_us_per_robot: f64,
     /// Mean distance driven, m (an honesty figure: the robots really move).
     pub distance_mean_m: f64,
-    /// Peak resident memory of the process, MB (Linux VmHWM).
+    /// Peak resident memory of the process, MB (Linux VmHWM; NaN where
+    /// unknown, written as null).
+    #[serde(deserialize_with = "nan_if_null")]
     pub peak_rss_mb: f64,
+}
+
+/// JSON writes a NaN as null; read it back as NaN.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// Build the scenario of a case. `repo` is the repository root (for the URDFs, library and terrain).
@@ -169,7 +176,7 @@ pub fn run_case(
     seconds: f64,
     repo: &Path,
     scratch: &Path,
-) -> Result<CaseResult, crate::cli::RunError> {
+) -> Result<CaseResult, crate::run::RunError> {
     let s = scenario(case, four_wd, seconds, repo);
     let mut rtfs = Vec::new();
     let mut last = None;
@@ -247,17 +254,18 @@ pub struct SoilFigures {
     pub direct_us: f64,
 }
 
-/// Time the soil tables of one soil for the robot's wheel (r 0.075, b 0.076).
-pub fn soil_figures(soil: &crate::tyre::Soil) -> SoilFigures {
+/// Time the soil tables of one soil for a wheel of `radius` and `width`
+/// (m) under `load` (N).
+pub fn soil_figures(soil: &crate::tyre::Soil, radius: f64, width: f64, load: f64) -> SoilFigures {
     use crate::tyre::{SoilWheel, TyreContact, TyreModel};
     let t0 = Instant::now();
-    let t = SoilWheel::new_uncached(soil.clone(), 0.075, 0.076);
+    let t = SoilWheel::new_uncached(soil.clone(), radius, width);
     let build_s = t0.elapsed().as_secs_f64();
-    let _ = SoilWheel::new(soil.clone(), 0.075, 0.076);
+    let _ = SoilWheel::new(soil.clone(), radius, width);
     let t0 = Instant::now();
-    let _ = SoilWheel::new(soil.clone(), 0.075, 0.076);
+    let _ = SoilWheel::new(soil.clone(), radius, width);
     let cached_s = t0.elapsed().as_secs_f64();
-    let z0 = t.model.sinkage_for_load(24.5, 0.2).unwrap_or(0.01);
+    let z0 = t.model.sinkage_for_load(load, 0.2).unwrap_or(0.01);
     let n = 200_000;
     let mut acc = 0.0;
     let t0 = Instant::now();
@@ -298,4 +306,117 @@ pub fn soil_figures(soil: &crate::tyre::Soil) -> SoilFigures {
         split_us,
         direct_us,
     }
+}
+
+/// Errors of a benchmark case run in a child process.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// The child could not be started.
+    #[error("case {case}: cannot start {exe}: {source}")]
+    Spawn {
+        /// Case letter.
+        case: String,
+        /// The executable.
+        exe: PathBuf,
+        /// Error.
+        source: std::io::Error,
+    },
+    /// The child failed.
+    #[error("case {case}: {stderr}")]
+    Child {
+        /// Case letter.
+        case: String,
+        /// What it printed on stderr.
+        stderr: String,
+    },
+    /// The child's output was not a case result.
+    #[error("case {case}: unreadable result ({message})")]
+    Output {
+        /// Case letter.
+        case: String,
+        /// What was wrong.
+        message: String,
+    },
+}
+
+/// Run one case in a child process (`exe bench --one CASE ...`, the
+/// `terrasim` binary), so that its peak memory is its own and not the
+/// largest case's so far. Returns the child's JSON line and its result.
+pub fn run_in_child(
+    exe: &Path,
+    case: Case,
+    robot: &str,
+    runs: usize,
+    seconds: f64,
+    recording: bool,
+) -> Result<(String, CaseResult), BenchError> {
+    let mut cmd = std::process::Command::new(exe);
+    cmd.args([
+        "bench",
+        "--one",
+        case.letter(),
+        "--robot",
+        robot,
+        "--runs",
+        &runs.to_string(),
+        "--seconds",
+        &seconds.to_string(),
+    ]);
+    if recording {
+        cmd.arg("--record");
+    }
+    let letter = || case.letter().to_string();
+    let out = cmd.output().map_err(|source| BenchError::Spawn {
+        case: letter(),
+        exe: exe.to_path_buf(),
+        source,
+    })?;
+    if !out.status.success() {
+        return Err(BenchError::Child {
+            case: letter(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        });
+    }
+    let line = String::from_utf8(out.stdout).map_err(|e| BenchError::Output {
+        case: letter(),
+        message: e.to_string(),
+    })?;
+    let r = serde_json::from_str(line.trim()).map_err(|e| BenchError::Output {
+        case: letter(),
+        message: e.to_string(),
+    })?;
+    Ok((line, r))
+}
+
+/// The header of the bench table.
+pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
+    format!(
+        "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs}, one thread\n\
+         {:<5} {:>6} {:>10} {:>10} {:>9} {:>13} {:>13} {:>9} {:>8}",
+        "case",
+        "robots",
+        "rtf (off)",
+        "rtf (rec)",
+        "terrasim",
+        "us/wheel",
+        "rapier us/rb",
+        "dist m",
+        "peak MB"
+    )
+}
+
+/// One row of the bench table: a case with recording off and on.
+pub fn table_row(off: &CaseResult, on: &CaseResult) -> String {
+    format!(
+        "{:<5} {:>6} {:>10.2} {:>10.2} {:>8.0}% {:>13.2} {:>13.2} {:>9.2} {:>8.1}",
+        off.case,
+        off.robots,
+        off.rtf,
+        on.rtf,
+        100.0 * off.terrasim_share,
+        off.terrasim_us_per_wheel,
+        off.rapier_us_per_robot,
+        off.distance_mean_m,
+        on.peak_rss_mb,
+    )
 }

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use rapier3d::prelude::*;
 use serde::Serialize;
 
-use crate::cli::RunError;
+use crate::run::RunError;
 use crate::scenario::{DriveSpec, RobotSpec, Scenario};
 use crate::sim::{GRAVITY, World};
 use crate::terrain::HeightSource;
@@ -165,5 +165,22 @@ pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
         drawbar_pull: acc[2] / n,
         torque: acc[3] / n,
         sinkage: acc[4] / n,
+    })
+}
+
+/// The direct Wong-Reece solution for a rig result's load and slip on
+/// `soil` (the steady state the 3D rig should reach): drawbar pull (N),
+/// resistive torque (N m) and sinkage (m); `None` if the soil cannot carry
+/// the load.
+pub fn direct(soil: &crate::tyre::Soil, wheel: (f64, f64), r: &RigResult) -> Option<RigResult> {
+    let m = crate::tyre::WongReece::new(soil.clone(), wheel.0, wheel.1);
+    let z = m.sinkage_for_load(r.load, r.slip)?;
+    let f = m.forces_at(z, r.slip, 0.0);
+    Some(RigResult {
+        load: r.load,
+        slip: r.slip,
+        drawbar_pull: f.drawbar_pull,
+        torque: f.torque,
+        sinkage: z,
     })
 }

@@ -4,8 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::{RunError, RunOptions};
 use crate::metrics::{History, RunSummary};
+use crate::run::{RunError, RunOptions};
 use crate::scenario::Scenario;
 
 /// One variant's run.
@@ -44,7 +44,7 @@ pub fn run(scenario: &Scenario, urdfs: &[PathBuf], out: &Path) -> Result<Vec<Var
             ..Default::default()
         };
         // A variant that diverges is reported in the table, not fatal.
-        let (summary, history, _) = crate::cli::run_with_history(&s, &opts)?;
+        let (summary, history, _) = crate::run::run_with_history(&s, &opts)?;
         variants.push(Variant {
             label,
             urdf,

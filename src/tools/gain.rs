@@ -7,8 +7,8 @@ use std::path::PathBuf;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::cli::RunError;
 use crate::estimate::{Formulation, GainFile, Model, Noise, gain, measurement_vector};
+use crate::run::RunError;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sensors::Sensors;
 use crate::sim::World;
@@ -50,11 +50,9 @@ pub fn measurement_noise(s: &crate::sensors::SensorSpec, wheels: usize) -> Vec<f
 /// Run the calibration and write the gain file; returns it and its path.
 pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
     let field = |f: &str, e: &str| {
-        RunError::Scenario(ScenarioError::Field {
-            file: s.file.clone(),
-            field: f.into(),
-            expected: e.into(),
-        })
+        RunError::Scenario(ScenarioError::Field(
+            crate::input::Check::new(&s.file).err(f, e),
+        ))
     };
     let e = s.estimator.clone().ok_or_else(|| {
         field(

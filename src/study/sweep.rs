@@ -9,8 +9,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::cli::{RunError, RunOptions};
 use crate::metrics::FormationMetrics;
+use crate::run::{RunError, RunOptions};
 use crate::scenario::{Scenario, ScenarioError};
 
 /// What to vary.
@@ -148,7 +148,7 @@ pub fn run(scenario: &Scenario, spec: &SweepSpec, out: &Path) -> Result<Vec<Swee
                             out: out.join(format!("run_{index}")),
                             ..Default::default()
                         };
-                        let r = crate::cli::run(s, &opts)
+                        let r = crate::run::run(s, &opts)
                             .map_err(|source| SweepError::Run {
                                 run: *index,
                                 seed: *seed,

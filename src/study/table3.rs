@@ -4,8 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::{RunError, RunOptions};
 use crate::metrics::{FormationMetrics, RobotMetrics};
+use crate::run::{RunError, RunOptions};
 use crate::scenario::Scenario;
 
 /// The four scenarios, as (file stem, adhesion, slip control).
@@ -94,13 +94,14 @@ pub fn run(scenarios: &Path, out: &Path, progress: bool) -> Result<Vec<Row>, Run
             progress,
             ..Default::default()
         };
-        let summary = crate::cli::run(&s, &opts)?;
+        let summary = crate::run::run(&s, &opts)?;
         let m = summary.formation.ok_or_else(|| {
-            RunError::Scenario(crate::scenario::ScenarioError::Field {
-                file: s.file.clone(),
-                field: "formation".into(),
-                expected: "a [formation] table (table3 scores formation runs)".into(),
-            })
+            RunError::Scenario(crate::scenario::ScenarioError::Field(
+                crate::input::Check::new(&s.file).err(
+                    "formation",
+                    "a [formation] table (table3 scores formation runs)",
+                ),
+            ))
         })?;
         metrics.push((adhesion, slip, m));
     }

@@ -1,0 +1,39 @@
+//! `terrasim check`: validate a URDF or a scenario without running it.
+
+use std::path::PathBuf;
+
+use terrasim::run::{Checked, check};
+
+/// Validate a URDF (.urdf) or a scenario (.toml) without running it.
+#[derive(clap::Args)]
+pub struct Args {
+    /// File to check.
+    file: PathBuf,
+}
+
+impl Args {
+    /// Run it.
+    pub fn exec(self) -> anyhow::Result<()> {
+        let file = self.file.display();
+        match check(&self.file)? {
+            Checked::Robot(d) => outln!(
+                "{file}: robot '{}' OK: {} bodies, {} wheels ({} driven), {} pivots, {} casters, mass {:.3} kg",
+                d.name,
+                d.bodies.len(),
+                d.wheels.len(),
+                d.wheels.iter().filter(|w| w.driven).count(),
+                d.pivots.len(),
+                d.casters.len(),
+                d.total_mass()
+            ),
+            Checked::Scenario(s) => outln!(
+                "{file}: scenario '{}' OK: {} robots, {:.1} s at dt = {} s",
+                s.name,
+                s.robot.len(),
+                s.duration,
+                s.dt
+            ),
+        }
+        Ok(())
+    }
+}

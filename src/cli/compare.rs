@@ -1,0 +1,34 @@
+//! `terrasim compare`: one scenario per robot variant, side by side.
+
+use std::path::PathBuf;
+
+use terrasim::scenario::Scenario;
+use terrasim::study::compare;
+
+/// Run one scenario once per robot variant and print the metrics side by side.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file.
+    scenario: PathBuf,
+    /// Robot URDF (repeatable; e.g. --urdf robot.urdf --urdf robot_2wd.urdf).
+    #[arg(long, required = true)]
+    urdf: Vec<PathBuf>,
+    /// Output folder (default: out/compare/NAME).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl Args {
+    /// Run it.
+    pub fn exec(self) -> anyhow::Result<()> {
+        let s = Scenario::load(&self.scenario)?;
+        let out = self
+            .out
+            .unwrap_or_else(|| PathBuf::from("out/compare").join(&s.name));
+        let v = compare::run(&s, &self.urdf, &out)?;
+        out!("{}", compare::describe(&v));
+        compare::plot(&v, &s.name, &out)?;
+        outln!("outputs in {}", out.display());
+        Ok(())
+    }
+}

@@ -1,0 +1,127 @@
+//! The command line: one module per subcommand, each a clap `Args` struct
+//! with its `exec`. The work itself is in the library; these modules read
+//! arguments, call it and print.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+
+/// Write to stdout; a closed pipe (`terrasim ... | head`) ends the program
+/// quietly instead of panicking as `print!` would.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = write!(std::io::stdout(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+        }
+    }};
+}
+
+/// [`out!`] with a newline.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        out!($($arg)*);
+        out!("\n");
+    }};
+}
+
+mod bench;
+mod check;
+mod compare;
+mod curves;
+mod gain;
+mod rig;
+mod run;
+mod sweep;
+mod table3;
+
+/// Co-simulation of wheeled robots on rough, deformable terrain.
+#[derive(Parser)]
+#[command(version, about)]
+struct Args {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a scenario and write run.mcap, summary.json (and timeseries.csv).
+    Run(run::Args),
+    /// Speed benchmark on the peer bench's cases (a: 1 robot flat, b: 1 on
+    /// terrain_256, c: 10 on terrain_256, d: 100 flat), recording off and on.
+    Bench(bench::Args),
+    /// Force-slip curves at the robot's static wheel load (from robot.urdf),
+    /// as PNG, SVG and CSV. With no surface or soil named: the paper's Fig. 3
+    /// (robot_dry, robot_wet; lean_clay_robot, dry_sand_robot).
+    Curves(curves::Args),
+    /// Single-wheel rig: one wheel under a fixed load at a fixed slip on a
+    /// surface or soil, in the full 3D simulation, until steady; prints drawbar
+    /// pull, resistive torque and sinkage beside the direct Wong-Reece solution.
+    Rig(rig::Args),
+    /// Run the Fig. 9/10 scenarios (fig9_off, fig9_on, fig10_off, fig10_on)
+    /// and print a Table III-style table beside the paper's decoded values;
+    /// writes table3.md, table3.csv and each run's plots.
+    Table3(table3::Args),
+    /// Run one scenario once per robot variant (every robot gets the
+    /// variant's URDF) and print the metrics side by side, with a combined plot.
+    Compare(compare::Args),
+    /// Run a formation scenario many times (run k: the scenario's seed + k,
+    /// every robot's start moved at random within --jitter m) and score how
+    /// often each robot settles, its overshoot, the closest approach.
+    Sweep(sweep::Args),
+    /// Compute the estimator's constant gain: run the scenario's
+    /// [estimator].calibration maneuver, iterate the filter covariance along
+    /// it until the gain settles, and write the gain file the scenario names.
+    Gain(gain::Args),
+    /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
+    Check(check::Args),
+}
+
+/// Parse the command line and run the subcommand.
+pub fn main() -> anyhow::Result<()> {
+    match Args::parse().cmd {
+        Cmd::Run(a) => a.exec(),
+        Cmd::Bench(a) => a.exec(),
+        Cmd::Curves(a) => a.exec(),
+        Cmd::Rig(a) => a.exec(),
+        Cmd::Table3(a) => a.exec(),
+        Cmd::Compare(a) => a.exec(),
+        Cmd::Sweep(a) => a.exec(),
+        Cmd::Gain(a) => a.exec(),
+        Cmd::Check(a) => a.exec(),
+    }
+}
+
+/// The repository root: the working folder if it holds robot.urdf, else the
+/// folder the binary was built from (so `cargo run` works from anywhere).
+fn repo_root() -> PathBuf {
+    if Path::new("robot.urdf").exists() {
+        PathBuf::from(".")
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    }
+}
+
+/// A bundled file: relative to the working folder if it is there, else in
+/// the folder the binary was built from.
+fn in_repo(file: &str) -> PathBuf {
+    if Path::new(file).exists() {
+        PathBuf::from(file)
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(file)
+    }
+}
+
+/// The bundled robot's wheel (radius, width, m) and static contact load (N),
+/// read from robot.urdf: the wheel the curves, the rig and the soil bench
+/// are drawn for.
+fn robot_wheel(repo: &Path) -> anyhow::Result<((f64, f64), f64)> {
+    let d = terrasim::robot::RobotDesc::load(&repo.join("robot.urdf"))?;
+    let w = d
+        .wheels
+        .first()
+        .ok_or_else(|| anyhow::anyhow!("{}: no wheel", repo.join("robot.urdf").display()))?;
+    Ok(((w.radius, w.width), d.static_contact_load()))
+}

@@ -1,0 +1,80 @@
+//! `terrasim rig`: the single-wheel rig beside the direct Wong-Reece solution.
+
+use terrasim::tools::rig::{self, RigRequest};
+
+/// Single-wheel rig: one wheel under a fixed load at a fixed slip, until steady.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Ground (surface or soil name).
+    #[arg(long, default_value = "lean_clay_robot")]
+    ground: String,
+    /// Vertical load, N (default: the robot's static wheel load, from robot.urdf).
+    #[arg(long)]
+    load: Option<f64>,
+    /// Slip ratios to hold (repeatable).
+    #[arg(long, default_values_t = [0.1, 0.3, 0.5, 0.8])]
+    slip: Vec<f64>,
+    /// Carriage speed, m/s.
+    #[arg(long, default_value_t = 0.5)]
+    speed: f64,
+}
+
+impl Args {
+    /// Run it.
+    pub fn exec(self) -> anyhow::Result<()> {
+        let repo = super::repo_root();
+        let soils = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
+        let soil = soils.get(&self.ground).ok();
+        let (wheel, static_load) = super::robot_wheel(&repo)?;
+        let load = self.load.unwrap_or(static_load);
+        let (ground, speed) = (&self.ground, self.speed);
+        outln!(
+            "single-wheel rig on {ground}, load {load:.3} N, carriage {speed} m/s, wheel r {} b {}",
+            wheel.0,
+            wheel.1
+        );
+        outln!(
+            "{:>6} {:>9} {:>9} {:>10} {:>11} | {:>10} {:>10} {:>11}",
+            "slip",
+            "load N",
+            "DP N",
+            "T N m",
+            "sinkage mm",
+            "direct DP",
+            "direct T",
+            "direct z mm"
+        );
+        for s in self.slip {
+            anyhow::ensure!(
+                (0.0..0.95).contains(&s),
+                "--slip: expected a slip in [0, 0.95), got {s}"
+            );
+            let r = rig::run_rig(&RigRequest {
+                ground: self.ground.clone(),
+                load,
+                slip: s,
+                speed,
+                wheel,
+                duration: 4.0,
+                repo: repo.clone(),
+                scratch: std::env::temp_dir().join("terrasim-rig"),
+            })?;
+            let d = soil.and_then(|soil| rig::direct(soil, wheel, &r));
+            let (dd, dt, dz) = d.map_or((f64::NAN, f64::NAN, f64::NAN), |d| {
+                (d.drawbar_pull, d.torque, d.sinkage * 1e3)
+            });
+            outln!(
+                "{:>6.3} {:>9.3} {:>9.3} {:>10.4} {:>11.4} | {:>10.3} {:>10.4} {:>11.4}",
+                r.slip,
+                r.load,
+                r.drawbar_pull,
+                r.torque,
+                r.sinkage * 1e3,
+                dd,
+                dt,
+                dz
+            );
+        }
+        Ok(())
+    }
+}

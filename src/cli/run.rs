@@ -1,0 +1,55 @@
+//! `terrasim run`: one scenario, with its outputs.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use terrasim::run::{self as runner, RunOptions};
+use terrasim::scenario::Scenario;
+
+/// Run a scenario and write run.mcap, summary.json (and timeseries.csv).
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (default: the bundled scenarios/straight_dry.toml).
+    scenario: Option<PathBuf>,
+    /// Output folder (default: out/NAME).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Seed, overriding the scenario's.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Also write the time series as CSV.
+    #[arg(long)]
+    csv: bool,
+    /// Do not write the MCAP.
+    #[arg(long)]
+    no_mcap: bool,
+    /// Do not draw the PNG/SVG plots.
+    #[arg(long)]
+    no_plots: bool,
+}
+
+impl Args {
+    /// Run it.
+    pub fn exec(self) -> anyhow::Result<()> {
+        let path = self
+            .scenario
+            .unwrap_or_else(|| super::in_repo("scenarios/straight_dry.toml"));
+        let s = Scenario::load(&path)?;
+        let out = self
+            .out
+            .unwrap_or_else(|| PathBuf::from("out").join(&s.name));
+        let opts = RunOptions {
+            out: out.clone(),
+            seed: self.seed,
+            mcap: !self.no_mcap,
+            csv: self.csv,
+            plots: !self.no_plots,
+            progress: s.duration * s.robot.len() as f64 > 20.0,
+        };
+        let summary =
+            runner::run(&s, &opts).with_context(|| format!("running {}", path.display()))?;
+        out!("{}", runner::describe(&summary));
+        outln!("outputs in {}", out.display());
+        Ok(())
+    }
+}

@@ -1,0 +1,51 @@
+//! `terrasim sweep`: a formation scenario over seeds and moved starts.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use terrasim::scenario::Scenario;
+use terrasim::study::sweep::{self, SweepSpec};
+
+/// Run a formation scenario many times and score it.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (with a [formation]).
+    scenario: PathBuf,
+    /// Number of runs.
+    #[arg(long, default_value_t = 8)]
+    runs: usize,
+    /// Radius of the disc each start is moved within, m (0: as in the file).
+    #[arg(long, default_value_t = 0.0)]
+    jitter: f64,
+    /// Runs in flight at once (default: the machine's cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output folder (default: out/sweep/NAME).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl Args {
+    /// Run it.
+    pub fn exec(self) -> anyhow::Result<()> {
+        let s = Scenario::load(&self.scenario)?;
+        let out = self
+            .out
+            .unwrap_or_else(|| PathBuf::from("out/sweep").join(&s.name));
+        let threads = self.threads.unwrap_or_else(|| {
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        });
+        let spec = SweepSpec {
+            runs: self.runs,
+            jitter: self.jitter,
+            threads,
+        };
+        let v = sweep::run(&s, &spec, &out)?;
+        out!("{}", sweep::describe(&v));
+        let csv = out.join("sweep.csv");
+        std::fs::write(&csv, sweep::csv(&v))
+            .with_context(|| format!("writing {}", csv.display()))?;
+        outln!("wrote {}", csv.display());
+        Ok(())
+    }
+}

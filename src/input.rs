@@ -1,0 +1,198 @@
+//! Reading input files (scenarios, the surface and soil libraries, terrain
+//! sources, URDF extensions): one way to read a TOML file, one error for a
+//! value that is not what was expected, and the checks that produce it. Every
+//! error names the file, the field (a dotted path such as
+//! `robot[1].drive.torque`) and what was expected.
+
+use std::ops::RangeInclusive;
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+
+/// A value that is not what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: field `{field}`: expected {expected}")]
+pub struct FieldError {
+    /// The file that holds the value.
+    pub file: PathBuf,
+    /// Dotted field path, e.g. `robot[1].drive.torque`.
+    pub field: String,
+    /// What was expected, and what was found.
+    pub expected: String,
+}
+
+/// A file that could not be read or parsed.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The file could not be read.
+    #[error("{file}: cannot read {what}: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What it was meant to be ("scenario", "library").
+        what: &'static str,
+        /// I/O error.
+        source: std::io::Error,
+    },
+    /// TOML syntax or schema error (the parser's message names key and line).
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file.
+        file: PathBuf,
+        /// Parser message.
+        message: String,
+    },
+}
+
+/// Read a file as text; `what` says what it was meant to be in the error.
+pub fn read_text(path: &Path, what: &'static str) -> Result<String, ReadError> {
+    std::fs::read_to_string(path).map_err(|source| ReadError::Io {
+        file: path.to_path_buf(),
+        what,
+        source,
+    })
+}
+
+/// Parse TOML text into `T`; `path` names it in the error.
+pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, ReadError> {
+    toml::from_str(text).map_err(|e| ReadError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// Read and parse a TOML file into `T`.
+pub fn read_toml<T: DeserializeOwned>(path: &Path, what: &'static str) -> Result<T, ReadError> {
+    parse_toml(&read_text(path, what)?, path)
+}
+
+/// Checks of the values read from one file: each returns the value or a
+/// [`FieldError`] naming the file and the field.
+#[derive(Clone, Copy, Debug)]
+pub struct Check<'a> {
+    file: &'a Path,
+}
+
+impl<'a> Check<'a> {
+    /// Checks of values from `file`.
+    pub fn new(file: &'a Path) -> Self {
+        Self { file }
+    }
+
+    /// The file the values come from.
+    pub fn file(&self) -> &'a Path {
+        self.file
+    }
+
+    /// The error for `field`.
+    pub fn err(&self, field: impl Into<String>, expected: impl Into<String>) -> FieldError {
+        FieldError {
+            file: self.file.to_path_buf(),
+            field: field.into(),
+            expected: expected.into(),
+        }
+    }
+
+    /// `Ok(())` if `ok`, else the error for `field` with `expected()`.
+    pub fn ensure(
+        &self,
+        ok: bool,
+        field: impl Into<String>,
+        expected: impl FnOnce() -> String,
+    ) -> Result<(), FieldError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(self.err(field, expected()))
+        }
+    }
+
+    /// A finite number.
+    pub fn finite(&self, field: &str, v: f64) -> Result<f64, FieldError> {
+        self.ensure(v.is_finite(), field, || format!("a finite number, got {v}"))?;
+        Ok(v)
+    }
+
+    /// A finite number > 0; `what` names it in the error ("a positive
+    /// {what}, got v": "number", "length in m").
+    pub fn positive(&self, field: &str, v: f64, what: &str) -> Result<f64, FieldError> {
+        self.ensure(v.is_finite() && v > 0.0, field, || {
+            format!("a positive {what}, got {v}")
+        })?;
+        Ok(v)
+    }
+
+    /// A finite number >= 0 ("a {what} >= 0, got v": "number", "density").
+    pub fn non_negative(&self, field: &str, v: f64, what: &str) -> Result<f64, FieldError> {
+        self.ensure(v.is_finite() && v >= 0.0, field, || {
+            format!("a {what} >= 0, got {v}")
+        })?;
+        Ok(v)
+    }
+
+    /// A number in `range` (NaN is never in it); `what` is the expectation
+    /// ("a physics step in [1e-5, 0.01] s").
+    pub fn in_range(
+        &self,
+        field: &str,
+        v: f64,
+        range: RangeInclusive<f64>,
+        what: &str,
+    ) -> Result<f64, FieldError> {
+        self.ensure(range.contains(&v), field, || format!("{what}, got {v}"))?;
+        Ok(v)
+    }
+
+    /// One of the `known` names.
+    pub fn one_of<'n>(
+        &self,
+        field: &str,
+        name: &'n str,
+        known: &[&str],
+    ) -> Result<&'n str, FieldError> {
+        self.ensure(known.contains(&name), field, || {
+            format!("one of {}, got `{name}`", known.join(", "))
+        })?;
+        Ok(name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checks_name_file_field_and_value() {
+        let c = Check::new(Path::new("s.toml"));
+        assert_eq!(c.finite("a", 1.5), Ok(1.5));
+        let e = c.finite("a.b", f64::NAN).unwrap_err().to_string();
+        assert_eq!(e, "s.toml: field `a.b`: expected a finite number, got NaN");
+        assert!(c.positive("x", 0.0, "length in m").is_err());
+        assert!(c.positive("x", f64::INFINITY, "number").is_err());
+        assert_eq!(c.non_negative("x", 0.0, "number"), Ok(0.0));
+        assert!(c.non_negative("x", -1e-12, "number").is_err());
+        assert!(c.in_range("x", f64::NAN, 0.0..=1.0, "a fraction").is_err());
+        assert_eq!(c.in_range("x", 1.0, 0.0..=1.0, "a fraction"), Ok(1.0));
+        let e = c.one_of("mode", "fast", &["torque", "speed"]).unwrap_err();
+        assert_eq!(e.expected, "one of torque, speed, got `fast`");
+    }
+
+    #[test]
+    fn read_errors_name_the_file() {
+        let p = Path::new("/nonexistent/x.toml");
+        let e = read_toml::<toml::Value>(p, "scenario")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("/nonexistent/x.toml: cannot read scenario:"),
+            "{e}"
+        );
+        let e = parse_toml::<toml::Value>("a = ", p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("/nonexistent/x.toml: ") && e.contains("line 1"),
+            "{e}"
+        );
+    }
+}

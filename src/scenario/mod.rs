@@ -1,0 +1,203 @@
+//! Scenario files: the serde schema of one run, read through
+//! [`crate::input`] and checked field by field (`check.rs`), with errors that
+//! name the file and the field. Plain data, no rapier types. The schema is
+//! split by what it describes: the robots (`robot.rs`), the world around
+//! them (terrain and surfaces come from [`crate::terrain`]; recording,
+//! monitor, obstacles and disturbances in `world.rs`), the formation
+//! controller stack (`formation.rs`) and the estimator (`estimator.rs`).
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::input::{FieldError, ReadError};
+use crate::terrain::{HeightSource, SurfaceMapSpec};
+
+mod check;
+mod estimator;
+mod formation;
+mod robot;
+mod world;
+
+pub use estimator::{CalibrationSpec, EstimatorSpec, OdometrySpec};
+pub use formation::{
+    Feed, FormationSpec, LeaderSpec, MetricsSpec, ObstaclePotentialSpec, PidSpec, WellSpec,
+};
+pub use robot::{DriveSpec, RobotSpec};
+pub use world::{DisturbanceSpec, MonitorSpec, ObstacleSpec, OnEvent, RecordSpec};
+
+/// A scenario that cannot be run, with where and why.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read or parsed (the message names key and line).
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// A field's value is not acceptable.
+    #[error(transparent)]
+    Field(#[from] FieldError),
+}
+
+/// One run.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (used in outputs).
+    pub name: String,
+    /// What the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Physics step, s.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// Seed of every random draw in the run (overridable with `--seed`).
+    #[serde(default)]
+    pub seed: u64,
+    /// Surface library, relative to the scenario file.
+    pub surface_library: PathBuf,
+    /// Soil library, relative to the scenario file (needed when a surface names a soil).
+    #[serde(default)]
+    pub soil_library: Option<PathBuf>,
+    /// Control rate, Hz: drive commands are sampled at this rate and held
+    /// (a divisor of the physics rate; default 100 Hz).
+    #[serde(default = "default_control_rate")]
+    pub control_rate_hz: f64,
+    /// Rapier solver iterations per step.
+    #[serde(default = "default_iterations")]
+    pub solver_iterations: usize,
+    /// Terrain heights (`[terrain]`).
+    pub terrain: HeightSource,
+    /// Which surface lies where (`[surface]`).
+    pub surface: SurfaceMapSpec,
+    /// Recording.
+    #[serde(default)]
+    pub record: RecordSpec,
+    /// Robots.
+    pub robot: Vec<RobotSpec>,
+    /// Static obstacles.
+    #[serde(default)]
+    pub obstacle: Vec<ObstacleSpec>,
+    /// The potential-field controller stack for robots with `drive = { mode = "formation" }`.
+    #[serde(default)]
+    pub formation: Option<FormationSpec>,
+    /// Test forces: external torques on a robot body (e.g. to drive a pivot to its limit).
+    #[serde(default)]
+    pub disturbance: Vec<DisturbanceSpec>,
+    /// How formation runs are scored (`[metrics]`; defaults documented in the README).
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+    /// Sensor models (`[sensors]`; defaults: the paper's Table II).
+    #[serde(default)]
+    pub sensors: crate::sensors::SensorSpec,
+    /// The constant-gain EKBF on every robot (`[estimator]`; none: no estimation).
+    #[serde(default)]
+    pub estimator: Option<EstimatorSpec>,
+    /// What the run watches for and what it does then (`[monitor]`).
+    #[serde(default)]
+    pub monitor: MonitorSpec,
+    /// File this was read from (not part of the TOML).
+    #[serde(skip)]
+    pub file: PathBuf,
+}
+
+fn default_dt() -> f64 {
+    1e-3
+}
+
+fn default_control_rate() -> f64 {
+    100.0
+}
+
+fn default_iterations() -> usize {
+    2
+}
+
+impl Scenario {
+    /// A scenario built in code (benchmark, rig) with a scenario file's
+    /// defaults for everything but what is given: no obstacles, formation,
+    /// disturbances or estimator; default dt, rates, solver iterations,
+    /// recording, metrics and sensors.
+    pub fn built(
+        name: &str,
+        file: PathBuf,
+        surface_library: PathBuf,
+        terrain: HeightSource,
+        default_surface: &str,
+        robot: Vec<RobotSpec>,
+        duration: f64,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            description: String::new(),
+            duration,
+            dt: default_dt(),
+            seed: 0,
+            surface_library,
+            soil_library: None,
+            control_rate_hz: default_control_rate(),
+            solver_iterations: default_iterations(),
+            terrain,
+            surface: SurfaceMapSpec {
+                default: default_surface.into(),
+                label_image: None,
+                region: vec![],
+            },
+            record: RecordSpec::default(),
+            robot,
+            obstacle: vec![],
+            formation: None,
+            disturbance: vec![],
+            metrics: Default::default(),
+            sensors: Default::default(),
+            estimator: None,
+            monitor: Default::default(),
+            file,
+        }
+    }
+
+    /// Read and validate a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        Self::parse(&crate::input::read_text(path, "scenario")?, path)
+    }
+
+    /// Parse and validate scenario text; `path` names it and anchors relative paths.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let mut s: Scenario = crate::input::parse_toml(text, path)?;
+        s.file = path.to_path_buf();
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Resolve a path written in the scenario against its folder.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        self.file.parent().unwrap_or(Path::new(".")).join(p)
+    }
+
+    /// Number of physics ticks between records.
+    pub fn record_every(&self) -> u64 {
+        ((1.0 / self.record.rate_hz) / self.dt).round().max(1.0) as u64
+    }
+
+    /// Ticks between sensor samples.
+    pub fn sensor_every(&self) -> u64 {
+        (1.0 / (self.sensors.rate_hz * self.dt)).round().max(1.0) as u64
+    }
+
+    /// Sensor samples between GPS fixes.
+    pub fn gps_every(&self) -> usize {
+        (self.sensors.rate_hz / self.sensors.gps_rate_hz)
+            .round()
+            .max(1.0) as usize
+    }
+
+    /// Number of physics ticks between control ticks.
+    pub fn control_every(&self) -> u64 {
+        ((1.0 / self.control_rate_hz) / self.dt).round().max(1.0) as u64
+    }
+
+    /// Total physics ticks.
+    pub fn ticks(&self) -> u64 {
+        (self.duration / self.dt).round() as u64
+    }
+}

@@ -1,0 +1,247 @@
+//! The world around the robots beyond terrain and surfaces: recording
+//! (`[record]`), the run's own physics checks (`[monitor]`), static
+//! obstacles (`[[obstacle]]`) and test disturbances (`[[disturbance]]`).
+
+use serde::Deserialize;
+
+use crate::input::{Check, FieldError};
+
+/// The `[record]` table.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RecordSpec {
+    /// Recording rate, Hz (a divisor of the physics rate).
+    #[serde(default = "default_rate")]
+    pub rate_hz: f64,
+}
+
+fn default_rate() -> f64 {
+    100.0
+}
+
+impl Default for RecordSpec {
+    fn default() -> Self {
+        Self {
+            rate_hz: default_rate(),
+        }
+    }
+}
+
+/// What a run does when a robot leaves the terrain.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum OnEvent {
+    /// Stop the run with a report (outputs so far stay readable).
+    #[default]
+    Stop,
+    /// Record a warning in summary.json and go on.
+    Warn,
+}
+
+/// The `[monitor]` table: the run's own checks of its physics.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MonitorSpec {
+    /// A robot's root leaving the terrain's extent: `stop` (default) or `warn`.
+    #[serde(default)]
+    pub leave_terrain: OnEvent,
+    /// Energy from nothing: a robot's mechanical energy above its initial
+    /// energy plus the work of motors and disturbances, as a fraction of the
+    /// energy in play (initial kinetic energy plus the motors' and
+    /// disturbances' energy, at least `energy_floor_j`): a warning past
+    /// `energy_warn` (default 0.02) ...
+    #[serde(default = "default_energy_warn")]
+    pub energy_warn: f64,
+    /// ... and a stop past `energy_stop` (default 0.5).
+    #[serde(default = "default_energy_stop")]
+    pub energy_stop: f64,
+    /// The least energy in play the gain is judged against, J (default 10:
+    /// a robot at rest has next to none, and f32 body state alone makes
+    /// ~1e-3 J of noise in m g z).
+    #[serde(default = "default_energy_floor")]
+    pub energy_floor_j: f64,
+    /// A pivot past its limit by more than this, degrees: a warning (default 1) ...
+    #[serde(default = "default_joint_warn")]
+    pub joint_warn_deg: f64,
+    /// ... and by more than this a stop (default 10).
+    #[serde(default = "default_joint_stop")]
+    pub joint_stop_deg: f64,
+}
+
+fn default_energy_warn() -> f64 {
+    0.02
+}
+
+fn default_energy_stop() -> f64 {
+    0.5
+}
+
+fn default_energy_floor() -> f64 {
+    10.0
+}
+
+fn default_joint_warn() -> f64 {
+    1.0
+}
+
+fn default_joint_stop() -> f64 {
+    10.0
+}
+
+impl Default for MonitorSpec {
+    fn default() -> Self {
+        Self {
+            leave_terrain: OnEvent::Stop,
+            energy_warn: default_energy_warn(),
+            energy_stop: default_energy_stop(),
+            energy_floor_j: default_energy_floor(),
+            joint_warn_deg: default_joint_warn(),
+            joint_stop_deg: default_joint_stop(),
+        }
+    }
+}
+
+/// A static obstacle (a fixed rapier body).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleSpec {
+    /// Box standing on the terrain.
+    Box {
+        /// Centre [x, y] on the ground, m.
+        position: [f64; 2],
+        /// Side lengths [x, y, z], m.
+        size: [f64; 3],
+        /// Heading, degrees.
+        #[serde(default)]
+        yaw_deg: f64,
+    },
+    /// Upright cylinder standing on the terrain.
+    Cylinder {
+        /// Centre [x, y], m.
+        position: [f64; 2],
+        /// Radius, m.
+        radius: f64,
+        /// Height, m.
+        height: f64,
+    },
+}
+
+impl ObstacleSpec {
+    /// Footprint on the ground plane (for the obstacle potential).
+    pub fn footprint(&self) -> crate::control::ObstacleShape {
+        match self {
+            Self::Box {
+                position,
+                size,
+                yaw_deg,
+            } => {
+                let (s, c) = yaw_deg.to_radians().sin_cos();
+                let (hx, hy) = (0.5 * size[0], 0.5 * size[1]);
+                let vertices = [[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]]
+                    .iter()
+                    .map(|v| {
+                        [
+                            position[0] + c * v[0] - s * v[1],
+                            position[1] + s * v[0] + c * v[1],
+                        ]
+                    })
+                    .collect();
+                crate::control::ObstacleShape::Polygon { points: vertices }
+            }
+            Self::Cylinder {
+                position, radius, ..
+            } => crate::control::ObstacleShape::Circle {
+                centre: *position,
+                radius: *radius,
+            },
+        }
+    }
+}
+
+/// A constant external torque on one body of a robot over a time window.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSpec {
+    /// Robot name.
+    pub robot: String,
+    /// Link name of the body (the root link of one of its rigid bodies).
+    pub link: String,
+    /// Torque in the body's own axes, N m.
+    pub torque: [f64; 3],
+    /// Window [start, end], s.
+    pub window: [f64; 2],
+}
+
+impl MonitorSpec {
+    /// The thresholds: positive, each stop at or above its warning.
+    pub(super) fn check(&self, c: &Check) -> Result<(), FieldError> {
+        c.positive("monitor.energy_floor_j", self.energy_floor_j, "energy in J")?;
+        for (field, warn, stop) in [
+            ("energy", self.energy_warn, self.energy_stop),
+            ("joint", self.joint_warn_deg, self.joint_stop_deg),
+        ] {
+            let unit = if field == "joint" { "_deg" } else { "" };
+            c.positive(&format!("monitor.{field}_warn{unit}"), warn, "number")?;
+            c.ensure(
+                stop.is_finite() && stop >= warn,
+                format!("monitor.{field}_stop{unit}"),
+                || format!("a number >= {field}_warn{unit} ({warn}), got {stop}"),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl ObstacleSpec {
+    /// Check obstacle `k`: finite placement, positive sizes.
+    pub(super) fn check(&self, c: &Check, k: usize) -> Result<(), FieldError> {
+        let f = |name: &str| format!("obstacle[{k}].{name}");
+        let length = |v: f64, name: &str| c.positive(&f(name), v, "length in m").map(|_| ());
+        match self {
+            ObstacleSpec::Box {
+                position,
+                size,
+                yaw_deg,
+            } => {
+                c.finite(&f("position[0]"), position[0])?;
+                c.finite(&f("position[1]"), position[1])?;
+                c.finite(&f("yaw_deg"), *yaw_deg)?;
+                for s in size {
+                    length(*s, "size")?;
+                }
+            }
+            ObstacleSpec::Cylinder {
+                position,
+                radius,
+                height,
+            } => {
+                c.finite(&f("position[0]"), position[0])?;
+                c.finite(&f("position[1]"), position[1])?;
+                length(*radius, "radius")?;
+                length(*height, "height")?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl DisturbanceSpec {
+    /// Check disturbance `k`: a robot of the scenario, finite values (its
+    /// link is checked against the URDF when the world is built).
+    pub(super) fn check(
+        &self,
+        c: &Check,
+        k: usize,
+        robots: &[super::RobotSpec],
+    ) -> Result<(), FieldError> {
+        c.ensure(
+            robots.iter().any(|r| r.name == self.robot),
+            format!("disturbance[{k}].robot"),
+            || format!("the name of a robot, got `{}`", self.robot),
+        )?;
+        for (i, v) in self.torque.iter().chain(self.window.iter()).enumerate() {
+            c.finite(&format!("disturbance[{k}] value {i}"), *v)?;
+        }
+        Ok(())
+    }
+}
