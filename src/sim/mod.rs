@@ -44,15 +44,8 @@ pub enum SimError {
     #[error(transparent)]
     Surface(#[from] SurfaceLibraryError),
     /// Scenario and robot do not fit together.
-    #[error("{file}: field `{field}`: expected {expected}")]
-    Field {
-        /// Scenario file.
-        file: PathBuf,
-        /// Field.
-        field: String,
-        /// What was expected.
-        expected: String,
-    },
+    #[error(transparent)]
+    Field(#[from] crate::input::FieldError),
     /// The estimator's gain file is missing or does not fit.
     #[error(transparent)]
     Gain(#[from] crate::estimate::GainError),
@@ -254,7 +247,7 @@ impl World {
                     Ok(SurfaceKind::Soil(sl.get(n).expect("checked").clone()))
                 }
                 (Err(e), None) => Err(SimError::from(e)),
-                (Err(_), Some(sl)) => Err(SimError::Field {
+                (Err(_), Some(sl)) => Err(SimError::Field(crate::input::FieldError {
                     file: s.file.clone(),
                     field: "surface".into(),
                     expected: format!(
@@ -264,7 +257,7 @@ impl World {
                         sl.file.display(),
                         sl.names().collect::<Vec<_>>().join(", ")
                     ),
-                }),
+                })),
             })
             .collect::<Result<Vec<_>, _>>()?;
         let terrain = Terrain { grid, surfaces };
@@ -285,10 +278,12 @@ impl World {
             Some(ground),
         );
 
-        let field = |field: String, expected: String| SimError::Field {
-            file: s.file.clone(),
-            field,
-            expected,
+        let field = |field: String, expected: String| {
+            SimError::Field(crate::input::FieldError {
+                file: s.file.clone(),
+                field,
+                expected,
+            })
         };
         let mut robots = Vec::new();
         let mut soil_cache = Vec::new();
@@ -910,10 +905,12 @@ fn check_start(
     let g = &terrain.grid;
     let (x0, y0) = (g.x0, g.y0);
     let (x1, y1) = (x0 + g.size_x(), y0 + g.size_y());
-    let err = |expected: String| SimError::Field {
-        file: s.file.clone(),
-        field: format!("robot[{k}].position"),
-        expected,
+    let err = |expected: String| {
+        SimError::Field(crate::input::FieldError {
+            file: s.file.clone(),
+            field: format!("robot[{k}].position"),
+            expected,
+        })
     };
     // Ground contacts (wheel and caster centres, a radius each way) and the
     // corners of every collision box, in the world plane.

@@ -14,14 +14,9 @@ pub enum TerrainError {
         /// What went wrong.
         message: String,
     },
-    /// A heightmap's content or a terrain field is not what was expected.
-    #[error("{file}: field `{field}`: expected {expected}")]
-    Field {
-        /// The file that holds the bad value (scenario or heightmap).
-        file: PathBuf,
-        /// The field (or part of the heightmap) at fault.
-        field: String,
-        /// What was expected, and what was found.
-        expected: String,
-    },
+    /// A heightmap's content or a terrain field is not what was expected
+    /// (the file is the scenario or the heightmap; the field a terrain field
+    /// or the part of the heightmap at fault).
+    #[error(transparent)]
+    Field(#[from] crate::input::FieldError),
 }

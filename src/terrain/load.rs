@@ -31,11 +31,11 @@ fn read_err(file: &Path, message: impl Into<String>) -> TerrainError {
 }
 
 fn content_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
-    TerrainError::Field {
+    TerrainError::Field(crate::input::FieldError {
         file: file.to_path_buf(),
         field: field.into(),
         expected: expected.into(),
-    }
+    })
 }
 
 /// Load a heightmap file into a grid centred on the origin.

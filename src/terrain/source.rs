@@ -94,11 +94,11 @@ pub enum HeightSource {
 }
 
 fn field_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
-    TerrainError::Field {
+    TerrainError::Field(crate::input::FieldError {
         file: file.to_path_buf(),
         field: field.into(),
         expected: expected.into(),
-    }
+    })
 }
 
 fn check_size(size: [f64; 2], file: &Path) -> Result<(), TerrainError> {

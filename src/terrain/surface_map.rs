@@ -79,10 +79,12 @@ impl SurfaceMap {
                 .parent()
                 .unwrap_or(std::path::Path::new("."))
                 .join(&li.path);
-            let err = |field: &str, expected: String| super::TerrainError::Field {
-                file: file.clone(),
-                field: field.into(),
-                expected,
+            let err = |field: &str, expected: String| {
+                super::TerrainError::Field(crate::input::FieldError {
+                    file: file.clone(),
+                    field: field.into(),
+                    expected,
+                })
             };
             let bytes = std::fs::read(&file).map_err(|e| super::TerrainError::Read {
                 file: file.clone(),
@@ -110,10 +112,12 @@ impl SurfaceMap {
                 .map_err(|e| err("image", format!("a readable PNG: {e}")))?;
             let mut table = [None; 256];
             for (k, name) in &li.labels {
-                let g: u8 = k.parse().map_err(|_| super::TerrainError::Field {
-                    file: scenario.to_path_buf(),
-                    field: format!("surface.label_image.labels.{k}"),
-                    expected: "a grey level 0..255 as the key".into(),
+                let g: u8 = k.parse().map_err(|_| {
+                    super::TerrainError::Field(crate::input::FieldError {
+                        file: scenario.to_path_buf(),
+                        field: format!("surface.label_image.labels.{k}"),
+                        expected: "a grey level 0..255 as the key".into(),
+                    })
                 })?;
                 table[g as usize] = Some(m.index_of(name));
             }

@@ -12,22 +12,10 @@ use super::{Burckhardt, MagicFormulaBnp, TyreModel};
 /// Errors reading a surface or soil library.
 #[derive(Debug, thiserror::Error)]
 pub enum SurfaceLibraryError {
-    /// The file could not be read.
-    #[error("{file}: cannot read library: {source}")]
-    Io {
-        /// Path of the library file.
-        file: PathBuf,
-        /// Underlying I/O error.
-        source: std::io::Error,
-    },
-    /// The TOML did not parse or did not match the schema.
-    #[error("{file}: {message}")]
-    Parse {
-        /// Path of the library file.
-        file: PathBuf,
-        /// Parser message (names the key and line).
-        message: String,
-    },
+    /// The file could not be read, or its TOML did not parse or match the
+    /// schema (the parser's message names the key and line).
+    #[error(transparent)]
+    Read(#[from] crate::input::ReadError),
     /// A value is outside its physical range.
     #[error("{file}: entry `{entry}`, field `{field}`: {expected}, got {value}")]
     Value {
@@ -85,6 +73,28 @@ struct LibraryFile {
     surface: BTreeMap<String, SurfaceSpec>,
 }
 
+/// The check of one library entry's values: `check(field, v, ok, expected)`
+/// is `Ok` if `ok` holds and `v` is finite, else the error naming the file,
+/// the entry and the field. Shared by the surface and soil libraries.
+pub(crate) fn entry_check<'a>(
+    path: &'a Path,
+    entry: &'a str,
+) -> impl Fn(&str, f64, bool, &str) -> Result<(), SurfaceLibraryError> + 'a {
+    move |field, v, ok, expected| {
+        if ok && v.is_finite() {
+            Ok(())
+        } else {
+            Err(SurfaceLibraryError::Value {
+                file: path.to_path_buf(),
+                entry: entry.into(),
+                field: field.into(),
+                expected: expected.into(),
+                value: v,
+            })
+        }
+    }
+}
+
 /// One named surface of the library.
 #[derive(Clone, Debug)]
 pub struct Surface {
@@ -105,34 +115,15 @@ pub struct SurfaceLibrary {
 impl SurfaceLibrary {
     /// Read and validate a library file.
     pub fn load(path: &Path) -> Result<Self, SurfaceLibraryError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SurfaceLibraryError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        Self::parse(&text, path)
+        Self::parse(&crate::input::read_text(path, "library")?, path)
     }
 
     /// Parse library text; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, SurfaceLibraryError> {
-        let file: LibraryFile = toml::from_str(text).map_err(|e| SurfaceLibraryError::Parse {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let file: LibraryFile = crate::input::parse_toml(text, path)?;
         let mut surfaces = BTreeMap::new();
         for (name, spec) in file.surface {
-            let check = |field: &str, v: f64, ok: bool, expected: &str| {
-                if ok && v.is_finite() {
-                    Ok(())
-                } else {
-                    Err(SurfaceLibraryError::Value {
-                        file: path.to_path_buf(),
-                        entry: name.clone(),
-                        field: field.into(),
-                        expected: expected.into(),
-                        value: v,
-                    })
-                }
-            };
+            let check = entry_check(path, &name);
             let model: Arc<dyn TyreModel> = match spec {
                 SurfaceSpec::Burckhardt { c1, c2, c3, .. } => {
                     check(
@@ -155,6 +146,7 @@ impl SurfaceLibrary {
                     Arc::new(MagicFormulaBnp::bnp1987(friction_ratio))
                 }
             };
+            drop(check);
             surfaces.insert(name.clone(), Surface { name, model });
         }
         Ok(Self {

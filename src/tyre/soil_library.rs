@@ -43,34 +43,15 @@ pub struct SoilLibrary {
 impl SoilLibrary {
     /// Read and validate a soil library.
     pub fn load(path: &Path) -> Result<Self, LibraryError> {
-        let text = std::fs::read_to_string(path).map_err(|source| LibraryError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        Self::parse(&text, path)
+        Self::parse(&crate::input::read_text(path, "library")?, path)
     }
 
     /// Parse library text; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, LibraryError> {
-        let f: SoilFile = toml::from_str(text).map_err(|e| LibraryError::Parse {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let f: SoilFile = crate::input::parse_toml(text, path)?;
         let mut soils = BTreeMap::new();
         for (name, s) in f.soil {
-            let check = |field: &str, v: f64, ok: bool, expected: &str| {
-                if ok && v.is_finite() {
-                    Ok(())
-                } else {
-                    Err(LibraryError::Value {
-                        file: path.to_path_buf(),
-                        entry: name.clone(),
-                        field: field.into(),
-                        expected: expected.into(),
-                        value: v,
-                    })
-                }
-            };
+            let check = super::library::entry_check(path, &name);
             check("n", s.n, s.n > 0.0, "a sinkage exponent > 0")?;
             check(
                 "kc_kN",
@@ -115,6 +96,7 @@ impl SoilLibrary {
                 (0.0..=1.0).contains(&s.c2),
                 "a coefficient in 0-1",
             )?;
+            drop(check);
             soils.insert(
                 name.clone(),
                 Soil {
