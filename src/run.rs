@@ -234,7 +234,9 @@ pub fn check(path: &Path) -> Result<Checked, RunError> {
         Ok(Checked::Robot(Box::new(d)))
     } else {
         let s = Scenario::load(path)?;
-        World::build(&s)?;
+        // The compile step reads and checks every file the run would; it
+        // builds no rapier world.
+        crate::sim::compile(&s)?;
         Ok(Checked::Scenario(Box::new(s)))
     }
 }

@@ -86,7 +86,7 @@ impl History {
             h.pivot.push(b.pivot.first().copied().unwrap_or(0.0));
             if let (Some(t), Some(e)) = (
                 w.true_planar(k),
-                w.estimators[k].as_ref().and_then(|e| e.estimate()),
+                w.robots[k].estimator.as_ref().and_then(|e| e.estimate()),
             ) {
                 h.estimate.push((t, e));
             }

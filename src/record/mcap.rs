@@ -162,7 +162,7 @@ impl McapRecorder {
         };
         let mut robots = Vec::new();
         for (k, r) in w.robots.iter().enumerate() {
-            let estimate = if w.estimators[k].is_some() {
+            let estimate = if w.robots[k].estimator.is_some() {
                 Some((
                     raw(
                         format!("/{}/estimate", r.name),
@@ -257,7 +257,7 @@ impl McapRecorder {
             if let (Some((est, tru)), Some(t), Some(e)) = (
                 &self.robots[k].estimate,
                 w.true_planar(k),
-                w.estimators[k].as_ref().and_then(|e| e.estimate()),
+                w.robots[k].estimator.as_ref().and_then(|e| e.estimate()),
             ) {
                 for (ch, v) in [(est, &e), (tru, &t)] {
                     self.buf.clear();

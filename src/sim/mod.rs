@@ -2,31 +2,29 @@
 //! other. Per tick: wheel contact patches and tyre forces, drivetrain,
 //! then one rapier step.
 
+pub mod build;
+mod command;
 pub mod estimation;
 mod hooks;
 pub mod monitor;
 mod robot;
 pub mod stability;
 
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
+pub use build::{Compiled, Disturbance, RobotPlan, compile};
+pub use command::Drive;
 pub use hooks::{ContactFilter, Role};
 pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 
-use crate::control::{
-    Controller, Dissipation, FormationController, LogWell, Observation, Obstacle, Pid,
-    PotentialField, SlipController, Steering,
-};
-use crate::estimate::{GainFile, Model};
-use crate::robot::{Frame, RobotDesc, UrdfError};
-use crate::scenario::{DriveSpec, ObstacleSpec, Scenario};
-use crate::sensors::{Sensors, Truth};
-use crate::terrain::{BlockMax, SurfaceMap, Terrain, TerrainError, heightfield_collider};
-use crate::tyre::{Soil, SoilLibrary, SoilWheel, SurfaceLibrary, SurfaceLibraryError, TyreModel};
+use crate::control::{Controller, Observation};
+use crate::robot::UrdfError;
+use crate::sensors::Truth;
+use crate::terrain::{Terrain, TerrainError};
+use crate::tyre::{Soil, SurfaceLibraryError, TyreModel};
 pub use estimation::{PlanarSample, RobotEstimator};
 pub use monitor::{Monitor, Warning};
 pub use stability::StableStep;
@@ -85,92 +83,6 @@ pub enum SurfaceKind {
     Soil(Soil),
 }
 
-/// A soil model built for one wheel size: (soil name, radius, width, model).
-type SoilCache = Vec<(String, f64, f64, Arc<dyn TyreModel>)>;
-
-/// The tyre model of every surface for one robot's wheels.
-fn models_for(
-    kinds: &[SurfaceKind],
-    desc: &RobotDesc,
-    cache: &mut SoilCache,
-) -> Result<Vec<Arc<dyn TyreModel>>, String> {
-    let w0 = &desc.wheels[0];
-    kinds
-        .iter()
-        .map(|k| match k {
-            SurfaceKind::Hard(m) => Ok(m.clone()),
-            SurfaceKind::Soil(soil) => {
-                if desc
-                    .wheels
-                    .iter()
-                    .any(|w| w.radius != w0.radius || w.width != w0.width)
-                {
-                    return Err(format!(
-                        "{}: wheels of one size on soil (terrasim builds one soil table per robot)",
-                        desc.file.display()
-                    ));
-                }
-                Ok(soil_model(soil, w0.radius, w0.width, cache))
-            }
-        })
-        .collect()
-}
-
-/// Per caster, per surface: the soil's law for the caster ball (`None` on
-/// hard ground).
-type CasterModels = Vec<Vec<Option<Arc<dyn TyreModel>>>>;
-
-/// Per caster of `desc`, per surface: the soil's law for the caster ball,
-/// `None` on hard ground. The ball is taken as a rigid wheel of its radius
-/// whose width gives the same front contact area at the static sinkage: a
-/// ball sunk z touches a half disc of area pi r z, a wheel of width b about
-/// b sqrt(2 r z), so b = pi sqrt(r z / 2), found by iterating the sinkage
-/// of the direct Wong-Reece solution at the mean static load per contact.
-fn caster_models_for(
-    kinds: &[SurfaceKind],
-    desc: &RobotDesc,
-    cache: &mut SoilCache,
-) -> CasterModels {
-    let load = desc.static_contact_load();
-    desc.casters
-        .iter()
-        .map(|c| {
-            kinds
-                .iter()
-                .map(|k| match k {
-                    SurfaceKind::Hard(_) => None,
-                    SurfaceKind::Soil(soil) => {
-                        let mut b = c.radius;
-                        for _ in 0..6 {
-                            let m = crate::tyre::WongReece::new(soil.clone(), c.radius, b);
-                            match m.sinkage_for_load(load, 0.0) {
-                                Some(z) => b = std::f64::consts::PI * (c.radius * z / 2.0).sqrt(),
-                                None => break,
-                            }
-                        }
-                        // Rounded so the table cache sees one width per soil.
-                        let b = (b * 1e6).round() / 1e6;
-                        Some(soil_model(soil, c.radius, b, cache))
-                    }
-                })
-                .collect()
-        })
-        .collect()
-}
-
-/// The tabulated soil model of a wheel size, built once per run.
-fn soil_model(soil: &Soil, radius: f64, width: f64, cache: &mut SoilCache) -> Arc<dyn TyreModel> {
-    if let Some(m) = cache
-        .iter()
-        .find(|c| c.0 == soil.name && c.1 == radius && c.2 == width)
-    {
-        return m.3.clone();
-    }
-    let m: Arc<dyn TyreModel> = Arc::new(SoilWheel::new(soil.clone(), radius, width));
-    cache.push((soil.name.clone(), radius, width, m.clone()));
-    m
-}
-
 /// A built world ready to step.
 pub struct World {
     /// Rapier state.
@@ -187,20 +99,15 @@ pub struct World {
     pub tick: u64,
     /// Physics ticks per control tick.
     pub control_every: u64,
-    /// Extra torques from the scenario: (robot, body, torque in body axes, start tick, end tick).
-    disturbances: Vec<(usize, usize, DVec3, u64, u64)>,
+    /// Extra torques from the scenario.
+    disturbances: Vec<Disturbance>,
     hooks: ContactFilter,
     /// Wall time spent per stage so far.
     pub profile: StepProfile,
-    /// Controller of each robot with a formation drive (the scenario's
-    /// `[formation]` stack, or one set with [`World::set_controller`]).
-    controllers: Vec<Option<Box<dyn Controller + Send>>>,
     /// Slip set-point as a fraction of the peak slip.
     set_point_fraction: f64,
     /// Ground speed below which slip mode may not engage, m/s.
     slip_min_speed: f64,
-    /// Sensors and filter of each robot (scenarios with an `[estimator]`).
-    pub estimators: Vec<Option<RobotEstimator>>,
     /// Physics ticks per sensor sample.
     pub sensor_every: u64,
     /// What the formation controllers observe.
@@ -224,283 +131,6 @@ pub struct StepProfile {
 }
 
 impl World {
-    /// Build the world a scenario describes.
-    pub fn build(s: &Scenario) -> Result<Self, SimError> {
-        let grid = s.terrain.build(&s.file)?;
-        let surfaces = SurfaceMap::with_labels(
-            &s.surface,
-            &s.file,
-            [grid.x0, grid.y0],
-            [grid.size_x(), grid.size_y()],
-        )?;
-        let lib = SurfaceLibrary::load(&s.resolve(&s.surface_library))?;
-        let soils = match &s.soil_library {
-            Some(p) => Some(SoilLibrary::load(&s.resolve(p))?),
-            None => None,
-        };
-        let kinds = surfaces
-            .names
-            .iter()
-            .map(|n| match (lib.get(n), &soils) {
-                (Ok(x), _) => Ok(SurfaceKind::Hard(x.model.clone())),
-                (Err(_), Some(sl)) if sl.get(n).is_ok() => {
-                    Ok(SurfaceKind::Soil(sl.get(n).expect("checked").clone()))
-                }
-                (Err(e), None) => Err(SimError::from(e)),
-                (Err(_), Some(sl)) => Err(SimError::Field(crate::input::FieldError {
-                    file: s.file.clone(),
-                    field: "surface".into(),
-                    expected: format!(
-                        "names from {} ({}) or {} ({}), got `{n}`",
-                        lib.file.display(),
-                        lib.names().collect::<Vec<_>>().join(", "),
-                        sl.file.display(),
-                        sl.names().collect::<Vec<_>>().join(", ")
-                    ),
-                })),
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let terrain = Terrain { grid, surfaces };
-
-        let mut physics = PhysicsWorld::new();
-        physics.gravity = Vector::new(0.0, 0.0, -GRAVITY as f32);
-        physics.integration_parameters.dt = s.dt as f32;
-        physics.integration_parameters.num_solver_iterations = s.solver_iterations;
-        let ground = physics.insert_body(RigidBodyBuilder::fixed());
-        let mut stable = StableStep {
-            dt: f64::INFINITY,
-            element: String::new(),
-        };
-        physics.insert_collider(
-            heightfield_collider(&terrain.grid)
-                .friction(0.5)
-                .user_data(hooks::tag(Role::Terrain, 0)),
-            Some(ground),
-        );
-
-        let field = |field: String, expected: String| {
-            SimError::Field(crate::input::FieldError {
-                file: s.file.clone(),
-                field,
-                expected,
-            })
-        };
-        let mut robots = Vec::new();
-        let mut soil_cache = Vec::new();
-        // Per URDF, once: the description and its casters' soil laws (the
-        // ball's width fixed point is a few ms per soil).
-        let mut cache: Vec<(PathBuf, Arc<RobotDesc>, CasterModels)> = Vec::new();
-        for (k, r) in s.robot.iter().enumerate() {
-            let path = s.resolve(&r.urdf);
-            let (desc, caster_models) = match cache.iter().find(|(p, _, _)| *p == path) {
-                Some((_, d, c)) => (d.clone(), c.clone()),
-                None => {
-                    let d = Arc::new(RobotDesc::load(&path)?);
-                    let c = caster_models_for(&kinds, &d, &mut soil_cache);
-                    cache.push((path.clone(), d.clone(), c.clone()));
-                    (d, c)
-                }
-            };
-            let n_driven = desc.wheels.iter().filter(|w| w.driven).count();
-            let (name, len) = match &r.drive {
-                DriveSpec::Torque { torque } => ("torque", torque.len()),
-                DriveSpec::Schedule { points } => ("points[0]", points[0].len() - 1),
-                DriveSpec::Speed { target, .. } => ("target", target.len()),
-                DriveSpec::Formation {} => ("mode", n_driven),
-            };
-            if len != n_driven {
-                return Err(field(
-                    format!("robot[{k}].drive.{name}"),
-                    format!(
-                        "one value per driven wheel of {} ({n_driven}), found {len}",
-                        path.display()
-                    ),
-                ));
-            }
-            let root = place(&desc, &terrain, r.position, r.yaw_deg.to_radians());
-            check_start(s, k, &desc, &root, &terrain)?;
-            let models = models_for(&kinds, &desc, &mut soil_cache)
-                .map_err(|e| field(format!("robot[{k}].urdf"), e))?;
-            let st = stability::stable_step(&desc, &models);
-            if st.dt < stable.dt {
-                stable = StableStep {
-                    dt: st.dt,
-                    element: format!("robot `{}`: {}", r.name, st.element),
-                };
-            }
-            robots.push(RobotSim::insert(
-                k as u32,
-                &r.name,
-                desc,
-                root,
-                r.drive.clone(),
-                models,
-                caster_models,
-                ground,
-                &mut physics,
-            ));
-        }
-        for o in &s.obstacle {
-            let (shape, pos, yaw, h) = match o {
-                ObstacleSpec::Box {
-                    position,
-                    size,
-                    yaw_deg,
-                } => (
-                    ColliderBuilder::cuboid(
-                        size[0] as f32 / 2.0,
-                        size[1] as f32 / 2.0,
-                        size[2] as f32 / 2.0,
-                    ),
-                    *position,
-                    yaw_deg.to_radians(),
-                    size[2],
-                ),
-                ObstacleSpec::Cylinder {
-                    position,
-                    radius,
-                    height,
-                } => (
-                    ColliderBuilder::cylinder(*height as f32 / 2.0, *radius as f32)
-                        .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
-                    *position,
-                    0.0,
-                    *height,
-                ),
-            };
-            let z = terrain.grid.height(pos[0], pos[1]) + h / 2.0;
-            let body = physics.insert_body(RigidBodyBuilder::fixed().pose(Pose::from_parts(
-                Vector::new(pos[0] as f32, pos[1] as f32, z as f32),
-                DQuat::from_rotation_z(yaw).as_quat(),
-            )));
-            physics.insert_collider(
-                shape.friction(0.5).user_data(hooks::tag(Role::Obstacle, 0)),
-                Some(body),
-            );
-        }
-        let mut disturbances = Vec::new();
-        for (k, dspec) in s.disturbance.iter().enumerate() {
-            let ri = s
-                .robot
-                .iter()
-                .position(|r| r.name == dspec.robot)
-                .expect("validated");
-            let bi = robots[ri]
-                .desc
-                .bodies
-                .iter()
-                .position(|b| b.name == dspec.link)
-                .ok_or_else(|| {
-                    field(
-                        format!("disturbance[{k}].link"),
-                        format!(
-                            "the root link of one of robot `{}`'s bodies, got `{}`",
-                            dspec.robot, dspec.link
-                        ),
-                    )
-                })?;
-            let t0 = (dspec.window[0] / s.dt).round() as u64;
-            let t1 = (dspec.window[1] / s.dt).round() as u64;
-            disturbances.push((ri, bi, DVec3::from_array(dspec.torque), t0, t1));
-        }
-        let controllers = robots
-            .iter()
-            .map(|r| match (&r.drive, &s.formation) {
-                (DriveSpec::Formation {}, Some(f)) => Some(Box::new(formation_controller(
-                    f,
-                    &s.obstacle,
-                    r.desc.wheels.iter().filter(|w| w.driven).count(),
-                ))
-                    as Box<dyn Controller + Send>),
-                _ => None,
-            })
-            .collect();
-        let estimators = match &s.estimator {
-            None => vec![None; robots.len()],
-            Some(e) => {
-                let mut v = Vec::new();
-                for (k, r) in robots.iter().enumerate() {
-                    let model = Model {
-                        p: estimation::planar_params(&r.desc),
-                        formulation: e.formulation,
-                        order: e.order,
-                    };
-                    let dt = 1.0 / s.sensors.rate_hz;
-                    let gain = GainFile::load(&s.resolve(&e.gain), &model, dt, s.gps_every())?;
-                    v.push(Some(RobotEstimator {
-                        sensors: Sensors::new(
-                            s.sensors,
-                            r.desc.wheels.len(),
-                            s.seed.wrapping_add(1000 + k as u64),
-                        ),
-                        filter: None,
-                        gains: gain.matrices(),
-                        model,
-                        wheels: (0..r.desc.wheels.len())
-                            .filter(|&i| r.desc.wheels[i].driven)
-                            .collect(),
-                        last: None,
-                        pose: ([0.0; 2], 0.0),
-                        dt,
-                        characteristics: vec![
-                            crate::estimate::Characteristic::new(
-                                e.characteristic_bin,
-                                e.characteristic_samples,
-                                e.characteristic_span
-                            );
-                            r.desc.wheels.iter().filter(|w| w.driven).count()
-                        ],
-                        // Only read with estimator = "ekbf", which requires it.
-                        fallback_set_point: e.fallback_set_point.unwrap_or(f64::NAN),
-                        gps_blend: e.gps_blend,
-                        odometry: e.odometry,
-                    }));
-                }
-                v
-            }
-        };
-        let extent = [
-            terrain.grid.x0,
-            terrain.grid.y0,
-            terrain.grid.x0 + terrain.grid.size_x(),
-            terrain.grid.y0 + terrain.grid.size_y(),
-        ];
-        let monitor = Monitor::new(s.monitor, extent, robots.len());
-        // A tick longer than the stable step is split into substeps; the
-        // controllers, sensors and recorder still run per tick.
-        let substeps = (s.dt / stable.dt).ceil().clamp(1.0, 1e6) as u32;
-        physics.integration_parameters.dt = (s.dt / substeps as f64) as f32;
-        let block_max = BlockMax::new(&terrain.grid);
-        let grid_copy = terrain.grid.clone();
-        Ok(Self {
-            physics,
-            terrain,
-            surfaces: kinds,
-            robots,
-            dt: s.dt,
-            tick: 0,
-            control_every: s.control_every(),
-            disturbances,
-            hooks: ContactFilter {
-                terrain: block_max,
-                grid: grid_copy,
-            },
-            profile: StepProfile::default(),
-            controllers,
-            set_point_fraction: s.formation.as_ref().map_or(0.9, |f| f.set_point_fraction),
-            slip_min_speed: s.formation.as_ref().map_or(0.0, |f| f.slip_min_speed),
-            estimators,
-            sensor_every: s.sensor_every(),
-            feed: s
-                .formation
-                .as_ref()
-                .map_or(Default::default(), |f| f.estimator),
-            monitor,
-            substeps,
-            stable_step: stable,
-        })
-    }
-
     /// The true state robot `k`'s sensors see (its root body).
     pub fn truth(&self, k: usize) -> Truth {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
@@ -523,7 +153,7 @@ impl World {
 
     /// The true values of what robot `k`'s filter estimates (None without a filter).
     pub fn true_planar(&self, k: usize) -> Option<PlanarSample> {
-        let e = self.estimators[k].as_ref()?;
+        let e = self.robots[k].estimator.as_ref()?;
         let r = &self.robots[k];
         let (_, q) = self.root_pose(k);
         let (yaw, _, _) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
@@ -551,12 +181,13 @@ impl World {
 
     fn run_estimators(&mut self) {
         for k in 0..self.robots.len() {
-            if self.estimators[k].is_none() {
+            if self.robots[k].estimator.is_none() {
                 continue;
             }
             let truth = self.truth(k);
-            let torques: Vec<f64> = self.robots[k].wheels.iter().map(|w| w.out.torque).collect();
-            self.estimators[k]
+            let r = &mut self.robots[k];
+            let torques: Vec<f64> = r.wheels.iter().map(|w| w.out.torque).collect();
+            r.estimator
                 .as_mut()
                 .expect("checked")
                 .update(&truth, &torques);
@@ -567,12 +198,11 @@ impl World {
     /// gets the robot's [`Observation`] and returns one torque per driven
     /// wheel (N m), in the robot's wheel order. Replaces the robot's drive.
     pub fn set_controller(&mut self, k: usize, controller: Box<dyn Controller + Send>) {
-        self.robots[k].drive = DriveSpec::Formation {};
-        self.controllers[k] = Some(controller);
+        self.robots[k].drive = Drive::controller(controller);
     }
 
-    /// Observation of robot `k` from the true state (the estimator issue will
-    /// substitute estimates).
+    /// What robot `k`'s controller observes: the true state, or with
+    /// `feed = "ekbf"` its estimator's view of it.
     pub fn observe(&self, k: usize, fraction: f64) -> Observation {
         let r = &self.robots[k];
         let (p, q) = self.root_pose(k);
@@ -603,7 +233,7 @@ impl World {
             o.slip_set_point.push(set_point);
         }
         if self.feed == crate::scenario::Feed::Ekbf
-            && let Some(e) = &self.estimators[k]
+            && let Some(e) = &self.robots[k].estimator
             && let Some(est) = e.estimate()
         {
             self.estimated_view(&mut o, k, e, &est, fraction);
@@ -640,7 +270,7 @@ impl World {
         }
         o.others = (0..self.robots.len())
             .filter(|&j| j != k)
-            .map(|j| match &self.estimators[j] {
+            .map(|j| match &self.robots[j].estimator {
                 Some(ej) if ej.filter.is_some() => ej.pose.0,
                 _ => {
                     let p = self.root_pose(j).0;
@@ -661,19 +291,16 @@ impl World {
         }
     }
 
-    fn run_controllers(&mut self, _t: f64) {
+    fn run_controllers(&mut self) {
         let dt = self.control_every as f64 * self.dt;
         for k in 0..self.robots.len() {
-            if self.controllers[k].is_none() {
+            if !matches!(self.robots[k].drive, Drive::Controller { .. }) {
                 continue;
             }
-            let fraction = self.set_point_fraction;
-            let obs = self.observe(k, fraction);
-            let torques = self.controllers[k]
-                .as_mut()
-                .expect("checked")
-                .command(&obs, dt);
-            self.robots[k].formation_torque = torques;
+            let obs = self.observe(k, self.set_point_fraction);
+            if let Drive::Controller { controller, torque } = &mut self.robots[k].drive {
+                *torque = controller.command(&obs, dt);
+            }
         }
     }
 
@@ -691,7 +318,7 @@ impl World {
         }
         let control = self.tick.is_multiple_of(self.control_every);
         if control {
-            self.run_controllers(t);
+            self.run_controllers();
         }
         if control {
             for r in &mut self.robots {
@@ -709,13 +336,13 @@ impl World {
                     h,
                 );
             }
-            for &(ri, bi, torque, on, off) in &self.disturbances {
-                if (on..off).contains(&self.tick) {
-                    let rb = &mut self.physics.bodies[self.robots[ri].bodies[bi]];
-                    let w = rb.rotation().as_dquat() * torque;
+            for d in &self.disturbances {
+                if (d.on..d.off).contains(&self.tick) {
+                    let rb = &mut self.physics.bodies[self.robots[d.robot].bodies[d.body]];
+                    let w = rb.rotation().as_dquat() * d.torque;
                     rb.add_torque(robot::f(w), false);
                     let work = w.dot(robot::d(rb.angvel())) * h;
-                    self.robots[ri].disturbance_work += work;
+                    self.robots[d.robot].disturbance_work += work;
                 }
             }
             let t1 = std::time::Instant::now();
@@ -827,171 +454,5 @@ impl World {
     pub fn body_pose(&self, k: usize, b: usize) -> (DVec3, DQuat) {
         let rb = &self.physics.bodies[self.robots[k].bodies[b]];
         (robot::d(rb.translation()), rb.rotation().as_dquat())
-    }
-}
-
-/// The controller stack a `[formation]` table describes, for a robot with
-/// `n_driven` driven wheels among the scenario's obstacles.
-fn formation_controller(
-    f: &crate::scenario::FormationSpec,
-    obstacles: &[ObstacleSpec],
-    n_driven: usize,
-) -> FormationController {
-    let well = |w: &crate::scenario::WellSpec| LogWell {
-        gain: w.gain,
-        rest: w.rest,
-        range: w.range,
-    };
-    FormationController {
-        field: PotentialField {
-            leaders: f.leaders(),
-            leader_well: well(&f.leader_well),
-            pair_well: well(&f.pair_well),
-            obstacles: f
-                .obstacle_potential
-                .map(|p| {
-                    obstacles
-                        .iter()
-                        .map(|o| Obstacle {
-                            shape: o.footprint(),
-                            gain: p.gain,
-                            influence: p.influence,
-                        })
-                        .collect()
-                })
-                .unwrap_or_default(),
-            dissipation: Dissipation {
-                gain: f.dissipation_gain,
-                n: f.dissipation_n,
-                m: f.dissipation_m,
-            },
-        },
-        steering: Steering {
-            torque_per_force: f.torque_per_force,
-            max_torque: f.max_side_torque,
-            pid: Pid::new(f.steering.kp, f.steering.ki, f.steering.kd, [-1.0, 1.0]),
-            reverse_angle: f.reverse_angle_deg.to_radians(),
-            reversing: false,
-        },
-        slip: if f.slip_control {
-            (0..n_driven)
-                .map(|_| SlipController {
-                    set_point: 0.0,
-                    pid: Pid::new(
-                        f.slip_pid.kp,
-                        f.slip_pid.ki,
-                        f.slip_pid.kd,
-                        [0.0, f.max_side_torque],
-                    ),
-                    active: false,
-                    direction: 1.0,
-                })
-                .collect()
-        } else {
-            vec![]
-        },
-    }
-}
-
-/// A robot's start must put all of it on the terrain and clear of every
-/// obstacle: an error naming `robot[k].position` otherwise.
-fn check_start(
-    s: &Scenario,
-    k: usize,
-    desc: &RobotDesc,
-    root: &Frame,
-    terrain: &Terrain,
-) -> Result<(), SimError> {
-    let g = &terrain.grid;
-    let (x0, y0) = (g.x0, g.y0);
-    let (x1, y1) = (x0 + g.size_x(), y0 + g.size_y());
-    let err = |expected: String| {
-        SimError::Field(crate::input::FieldError {
-            file: s.file.clone(),
-            field: format!("robot[{k}].position"),
-            expected,
-        })
-    };
-    // Ground contacts (wheel and caster centres, a radius each way) and the
-    // corners of every collision box, in the world plane.
-    let mut reach: f64 = 0.0;
-    let contact = |link: &str, body: usize, centre: DVec3, radius: f64| {
-        let b = &desc.bodies[body];
-        (link.to_string(), b.frame.pos + b.frame.rot * centre, radius)
-    };
-    let mut points: Vec<(String, DVec3, f64)> = desc
-        .wheels
-        .iter()
-        .map(|w| contact(&w.link, w.body, w.centre, w.radius))
-        .chain(
-            desc.casters
-                .iter()
-                .map(|c| contact(&c.link, c.body, c.centre, c.radius)),
-        )
-        .collect();
-    for b in &desc.bodies {
-        for sh in &b.collisions {
-            if let crate::robot::urdf::Geometry::Box(size) = sh.geometry {
-                let f = b.frame.mul(&sh.frame);
-                for corner in 0..4 {
-                    let sx = if corner & 1 == 0 { -0.5 } else { 0.5 };
-                    let sy = if corner & 2 == 0 { -0.5 } else { 0.5 };
-                    let p = f.pos + f.rot * DVec3::new(sx * size[0], sy * size[1], 0.0);
-                    points.push((b.name.clone(), p, 0.0));
-                }
-            }
-        }
-    }
-    for (name, p, radius) in &points {
-        let w = root.pos + root.rot * *p;
-        reach = reach.max((w.x - root.pos.x).hypot(w.y - root.pos.y) + radius);
-        let inside =
-            w.x - radius >= x0 && w.x + radius <= x1 && w.y - radius >= y0 && w.y + radius <= y1;
-        if !inside {
-            return Err(err(format!(
-                "a start with the whole robot on the terrain (x {x0}..{x1}, y {y0}..{y1} m); \
-                 `{name}` of {} would stand at ({:.2}, {:.2})",
-                desc.file.display(),
-                w.x,
-                w.y
-            )));
-        }
-    }
-    for (i, o) in s.obstacle.iter().enumerate() {
-        let (clear, _) = o.footprint().clearance([root.pos.x, root.pos.y]);
-        if clear < reach {
-            return Err(err(format!(
-                "a start clear of every obstacle: the robot reaches {reach:.2} m from its \
-                 position, obstacle[{i}] is {clear:.2} m from it"
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// Root frame that puts a robot's wheels on the terrain at (x, y) with heading
-/// `yaw`: the highest wheel contact decides, lowered by the static tyre deflection.
-fn place(desc: &RobotDesc, terrain: &Terrain, xy: [f64; 2], yaw: f64) -> Frame {
-    let rot = DQuat::from_rotation_z(yaw);
-    let base = DVec3::new(xy[0], xy[1], 0.0);
-    // (carrier body, centre in its frame, radius) of every ground contact.
-    let contacts: Vec<(usize, DVec3, f64)> = desc
-        .wheels
-        .iter()
-        .map(|w| (w.body, w.centre, w.radius))
-        .chain(desc.casters.iter().map(|c| (c.body, c.centre, c.radius)))
-        .collect();
-    let mut z: f64 = f64::NEG_INFINITY;
-    for &(body, centre, radius) in &contacts {
-        let b = &desc.bodies[body];
-        let c = rot * (b.frame.pos + b.frame.rot * centre);
-        let p = base + c;
-        z = z.max(terrain.grid.height(p.x, p.y) + radius - c.z);
-    }
-    let contacts = contacts.len() as f64;
-    let deflection = desc.total_mass() * GRAVITY / (contacts * desc.tyre.radial_stiffness);
-    Frame {
-        rot,
-        pos: DVec3::new(xy[0], xy[1], z - deflection),
     }
 }

@@ -7,12 +7,13 @@ use std::sync::Arc;
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
+use super::command::Drive;
+use super::estimation::RobotEstimator;
 use super::hooks::{Role, tag};
 use crate::contact::{self, ContactPatch, RadialTyre, WheelPose};
 use crate::drive::{DriveCommand, Motor, Spin};
 use crate::robot::urdf::Geometry;
 use crate::robot::{Frame, RobotDesc};
-use crate::scenario::DriveSpec;
 use crate::terrain::Terrain;
 use crate::tyre::slip::SlipParams;
 use crate::tyre::{SlipState, TyreContact, TyreModel};
@@ -77,14 +78,14 @@ pub struct RobotSim {
     /// Wong-Reece wheel of the ball's radius and equivalent width), `None`
     /// on hard ground.
     caster_models: Vec<Vec<Option<Arc<dyn TyreModel>>>>,
-    /// Open-loop drive.
-    pub drive: DriveSpec,
+    /// How its driven wheels are commanded.
+    pub drive: Drive,
+    /// Its sensors and state estimator (scenarios with an `[estimator]`).
+    pub estimator: Option<RobotEstimator>,
     /// Tyre model per surface index, for this robot's wheel size.
     models: Vec<Arc<dyn TyreModel>>,
     /// Motor command per wheel, held between control ticks.
     held: Vec<DriveCommand>,
-    /// Torques per driven wheel from the formation controller (formation drive).
-    pub formation_torque: Vec<f64>,
     motor: Motor,
     slip_params: SlipParams,
     radial: Vec<RadialTyre>,
@@ -154,19 +155,25 @@ fn shape_frame(fr: &Frame, g: &Geometry) -> Frame {
 }
 
 impl RobotSim {
-    /// Insert a robot into the world with its root frame at `root`.
-    #[allow(clippy::too_many_arguments)]
+    /// Insert robot `index` of a compiled scenario into the world at its
+    /// start frame, with its drive and estimator; `ground` is the fixed body
+    /// its hub holds (on soil) are jointed to.
     pub fn insert(
         index: u32,
         name: &str,
-        desc: Arc<RobotDesc>,
-        root: Frame,
-        drive: DriveSpec,
-        models: Vec<Arc<dyn TyreModel>>,
-        caster_models: Vec<Vec<Option<Arc<dyn TyreModel>>>>,
+        plan: super::RobotPlan,
+        drive: Drive,
+        estimator: Option<RobotEstimator>,
         ground: RigidBodyHandle,
         world: &mut PhysicsWorld,
     ) -> Self {
+        let super::RobotPlan {
+            desc,
+            root,
+            models,
+            caster_models,
+            ..
+        } = plan;
         let mut bodies = Vec::new();
         for b in &desc.bodies {
             let fr = root.mul(&b.frame);
@@ -300,7 +307,6 @@ impl RobotSim {
             efficiency,
             wheels: vec![WheelSim::default(); desc.wheels.len()],
             held: vec![DriveCommand::Torque(0.0); desc.wheels.len()],
-            formation_torque: Vec::new(),
             caster_loads: vec![0.0; desc.casters.len()],
             caster_sinkage: vec![0.0; desc.casters.len()],
             caster_models,
@@ -308,6 +314,7 @@ impl RobotSim {
             bodies,
             desc,
             drive,
+            estimator,
             models,
             energy: 0.0,
             work: 0.0,
@@ -323,50 +330,10 @@ impl RobotSim {
         for k in 0..self.desc.wheels.len() {
             self.held[k] = if self.desc.wheels[k].driven {
                 driven += 1;
-                self.command(driven - 1, t)
+                self.drive.command(driven - 1, t)
             } else {
                 DriveCommand::Torque(0.0)
             };
-        }
-    }
-
-    /// Motor command of driven wheel `k` at time `t` (s).
-    fn command(&self, k: usize, t: f64) -> DriveCommand {
-        match &self.drive {
-            // Set by the world's formation controller at each control tick.
-            DriveSpec::Formation {} => self
-                .formation_torque
-                .get(k)
-                .map_or(DriveCommand::Torque(0.0), |&t| DriveCommand::Torque(t)),
-            DriveSpec::Torque { torque } => DriveCommand::Torque(torque[k]),
-            DriveSpec::Schedule { points } => {
-                let i = points.partition_point(|r| r[0] <= t);
-                let v = if i == 0 {
-                    points[0][k + 1]
-                } else if i == points.len() {
-                    points[i - 1][k + 1]
-                } else {
-                    let (a, b) = (&points[i - 1], &points[i]);
-                    let s = if b[0] > a[0] {
-                        (t - a[0]) / (b[0] - a[0])
-                    } else {
-                        1.0
-                    };
-                    a[k + 1] + s * (b[k + 1] - a[k + 1])
-                };
-                DriveCommand::Torque(v)
-            }
-            DriveSpec::Speed {
-                target,
-                kp,
-                ki,
-                cap,
-            } => DriveCommand::Speed {
-                target: target[k],
-                kp: *kp,
-                ki: *ki,
-                cap: *cap,
-            },
         }
     }
 
