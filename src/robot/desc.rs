@@ -440,7 +440,59 @@ impl<'a> Builder<'a> {
 
     fn build(self) -> Result<RobotDesc, UrdfError> {
         let u = self.u;
-        // Wheels: from the extension, or by convention every continuous joint.
+        let wheel_joints = self.wheel_joints()?;
+        let pivot_joints = self.pivot_joints()?;
+        let casters = self.ext.all("caster");
+        let caster_links: Vec<&str> = casters
+            .iter()
+            .filter_map(|e| e.attrs.get("link").map(String::as_str))
+            .collect();
+        self.check_other_joints(&wheel_joints, &pivot_joints)?;
+        let tree = Tree::new(&self, &pivot_joints);
+        let mut wheel_links: Vec<&str> =
+            wheel_joints.iter().map(|(j, _)| j.child.as_str()).collect();
+        wheel_links.extend(&caster_links);
+        let bodies = self.bodies(&tree, &pivot_joints, &wheel_links)?;
+        let wheels = wheel_joints
+            .iter()
+            .map(|(j, driven)| self.wheel(&tree, j, *driven))
+            .collect::<Result<Vec<_>, _>>()?;
+        let casters = casters
+            .iter()
+            .map(|e| self.caster(&tree, e))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pivots = pivot_joints
+            .iter()
+            .enumerate()
+            .map(|(k, p)| PivotDesc {
+                name: p.name.clone(),
+                parent: tree.body_of(self.link_idx[p.parent.as_str()]),
+                child: k + 1,
+                frame: tree
+                    .frame_in_body(self.link_idx[p.parent.as_str()])
+                    .mul(&Frame::from_origin(&p.origin)),
+                axis: DVec3::from_array(p.axis),
+                limits: p.limits.expect("checked"),
+                damping: p.damping,
+            })
+            .collect();
+        Ok(RobotDesc {
+            file: u.file.clone(),
+            name: u.name.clone(),
+            bodies,
+            pivots,
+            wheels,
+            casters,
+            tyre: self.tyre()?,
+            drive: self.drive()?,
+        })
+    }
+
+    /// The wheel joints and whether each is driven: from the extension's
+    /// `<wheel>` elements, or by convention every continuous joint whose
+    /// child has a cylinder collision (driven).
+    fn wheel_joints(&self) -> Result<Vec<(&'a super::urdf::Joint, bool)>, UrdfError> {
+        let u = self.u;
         let wheel_elems = self.ext.all("wheel");
         let mut wheel_joints: Vec<(&super::urdf::Joint, bool)> = Vec::new();
         if self.ext.elems.is_some() {
@@ -490,7 +542,13 @@ impl<'a> Builder<'a> {
                 "no wheel joints: declare <terrasim><wheel joint=.../> or use continuous joints",
             ));
         }
-        // Pivots: from the extension, or by convention a revolute joint named rear_pivot.
+        Ok(wheel_joints)
+    }
+
+    /// The pivot joints: from the extension's `<pivot>` elements, or by
+    /// convention a revolute joint named rear_pivot; each revolute with both limits.
+    fn pivot_joints(&self) -> Result<Vec<&'a super::urdf::Joint>, UrdfError> {
+        let u = self.u;
         let mut pivot_joints = Vec::new();
         if self.ext.elems.is_some() {
             for e in self.ext.all("pivot") {
@@ -515,12 +573,16 @@ impl<'a> Builder<'a> {
                 _ => {}
             }
         }
-        let casters = self.ext.all("caster");
-        let caster_links: Vec<&str> = casters
-            .iter()
-            .filter_map(|e| e.attrs.get("link").map(String::as_str))
-            .collect();
-        // Every other joint must be fixed.
+        Ok(pivot_joints)
+    }
+
+    /// Every joint that is neither a wheel nor a pivot must be fixed.
+    fn check_other_joints(
+        &self,
+        wheel_joints: &[(&super::urdf::Joint, bool)],
+        pivot_joints: &[&super::urdf::Joint],
+    ) -> Result<(), UrdfError> {
+        let u = self.u;
         for j in &u.joints {
             let is_wheel = wheel_joints.iter().any(|(w, _)| w.name == j.name);
             let is_pivot = pivot_joints.iter().any(|p| p.name == j.name);
@@ -539,42 +601,21 @@ impl<'a> Builder<'a> {
             return Err(self.joint_err(j, why));
         }
 
-        // Body of each link: walk up to the nearest pivot child or the root.
-        let body_root = |mut l: usize| -> usize {
-            loop {
-                match self.parent_joint[l] {
-                    None => return l,
-                    Some(j) if pivot_joints.iter().any(|p| p.name == u.joints[j].name) => return l,
-                    Some(j) => l = self.link_idx[u.joints[j].parent.as_str()],
-                }
-            }
-        };
-        // Pose of each link in its body frame.
-        let frame_in_body = |mut l: usize| -> Frame {
-            let mut f = Frame::IDENTITY;
-            let stop = body_root(l);
-            while l != stop {
-                let j = &u.joints[self.parent_joint[l].expect("non-root")];
-                f = Frame::from_origin(&j.origin).mul(&f);
-                l = self.link_idx[j.parent.as_str()];
-            }
-            f
-        };
-        let root = (0..u.links.len())
-            .find(|&k| self.parent_joint[k].is_none())
-            .expect("one root");
-        let mut body_links: Vec<usize> = vec![root];
-        for p in &pivot_joints {
-            body_links.push(self.link_idx[p.child.as_str()]);
-        }
-        let body_of = |l: usize| {
-            body_links
-                .iter()
-                .position(|&b| b == body_root(l))
-                .expect("body")
-        };
+        Ok(())
+    }
 
-        let mut bodies: Vec<BodyDesc> = body_links
+    /// The rigid bodies (the root and each pivot's child): their frames in
+    /// the root frame, mass properties and shapes; the links in
+    /// `wheel_links` (wheels and casters) carry no chassis collision.
+    fn bodies(
+        &self,
+        tree: &Tree,
+        pivot_joints: &[&super::urdf::Joint],
+        wheel_links: &[&str],
+    ) -> Result<Vec<BodyDesc>, UrdfError> {
+        let u = self.u;
+        let mut bodies: Vec<BodyDesc> = tree
+            .body_links
             .iter()
             .map(|&b| BodyDesc {
                 name: u.links[b].name.clone(),
@@ -588,17 +629,17 @@ impl<'a> Builder<'a> {
             .collect();
         // Body frames in the root frame.
         for (k, p) in pivot_joints.iter().enumerate() {
-            let parent_body = body_of(self.link_idx[p.parent.as_str()]);
-            let pf =
-                frame_in_body(self.link_idx[p.parent.as_str()]).mul(&Frame::from_origin(&p.origin));
+            let parent_body = tree.body_of(self.link_idx[p.parent.as_str()]);
+            let pf = tree
+                .frame_in_body(self.link_idx[p.parent.as_str()])
+                .mul(&Frame::from_origin(&p.origin));
             bodies[k + 1].frame = bodies[parent_body].frame.mul(&pf);
         }
         // Mass properties: accumulate first moments, then inertia about the body CoM.
         let mut parts: Vec<Vec<(f64, DVec3, DMat3)>> = vec![Vec::new(); bodies.len()];
-        let wheel_links: Vec<&str> = wheel_joints.iter().map(|(j, _)| j.child.as_str()).collect();
         for (k, l) in u.links.iter().enumerate() {
-            let b = body_of(k);
-            let f = frame_in_body(k);
+            let b = tree.body_of(k);
+            let f = tree.frame_in_body(k);
             if let Some(i) = &l.inertial {
                 let fi = f.mul(&Frame::from_origin(&i.origin));
                 let [ixx, ixy, ixz, iyy, iyz, izz] = i.inertia;
@@ -610,8 +651,7 @@ impl<'a> Builder<'a> {
                 let r = DMat3::from_quat(fi.rot);
                 parts[b].push((i.mass, fi.pos, r * local * r.transpose()));
             }
-            let is_wheel =
-                wheel_links.contains(&l.name.as_str()) || caster_links.contains(&l.name.as_str());
+            let is_wheel = wheel_links.contains(&l.name.as_str());
             for s in &l.collisions {
                 if !is_wheel {
                     if let Geometry::Mesh { path, .. } = &s.geometry {
@@ -637,7 +677,7 @@ impl<'a> Builder<'a> {
             if m <= 0.0 {
                 return Err(UrdfError {
                     file: u.file.clone(),
-                    line: u.links[body_links[b]].line,
+                    line: u.links[tree.body_links[b]].line,
                     element: format!("link '{}'", bodies[b].name),
                     message: "this rigid body has no mass: give its links an <inertial> with positive mass".into(),
                 });
@@ -651,131 +691,129 @@ impl<'a> Builder<'a> {
             bodies[b].inertia = inertia;
         }
 
-        let mut wheels = Vec::new();
-        for (j, driven) in &wheel_joints {
-            let l = self.link_idx[j.child.as_str()];
-            let link = &u.links[l];
-            let f = frame_in_body(l);
-            let axis = (f.rot * DVec3::from_array(j.axis)).normalize();
-            // Spin is measured about the axle direction that points to the
-            // robot's left, so positive spin and torque drive forward on both sides.
-            let axis = if axis.y < 0.0 { -axis } else { axis };
-            let cyl = link.collisions.iter().find_map(|s| match s.geometry {
-                Geometry::Cylinder { radius, length } => Some((s, radius, length)),
-                _ => None,
-            });
-            let Some((shape, radius, width)) = cyl else {
-                let why = if link
-                    .collisions
-                    .iter()
-                    .any(|s| matches!(s.geometry, Geometry::Mesh { .. }))
-                {
-                    "its collision is only a mesh; terrasim's tyre contact needs a <cylinder radius length> collision"
-                } else {
-                    "it has no <cylinder> collision giving its radius and width"
-                };
-                return Err(UrdfError {
-                    file: u.file.clone(),
-                    line: link.line,
-                    element: format!("link '{}'", link.name),
-                    message: format!("wheel of joint '{}': {why}", j.name),
-                });
+        Ok(bodies)
+    }
+
+    /// The wheel of joint `j`: its centre and axle (pointing left) in its
+    /// body, radius and width from its cylinder, spin inertia about the axle.
+    fn wheel(
+        &self,
+        tree: &Tree,
+        j: &super::urdf::Joint,
+        driven: bool,
+    ) -> Result<WheelDesc, UrdfError> {
+        let u = self.u;
+        let l = self.link_idx[j.child.as_str()];
+        let link = &u.links[l];
+        let f = tree.frame_in_body(l);
+        let axis = (f.rot * DVec3::from_array(j.axis)).normalize();
+        // Spin is measured about the axle direction that points to the
+        // robot's left, so positive spin and torque drive forward on both sides.
+        let axis = if axis.y < 0.0 { -axis } else { axis };
+        let cyl = link.collisions.iter().find_map(|s| match s.geometry {
+            Geometry::Cylinder { radius, length } => Some((s, radius, length)),
+            _ => None,
+        });
+        let Some((shape, radius, width)) = cyl else {
+            let why = if link
+                .collisions
+                .iter()
+                .any(|s| matches!(s.geometry, Geometry::Mesh { .. }))
+            {
+                "its collision is only a mesh; terrasim's tyre contact needs a <cylinder radius length> collision"
+            } else {
+                "it has no <cylinder> collision giving its radius and width"
             };
-            let cyl_axis = f.rot * Frame::from_origin(&shape.origin).rot * DVec3::Z;
-            if cyl_axis.dot(axis).abs() < 0.999 {
-                return Err(self.joint_err(
-                    j,
-                    format!(
-                        "the wheel cylinder of link '{}' is not aligned with the joint axis",
-                        link.name
-                    ),
-                ));
-            }
-            let Some(inr) = &link.inertial else {
-                return Err(UrdfError {
-                    file: u.file.clone(),
-                    line: link.line,
-                    element: format!("link '{}'", link.name),
-                    message: "a wheel needs an <inertial> (its spin inertia about the axle)".into(),
-                });
-            };
-            let [ixx, ixy, ixz, iyy, iyz, izz] = inr.inertia;
-            let li = DMat3::from_cols(
-                DVec3::new(ixx, ixy, ixz),
-                DVec3::new(ixy, iyy, iyz),
-                DVec3::new(ixz, iyz, izz),
-            );
-            let a_local = Frame::from_origin(&inr.origin).rot.inverse() * DVec3::from_array(j.axis);
-            let spin_inertia = a_local.dot(li * a_local);
-            wheels.push(WheelDesc {
-                joint: j.name.clone(),
-                link: link.name.clone(),
-                body: body_of(l),
-                centre: f.pos,
-                axis,
-                radius,
-                width,
-                spin_inertia,
-                driven: *driven,
+            return Err(UrdfError {
+                file: u.file.clone(),
+                line: link.line,
+                element: format!("link '{}'", link.name),
+                message: format!("wheel of joint '{}': {why}", j.name),
             });
+        };
+        let cyl_axis = f.rot * Frame::from_origin(&shape.origin).rot * DVec3::Z;
+        if cyl_axis.dot(axis).abs() < 0.999 {
+            return Err(self.joint_err(
+                j,
+                format!(
+                    "the wheel cylinder of link '{}' is not aligned with the joint axis",
+                    link.name
+                ),
+            ));
         }
-
-        let mut caster_descs = Vec::new();
-        for e in &casters {
-            let ln = e.attrs.get("link").ok_or_else(|| {
-                self.ext
-                    .err(e.line, "terrasim > caster", "missing attribute `link`")
-            })?;
-            let &l = self.link_idx.get(ln.as_str()).ok_or_else(|| {
-                self.ext.err(
-                    e.line,
-                    "terrasim > caster",
-                    format!("names link '{ln}', which does not exist"),
-                )
-            })?;
-            let link = &u.links[l];
-            let sphere = link.collisions.iter().find_map(|s| match s.geometry {
-                Geometry::Sphere(r) => Some((s, r)),
-                _ => None,
+        let Some(inr) = &link.inertial else {
+            return Err(UrdfError {
+                file: u.file.clone(),
+                line: link.line,
+                element: format!("link '{}'", link.name),
+                message: "a wheel needs an <inertial> (its spin inertia about the axle)".into(),
             });
-            let Some((s, radius)) = sphere else {
-                return Err(UrdfError {
-                    file: u.file.clone(),
-                    line: link.line,
-                    element: format!("link '{}'", link.name),
-                    message: "a caster needs a <sphere> collision".into(),
-                });
-            };
-            let f = frame_in_body(l).mul(&Frame::from_origin(&s.origin));
-            caster_descs.push(CasterDesc {
-                link: link.name.clone(),
-                body: body_of(l),
-                centre: f.pos,
-                radius,
-                rolling_resistance: self.ext.num(
-                    e,
-                    "rolling_resistance",
-                    non_negative,
-                    "a coefficient >= 0",
-                )?,
+        };
+        let [ixx, ixy, ixz, iyy, iyz, izz] = inr.inertia;
+        let li = DMat3::from_cols(
+            DVec3::new(ixx, ixy, ixz),
+            DVec3::new(ixy, iyy, iyz),
+            DVec3::new(ixz, iyz, izz),
+        );
+        let a_local = Frame::from_origin(&inr.origin).rot.inverse() * DVec3::from_array(j.axis);
+        let spin_inertia = a_local.dot(li * a_local);
+        Ok(WheelDesc {
+            joint: j.name.clone(),
+            link: link.name.clone(),
+            body: tree.body_of(l),
+            centre: f.pos,
+            axis,
+            radius,
+            width,
+            spin_inertia,
+            driven,
+        })
+    }
+
+    /// The caster of extension element `e`: its link's sphere, in its body.
+    fn caster(&self, tree: &Tree, e: &ExtElement) -> Result<CasterDesc, UrdfError> {
+        let u = self.u;
+        let ln = e.attrs.get("link").ok_or_else(|| {
+            self.ext
+                .err(e.line, "terrasim > caster", "missing attribute `link`")
+        })?;
+        let &l = self.link_idx.get(ln.as_str()).ok_or_else(|| {
+            self.ext.err(
+                e.line,
+                "terrasim > caster",
+                format!("names link '{ln}', which does not exist"),
+            )
+        })?;
+        let link = &u.links[l];
+        let sphere = link.collisions.iter().find_map(|s| match s.geometry {
+            Geometry::Sphere(r) => Some((s, r)),
+            _ => None,
+        });
+        let Some((s, radius)) = sphere else {
+            return Err(UrdfError {
+                file: u.file.clone(),
+                line: link.line,
+                element: format!("link '{}'", link.name),
+                message: "a caster needs a <sphere> collision".into(),
             });
-        }
+        };
+        let f = tree.frame_in_body(l).mul(&Frame::from_origin(&s.origin));
+        Ok(CasterDesc {
+            link: link.name.clone(),
+            body: tree.body_of(l),
+            centre: f.pos,
+            radius,
+            rolling_resistance: self.ext.num(
+                e,
+                "rolling_resistance",
+                non_negative,
+                "a coefficient >= 0",
+            )?,
+        })
+    }
 
-        let pivots = pivot_joints
-            .iter()
-            .enumerate()
-            .map(|(k, p)| PivotDesc {
-                name: p.name.clone(),
-                parent: body_of(self.link_idx[p.parent.as_str()]),
-                child: k + 1,
-                frame: frame_in_body(self.link_idx[p.parent.as_str()])
-                    .mul(&Frame::from_origin(&p.origin)),
-                axis: DVec3::from_array(p.axis),
-                limits: p.limits.expect("checked"),
-                damping: p.damping,
-            })
-            .collect();
-
+    /// The tyre data of the extension's `<tyre>` element.
+    fn tyre(&self) -> Result<TyreData, UrdfError> {
         let t = self.ext.one("tyre")?;
         let slices = self.ext.num(
             t,
@@ -783,7 +821,7 @@ impl<'a> Builder<'a> {
             |v| (1.0..=9.0).contains(&v) && v.fract() == 0.0,
             "an integer 1..=9",
         )? as usize;
-        let tyre = TyreData {
+        Ok(TyreData {
             radial_stiffness: self.ext.num(
                 t,
                 "radial_stiffness",
@@ -833,10 +871,14 @@ impl<'a> Builder<'a> {
                 .ext
                 .num(t, "rolling_speed", positive, "a speed > 0 in m/s")?,
             slices,
-        };
+        })
+    }
+
+    /// The drivetrain data of the extension's `<motor>` and `<drive>` elements.
+    fn drive(&self) -> Result<DriveData, UrdfError> {
         let m = self.ext.one("motor")?;
         let d = self.ext.one("drive")?;
-        let drive = DriveData {
+        Ok(DriveData {
             stall_torque: self
                 .ext
                 .num(m, "stall_torque", positive, "a torque > 0 in N m")?,
@@ -858,17 +900,68 @@ impl<'a> Builder<'a> {
                 non_negative,
                 "a damping >= 0 in N m s/rad",
             )?,
-        };
-        Ok(RobotDesc {
-            file: u.file.clone(),
-            name: u.name.clone(),
-            bodies,
-            pivots,
-            wheels,
-            casters: caster_descs,
-            tyre,
-            drive,
         })
+    }
+}
+
+/// The robot's rigid bodies over its link tree: a body is the root link or
+/// a pivot's child with every link fixed to it below.
+struct Tree<'t> {
+    u: &'t Urdf,
+    link_idx: &'t HashMap<&'t str, usize>,
+    parent_joint: &'t [Option<usize>],
+    pivots: Vec<&'t str>,
+    /// The root link of each body: the tree's root, then each pivot's child.
+    body_links: Vec<usize>,
+}
+
+impl<'t> Tree<'t> {
+    fn new(b: &'t Builder<'t>, pivot_joints: &[&'t super::urdf::Joint]) -> Self {
+        let root = (0..b.u.links.len())
+            .find(|&k| b.parent_joint[k].is_none())
+            .expect("one root");
+        let mut body_links = vec![root];
+        for p in pivot_joints {
+            body_links.push(b.link_idx[p.child.as_str()]);
+        }
+        Self {
+            u: b.u,
+            link_idx: &b.link_idx,
+            parent_joint: &b.parent_joint,
+            pivots: pivot_joints.iter().map(|p| p.name.as_str()).collect(),
+            body_links,
+        }
+    }
+
+    /// The root link of link `l`'s body: walk up to the nearest pivot child or the root.
+    fn body_root(&self, mut l: usize) -> usize {
+        loop {
+            match self.parent_joint[l] {
+                None => return l,
+                Some(j) if self.pivots.contains(&self.u.joints[j].name.as_str()) => return l,
+                Some(j) => l = self.link_idx[self.u.joints[j].parent.as_str()],
+            }
+        }
+    }
+
+    /// Pose of link `l` in its body's frame.
+    fn frame_in_body(&self, mut l: usize) -> Frame {
+        let mut f = Frame::IDENTITY;
+        let stop = self.body_root(l);
+        while l != stop {
+            let j = &self.u.joints[self.parent_joint[l].expect("non-root")];
+            f = Frame::from_origin(&j.origin).mul(&f);
+            l = self.link_idx[j.parent.as_str()];
+        }
+        f
+    }
+
+    /// Index of link `l`'s body.
+    fn body_of(&self, l: usize) -> usize {
+        self.body_links
+            .iter()
+            .position(|&b| b == self.body_root(l))
+            .expect("body")
     }
 }
 
