@@ -13,10 +13,10 @@ pub const GRAVITY: f64 = 9.81;
 
 // The models: pure maths on f64 (terrain also builds its rapier
 // heightfield from the same grid).
-pub mod contact;
 pub mod control;
 pub mod drive;
 pub mod estimate;
+pub mod force;
 pub mod geom;
 pub mod sensors;
 pub mod terrain;

@@ -10,54 +10,17 @@ use rapier3d::prelude::*;
 use super::command::Drive;
 use super::estimation::RobotEstimator;
 use super::hooks::{Role, tag};
-use crate::contact::{self, ContactPatch, RadialTyre, WheelPose};
-use crate::drive::{DriveCommand, Motor, Spin};
+use crate::drive::{DriveCommand, Motor};
+use crate::force::wheel::{self, WheelParams};
+use crate::force::{RadialTyre, WheelPose, caster};
+pub use crate::force::{WheelOutput, WheelSim};
 use crate::robot::urdf::Geometry;
 use crate::robot::{Frame, RobotDesc};
 use crate::terrain::Terrain;
 use crate::tyre::slip::SlipParams;
-use crate::tyre::{SlipState, TyreContact, TyreModel};
+use crate::tyre::{TyreContact, TyreModel};
 
 pub use crate::GRAVITY;
-
-/// What one wheel did in the last tick.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WheelOutput {
-    /// Slip ratio (-).
-    pub slip: f64,
-    /// Slip angle, rad.
-    pub slip_angle: f64,
-    /// Longitudinal force, N.
-    pub fx: f64,
-    /// Lateral force, N.
-    pub fy: f64,
-    /// Normal load, N.
-    pub fz: f64,
-    /// Soil sinkage, m (0 on hard ground).
-    pub sinkage: f64,
-    /// Motor torque, N m.
-    pub torque: f64,
-    /// Torque the ground puts against the spin (tyre or soil, plus rolling
-    /// resistance), N m.
-    pub resistive_torque: f64,
-    /// Spin rate, rad/s.
-    pub omega: f64,
-    /// Surface index under the wheel.
-    pub surface: u16,
-    /// Contact point, world, m.
-    pub point: [f64; 3],
-}
-
-/// A wheel's simulation state.
-#[derive(Clone, Debug, Default)]
-pub struct WheelSim {
-    /// Spin.
-    pub spin: Spin,
-    /// Slip lag.
-    pub slip: SlipState,
-    /// Last tick's output.
-    pub out: WheelOutput,
-}
 
 /// A robot instance.
 #[derive(Debug)]
@@ -338,7 +301,9 @@ impl RobotSim {
     }
 
     /// Compute and apply every wheel and caster force of this tick, advance
-    /// wheel spins and slip states.
+    /// wheel spins and slip states: rapier's body states are read into
+    /// plain poses, the force element ([`crate::force`]) computes, and its
+    /// forces and torques are written back.
     pub fn apply_forces(
         &mut self,
         bodies: &mut RigidBodySet,
@@ -351,52 +316,32 @@ impl RobotSim {
             rb.reset_forces(false);
             rb.reset_torques(false);
         }
-        let tyre = self.desc.tyre;
-        let b_visc = self.desc.drive.viscous_damping;
         for (k, wd) in self.desc.wheels.iter().enumerate() {
             let h = self.bodies[wd.body];
             let rb = &bodies[h];
             let pose = rb.position();
             let rot = pose.rotation.as_dquat();
             let centre = d(pose.translation) + rot * wd.centre;
-            let axis = rot * wd.axis;
             let com = d(rb.center_of_mass());
             let omega_b = d(rb.angvel());
             let wp = WheelPose {
                 centre,
-                axis,
+                axis: rot * wd.axis,
                 velocity: d(rb.linvel()) + omega_b.cross(centre - com),
                 angular_velocity: omega_b,
             };
-            let cp: ContactPatch =
-                contact::patch(&terrain.grid, &terrain.surfaces, &wp, &self.radial[k]);
+            let params = WheelParams {
+                wheel: wd,
+                tyre: &self.desc.tyre,
+                radial: &self.radial[k],
+                slip: &self.slip_params,
+                motor: &self.motor,
+                viscous_damping: self.desc.drive.viscous_damping,
+                static_load: self.static_load,
+            };
             let cmd = self.held[k];
             let ws = &mut self.wheels[k];
-            let wr = ws.spin.omega * wd.radius;
-            ws.slip
-                .update(&self.slip_params, cp.v_long, cp.v_lat, wr, dt);
-            let model = &self.models[cp.surface as usize];
-            // Direction of travel from the mean of hub and rim speed: +-1 once
-            // rolling, fading to 0 at rest over the rolling speed.
-            let travel = (0.5 * (cp.v_long + wr) / tyre.rolling_speed).tanh();
-            let mut input = TyreContact {
-                slip: ws.slip.slip,
-                slip_angle: ws.slip.slip_angle(),
-                normal_load: 0.0,
-                sinkage: 0.0,
-                speed: cp.v_long,
-                radius: wd.radius,
-                width: wd.width,
-                travel,
-            };
-            // On soil the penetration splits into tyre deflection and sinkage;
-            // the tyre spring then carries k (d - z) = W_soil(z).
-            input.sinkage =
-                model.sinkage(cp.penetration, tyre.radial_stiffness, input.travel_slip());
-            let normal_load = (cp.normal_load - tyre.radial_stiffness * input.sinkage).max(0.0);
-            input.normal_load = normal_load;
-            let sinkage = input.sinkage;
-            let mut tf = model.forces(&input);
+            let out = wheel::step(ws, &params, &wp, com, terrain, &self.models, cmd, dt);
             // Soil: the compaction resistance, through the hub hold (an
             // implicit Coulomb resistance on the hub's travel).
             if let Some(&jh) = self.hubs.get(k)
@@ -404,118 +349,27 @@ impl RobotSim {
             {
                 j.data
                     .set_local_frame2(Pose::from_parts(f(centre), rot.as_quat()))
-                    .set_motor_max_force(JointAxis::LinX, tf.compaction as f32);
+                    .set_motor_max_force(JointAxis::LinX, out.compaction as f32);
             }
-            // Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
-            // relaxation spring), load-scaled and faded out by `low_speed`.
-            let speed = cp.v_long.abs().max(wr.abs());
-            if speed < tyre.low_speed && normal_load > 0.0 {
-                let fade = 0.5 * (1.0 + (PI * speed / tyre.low_speed).cos());
-                let c = tyre.low_speed_damping * fade * normal_load / self.static_load;
-                let dfx = c * self.slip_params.sigma_long * ws.slip.slip_rate;
-                tf.fx += dfx;
-                tf.fy -= c * self.slip_params.sigma_lat * ws.slip.tan_alpha_rate;
-                tf.resistive_torque += dfx * wd.radius;
-            }
-            // Resistance to rolling, a Coulomb torque on the spin (static at
-            // rest, so a robot holds on a grade below it): the tyre's own
-            // hysteresis, on soil too (it flexes under the same load).
-            let rolling = tyre.rolling_resistance * normal_load * wd.radius;
-            let step = ws.spin.step(
-                cmd,
-                &self.motor,
-                wd.spin_inertia,
-                b_visc,
-                tf.resistive_torque,
-                rolling,
-                dt,
-            );
-            let resistive_torque = tf.resistive_torque + step.rolling_torque;
-            self.energy += (step.torque * ws.spin.omega).max(0.0) * dt;
-            self.work += step.torque * ws.spin.omega * dt;
-            let force = cp.forward * tf.fx + cp.lateral * tf.fy + cp.normal * normal_load;
-            // Ground force at the contact point, minus its moment about the
-            // axle (that moment is the wheel's resistive torque), plus the
-            // motor's and the drivetrain damper's reaction on the carrier.
-            let arm = cp.point - centre;
-            let axial = axis * axis.dot(arm.cross(force));
-            let torque =
-                (cp.point - com).cross(force) - axial - axis * (step.torque - step.damping_torque);
+            self.energy += out.power.max(0.0) * dt;
+            self.work += out.power * dt;
             let rb = &mut bodies[h];
-            rb.add_force(f(force), false);
-            rb.add_torque(f(torque), false);
-            ws.out = WheelOutput {
-                slip: ws.slip.slip,
-                slip_angle: ws.slip.slip_angle(),
-                fx: tf.fx,
-                fy: tf.fy,
-                fz: normal_load,
-                sinkage,
-                torque: step.torque,
-                resistive_torque,
-                omega: ws.spin.omega,
-                surface: cp.surface,
-                point: cp.point.to_array(),
-            };
+            rb.add_force(f(out.force), false);
+            rb.add_torque(f(out.torque), false);
         }
         for (k, c) in self.desc.casters.iter().enumerate() {
-            let h = self.bodies[c.body];
-            let rb = &bodies[h];
+            let rb = &bodies[self.bodies[c.body]];
             let pose = rb.position();
             let centre = d(pose.translation) + pose.rotation.as_dquat() * c.centre;
-            let (hgt, gx, gy) = terrain.grid.height_and_gradient(centre.x, centre.y);
-            let n = DVec3::new(-gx, -gy, 1.0).normalize();
-            let depth = c.radius - (centre.z - hgt) * n.z;
             let com = d(rb.center_of_mass());
             let v = d(rb.linvel()) + d(rb.angvel()).cross(centre - com);
-            // On soil the ball sinks as a wheel does (the tyre spring and the
-            // soil in series) and bulldozes: its compaction resistance at
-            // zero slip (a swivelling ball rolls free) adds to its rolling
-            // resistance.
-            let soil = self.caster_models[k]
-                [terrain.surfaces.surface_at(centre.x, centre.y) as usize]
-                .as_ref();
-            let sinkage = match soil {
-                Some(m) if depth > 0.0 => m.sinkage(depth, tyre.radial_stiffness, 0.0),
-                _ => 0.0,
-            };
-            let load = if depth > 0.0 {
-                (tyre.radial_stiffness * (depth - sinkage) - tyre.radial_damping * v.dot(n))
-                    .max(0.0)
-            } else {
-                0.0
-            };
-            let compaction = match soil {
-                Some(m) if load > 0.0 => {
-                    m.forces(&TyreContact {
-                        normal_load: load,
-                        sinkage,
-                        radius: c.radius,
-                        ..Default::default()
-                    })
-                    .compaction
-                }
-                _ => 0.0,
-            };
-            self.caster_loads[k] = load;
-            self.caster_sinkage[k] = sinkage;
-            let vt = v - n * v.dot(n);
-            let vs = vt.length();
-            // A freely swivelling ball: its resistance opposes the ground
-            // velocity, smoothed below the rolling speed (the driven wheels
-            // hold the robot at rest).
-            let drag = if vs > 1e-9 {
-                -vt / vs
-                    * ((c.rolling_resistance * load + compaction)
-                        * (vs / tyre.rolling_speed).tanh())
-            } else {
-                DVec3::ZERO
-            };
-            let force = n * load + drag;
-            let p = centre - n * c.radius;
-            let rb = &mut bodies[h];
-            rb.add_force(f(force), false);
-            rb.add_torque(f((p - com).cross(force)), false);
+            let model = &self.caster_models[k];
+            let out = caster::step(c, &self.desc.tyre, centre, v, com, terrain, model);
+            self.caster_loads[k] = out.load;
+            self.caster_sinkage[k] = out.sinkage;
+            let rb = &mut bodies[self.bodies[c.body]];
+            rb.add_force(f(out.force), false);
+            rb.add_torque(f(out.torque), false);
         }
         if self.desc.drive.yaw_damping > 0.0 {
             let rb = &mut bodies[self.bodies[0]];

@@ -1,0 +1,179 @@
+//! One wheel's step: contact patch, slip states, the ground law (tyre or
+//! soil), the low-speed tyre damper, rolling resistance and the drivetrain;
+//! out come the wheel's output, the force and torque on its carrier, and the
+//! compaction resistance the hub hold is to apply (on soil).
+
+use std::f64::consts::PI;
+
+use rapier3d::glamx::DVec3;
+
+use super::contact::{self, RadialTyre, WheelPose};
+use crate::drive::{DriveCommand, Motor, Spin};
+use crate::robot::{TyreData, WheelDesc};
+use crate::terrain::Terrain;
+use crate::tyre::slip::SlipParams;
+use crate::tyre::{SlipState, TyreContact, TyreModel};
+
+/// What one wheel did in the last tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelOutput {
+    /// Slip ratio (-).
+    pub slip: f64,
+    /// Slip angle, rad.
+    pub slip_angle: f64,
+    /// Longitudinal force, N.
+    pub fx: f64,
+    /// Lateral force, N.
+    pub fy: f64,
+    /// Normal load, N.
+    pub fz: f64,
+    /// Soil sinkage, m (0 on hard ground).
+    pub sinkage: f64,
+    /// Motor torque, N m.
+    pub torque: f64,
+    /// Torque the ground puts against the spin (tyre or soil, plus rolling
+    /// resistance), N m.
+    pub resistive_torque: f64,
+    /// Spin rate, rad/s.
+    pub omega: f64,
+    /// Surface index under the wheel.
+    pub surface: u16,
+    /// Contact point, world, m.
+    pub point: [f64; 3],
+}
+
+/// A wheel's simulation state.
+#[derive(Clone, Debug, Default)]
+pub struct WheelSim {
+    /// Spin.
+    pub spin: Spin,
+    /// Slip lag.
+    pub slip: SlipState,
+    /// Last tick's output.
+    pub out: WheelOutput,
+}
+
+/// What a wheel is made of: its description, tyre, drivetrain and the
+/// robot's load scale.
+#[derive(Clone, Copy, Debug)]
+pub struct WheelParams<'a> {
+    /// The wheel (radius, width, spin inertia).
+    pub wheel: &'a WheelDesc,
+    /// The robot's tyre data.
+    pub tyre: &'a TyreData,
+    /// The tyre's radial spring and damper for the contact.
+    pub radial: &'a RadialTyre,
+    /// Slip relaxation.
+    pub slip: &'a SlipParams,
+    /// The motor.
+    pub motor: &'a Motor,
+    /// Drivetrain viscous damping, N m s/rad.
+    pub viscous_damping: f64,
+    /// Static load per ground contact (the damper's load scale), N.
+    pub static_load: f64,
+}
+
+/// The result of one wheel step, world frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WheelStep {
+    /// Force on the carrier body at its centre of mass, N.
+    pub force: DVec3,
+    /// Torque on the carrier body about its centre of mass, N m.
+    pub torque: DVec3,
+    /// The soil's compaction resistance for the hub hold, N (0 on hard ground).
+    pub compaction: f64,
+    /// Motor power (torque x spin after the step), W.
+    pub power: f64,
+}
+
+/// Advance wheel `state` by `dt` (s) under motor command `cmd`: `pose` is
+/// its carrier at the wheel, `com` the carrier's centre of mass (m), `model`
+/// the ground law per surface index. Updates the spin, the slip states and
+/// `state.out`.
+#[allow(clippy::too_many_arguments)]
+pub fn step(
+    state: &mut WheelSim,
+    p: &WheelParams,
+    pose: &WheelPose,
+    com: DVec3,
+    terrain: &Terrain,
+    models: &[std::sync::Arc<dyn TyreModel>],
+    cmd: DriveCommand,
+    dt: f64,
+) -> WheelStep {
+    let (wd, tyre) = (p.wheel, p.tyre);
+    let cp = contact::patch(&terrain.grid, &terrain.surfaces, pose, p.radial);
+    let wr = state.spin.omega * wd.radius;
+    state.slip.update(p.slip, cp.v_long, cp.v_lat, wr, dt);
+    let model = &models[cp.surface as usize];
+    // Direction of travel from the mean of hub and rim speed: +-1 once
+    // rolling, fading to 0 at rest over the rolling speed.
+    let travel = (0.5 * (cp.v_long + wr) / tyre.rolling_speed).tanh();
+    let mut input = TyreContact {
+        slip: state.slip.slip,
+        slip_angle: state.slip.slip_angle(),
+        normal_load: 0.0,
+        sinkage: 0.0,
+        speed: cp.v_long,
+        radius: wd.radius,
+        width: wd.width,
+        travel,
+    };
+    // On soil the penetration splits into tyre deflection and sinkage;
+    // the tyre spring then carries k (d - z) = W_soil(z).
+    input.sinkage = model.sinkage(cp.penetration, tyre.radial_stiffness, input.travel_slip());
+    let normal_load = (cp.normal_load - tyre.radial_stiffness * input.sinkage).max(0.0);
+    input.normal_load = normal_load;
+    let mut tf = model.forces(&input);
+    // Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
+    // relaxation spring), load-scaled and faded out by `low_speed`.
+    let speed = cp.v_long.abs().max(wr.abs());
+    if speed < tyre.low_speed && normal_load > 0.0 {
+        let fade = 0.5 * (1.0 + (PI * speed / tyre.low_speed).cos());
+        let c = tyre.low_speed_damping * fade * normal_load / p.static_load;
+        let dfx = c * p.slip.sigma_long * state.slip.slip_rate;
+        tf.fx += dfx;
+        tf.fy -= c * p.slip.sigma_lat * state.slip.tan_alpha_rate;
+        tf.resistive_torque += dfx * wd.radius;
+    }
+    // Resistance to rolling, a Coulomb torque on the spin (static at
+    // rest, so a robot holds on a grade below it): the tyre's own
+    // hysteresis, on soil too (it flexes under the same load).
+    let rolling = tyre.rolling_resistance * normal_load * wd.radius;
+    let spin = state.spin.step(
+        cmd,
+        p.motor,
+        wd.spin_inertia,
+        p.viscous_damping,
+        tf.resistive_torque,
+        rolling,
+        dt,
+    );
+    let force = cp.forward * tf.fx + cp.lateral * tf.fy + cp.normal * normal_load;
+    // Ground force at the contact point, minus its moment about the
+    // axle (that moment is the wheel's resistive torque), plus the
+    // motor's and the drivetrain damper's reaction on the carrier.
+    let arm = cp.point - pose.centre;
+    let axis = pose.axis;
+    let axial = axis * axis.dot(arm.cross(force));
+    let torque = (cp.point - com).cross(force) - axial - axis * (spin.torque - spin.damping_torque);
+    state.out = WheelOutput {
+        slip: state.slip.slip,
+        slip_angle: state.slip.slip_angle(),
+        fx: tf.fx,
+        fy: tf.fy,
+        fz: normal_load,
+        sinkage: input.sinkage,
+        torque: spin.torque,
+        resistive_torque: tf.resistive_torque + spin.rolling_torque,
+        omega: state.spin.omega,
+        surface: cp.surface,
+        point: cp.point.to_array(),
+    };
+    WheelStep {
+        force,
+        torque,
+        compaction: tf.compaction,
+        power: spin.torque * state.spin.omega,
+    }
+}
