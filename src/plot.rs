@@ -389,7 +389,7 @@ pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<Path
     let mut out = Vec::new();
     for r in h.robots.iter().filter(|r| !r.estimate.is_empty()) {
         let t = &h.t[h.t.len() - r.estimate.len()..];
-        let pair = |name: &str, f: &dyn Fn(&crate::sim::PlanarSample) -> f64| -> Vec<Curve> {
+        let pair = |name: &str, f: &dyn Fn(&crate::estimate::PlanarSample) -> f64| -> Vec<Curve> {
             vec![
                 (
                     format!("{name} true"),

@@ -7,6 +7,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rapier3d::glamx::{DMat3, DVec3};
 use serde::Deserialize;
 
 use crate::GRAVITY as G;
@@ -117,13 +118,13 @@ pub struct Truth {
     /// Time, s.
     pub time: f64,
     /// Root body centre-of-mass position, m.
-    pub position: [f64; 3],
-    /// Root body orientation as a rotation matrix (body -> world), rows.
-    pub rotation: [[f64; 3]; 3],
+    pub position: DVec3,
+    /// Root body orientation as a rotation matrix (body -> world).
+    pub rotation: DMat3,
     /// Root body centre-of-mass velocity, m/s.
-    pub velocity: [f64; 3],
+    pub velocity: DVec3,
     /// Root body angular velocity, rad/s.
-    pub angular_velocity: [f64; 3],
+    pub angular_velocity: DVec3,
     /// Wheel spin rates, rad/s (every wheel, URDF order).
     pub wheel_speed: Vec<f64>,
 }
@@ -174,20 +175,10 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-fn mat_t_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|j| m[0][j] * v[0] + m[1][j] * v[1] + m[2][j] * v[2])
-}
-
-fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+/// A world vector in body axes: R^T v, each component a column of R
+/// dotted with v.
+fn to_body(r: &DMat3, v: DVec3) -> DVec3 {
+    DVec3::new(r.x_axis.dot(v), r.y_axis.dot(v), r.z_axis.dot(v))
 }
 
 impl Sensors {
@@ -244,7 +235,7 @@ impl Sensors {
         }
         let rng = &mut self.rng;
         let mut noisy = |v: f64, c: &Channel, bias: f64| v + bias + c.variance.sqrt() * normal(rng);
-        let omega_b = mat_t_vec(&t.rotation, t.angular_velocity);
+        let omega_b = to_body(&t.rotation, t.angular_velocity);
         let yaw_rate = noisy(omega_b[2], &s.yaw_rate, self.bias[0]);
         let wheel_speed = t
             .wheel_speed
@@ -255,18 +246,17 @@ impl Sensors {
         // Specific force at the mount: a_cm + alpha x r + w x (w x r) - g.
         let (a, alpha) = match &self.last {
             Some(l) if dt > 0.0 => (
-                [0, 1, 2].map(|i| (t.velocity[i] - l.velocity[i]) / dt),
-                [0, 1, 2].map(|i| (t.angular_velocity[i] - l.angular_velocity[i]) / dt),
+                (t.velocity - l.velocity) / dt,
+                (t.angular_velocity - l.angular_velocity) / dt,
             ),
-            _ => ([0.0; 3], [0.0; 3]),
+            _ => (DVec3::ZERO, DVec3::ZERO),
         };
-        let r = mat_vec(&t.rotation, s.accel_mount);
+        let r = t.rotation * DVec3::from_array(s.accel_mount);
         let w = t.angular_velocity;
-        let lever = cross(alpha, r);
-        let centripetal = cross(w, cross(w, r));
-        let f_world =
-            [0, 1, 2].map(|i| a[i] + lever[i] + centripetal[i] + if i == 2 { G } else { 0.0 });
-        let f_body = mat_t_vec(&t.rotation, f_world);
+        let lever = alpha.cross(r);
+        let centripetal = w.cross(w.cross(r));
+        let f_world = a + lever + centripetal + DVec3::new(0.0, 0.0, G);
+        let f_body = to_body(&t.rotation, f_world);
         let accel = [
             noisy(f_body[0], &s.accel, self.bias[1 + nw]),
             noisy(f_body[1], &s.accel, self.bias[2 + nw]),
@@ -277,7 +267,7 @@ impl Sensors {
         // course follow from it (noise `ground_speed` per axis, the bias
         // along the true direction of motion).
         let gps = self.samples.is_multiple_of(per_fix).then(|| {
-            let (vx, vy) = (t.velocity[0], t.velocity[1]);
+            let (vx, vy) = (t.velocity.x, t.velocity.y);
             let sp = vx.hypot(vy);
             let (ux, uy) = if sp > 1e-9 {
                 (vx / sp, vy / sp)
@@ -293,8 +283,8 @@ impl Sensors {
             speed: gx.hypot(gy),
             course: gy.atan2(gx),
             position: [
-                noisy(t.position[0], &s.position, self.bias[4 + nw]),
-                noisy(t.position[1], &s.position, self.bias[5 + nw]),
+                noisy(t.position.x, &s.position, self.bias[4 + nw]),
+                noisy(t.position.y, &s.position, self.bias[5 + nw]),
             ],
         });
         self.samples += 1;
@@ -313,15 +303,15 @@ impl Sensors {
 mod tests {
     use super::*;
 
-    const I: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    const I: DMat3 = DMat3::IDENTITY;
 
     fn truth(k: u64, accel: f64) -> Truth {
         let t = k as f64 * 0.01;
         Truth {
             time: t,
             rotation: I,
-            velocity: [accel * t, 0.0, 0.0],
-            angular_velocity: [0.0, 0.0, 0.3],
+            velocity: DVec3::new(accel * t, 0.0, 0.0),
+            angular_velocity: DVec3::new(0.0, 0.0, 0.3),
             wheel_speed: vec![10.0; 4],
             ..Default::default()
         }
@@ -403,7 +393,7 @@ mod tests {
         let th = 10f64.to_radians();
         let (c, s) = (th.cos(), th.sin());
         // Pitch nose up: body x = (cos, 0, sin) in the world.
-        let rot = [[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]];
+        let rot = DMat3::from_cols(DVec3::new(c, 0.0, s), DVec3::Y, DVec3::new(-s, 0.0, c));
         let spec = SensorSpec {
             accel: Channel::white(0.0),
             accel_mount: [0.0, 0.5, 0.0],
@@ -425,7 +415,7 @@ mod tests {
         let level = |k: u64| Truth {
             time: k as f64 * 0.01,
             rotation: I,
-            angular_velocity: [0.0, 0.0, 2.0],
+            angular_velocity: DVec3::new(0.0, 0.0, 2.0),
             ..Default::default()
         };
         sen.measure(&level(0));

@@ -7,6 +7,7 @@
 pub mod characteristic;
 pub mod gain;
 pub mod model;
+pub mod robot;
 
 use std::path::{Path, PathBuf};
 
@@ -16,6 +17,7 @@ use serde::{Deserialize, Serialize};
 pub use characteristic::Characteristic;
 pub use gain::{FilterModel, GainResult, Noise};
 pub use model::{Formulation, Model, PlanarParams};
+pub use robot::{PlanarSample, RobotEstimator};
 
 use crate::sensors::Measurement;
 

@@ -37,7 +37,7 @@ pub struct RobotHistory {
     /// Wheels.
     pub wheels: Vec<WheelHistory>,
     /// With an estimator: (truth, estimate) of the filtered quantities per sample.
-    pub estimate: Vec<(crate::sim::PlanarSample, crate::sim::PlanarSample)>,
+    pub estimate: Vec<(crate::estimate::PlanarSample, crate::estimate::PlanarSample)>,
 }
 
 /// All robots' series on a shared time base.

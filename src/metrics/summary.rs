@@ -83,7 +83,10 @@ pub struct EstimationSummary {
 
 impl EstimationSummary {
     /// Scores of a robot's recorded (truth, estimate) pairs.
-    pub fn of(name: &str, pairs: &[(crate::sim::PlanarSample, crate::sim::PlanarSample)]) -> Self {
+    pub fn of(
+        name: &str,
+        pairs: &[(crate::estimate::PlanarSample, crate::estimate::PlanarSample)],
+    ) -> Self {
         let moving: Vec<_> = pairs.iter().filter(|(t, _)| t.u.hypot(t.v) > 0.5).collect();
         let rms = |v: Vec<f64>| {
             if v.is_empty() {
@@ -92,7 +95,7 @@ impl EstimationSummary {
                 (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
             }
         };
-        let per_wheel = |f: &dyn Fn(&crate::sim::PlanarSample) -> &Vec<f64>| {
+        let per_wheel = |f: &dyn Fn(&crate::estimate::PlanarSample) -> &Vec<f64>| {
             rms(moving
                 .iter()
                 .flat_map(|(t, e)| {

@@ -4,7 +4,6 @@
 
 pub mod build;
 mod command;
-pub mod estimation;
 mod hooks;
 pub mod monitor;
 mod robot;
@@ -21,11 +20,11 @@ pub use hooks::{ContactFilter, Role};
 pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
 
 use crate::control::{Controller, Observation};
+pub use crate::estimate::robot::{PlanarSample, RobotEstimator};
 use crate::robot::UrdfError;
 use crate::sensors::Truth;
 use crate::terrain::{Terrain, TerrainError};
 use crate::tyre::{Soil, SurfaceLibraryError, TyreModel};
-pub use estimation::{PlanarSample, RobotEstimator};
 pub use monitor::{Monitor, Warning};
 pub use stability::StableStep;
 
@@ -136,10 +135,10 @@ impl World {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
         Truth {
             time: self.time(),
-            position: robot::d(rb.center_of_mass()).to_array(),
-            rotation: estimation::rotation_rows(rb.rotation().as_dquat()),
-            velocity: robot::d(rb.linvel()).to_array(),
-            angular_velocity: robot::d(rb.angvel()).to_array(),
+            position: robot::d(rb.center_of_mass()),
+            rotation: rapier3d::glamx::DMat3::from_quat(rb.rotation().as_dquat()),
+            velocity: robot::d(rb.linvel()),
+            angular_velocity: robot::d(rb.angvel()),
             wheel_speed: self.robots[k].wheels.iter().map(|w| w.spin.omega).collect(),
         }
     }

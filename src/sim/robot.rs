@@ -8,9 +8,9 @@ use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
 use super::command::Drive;
-use super::estimation::RobotEstimator;
 use super::hooks::{Role, tag};
 use crate::drive::{DriveCommand, Motor};
+use crate::estimate::RobotEstimator;
 use crate::force::wheel::{self, WheelParams};
 use crate::force::{RadialTyre, WheelPose, caster};
 pub use crate::force::{WheelOutput, WheelSim};

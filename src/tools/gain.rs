@@ -7,12 +7,12 @@ use std::path::PathBuf;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::estimate::robot::planar_params;
 use crate::estimate::{Formulation, GainFile, Model, Noise, gain, measurement_vector};
 use crate::run::RunError;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sensors::Sensors;
 use crate::sim::World;
-use crate::sim::estimation::planar_params;
 
 /// Process-noise densities per state for a model and an `[estimator]` table:
 /// q_motion on u, v, r and every spin; on the forces q_force (q_torque for
@@ -84,7 +84,7 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
             let truth = world.truth(0);
             let m = sensors.measure(&truth);
             // Calibration signs the GPS speed with the true heading.
-            let heading = crate::sim::estimation::heading(&truth);
+            let heading = crate::estimate::robot::heading(&truth);
             let t: Vec<f64> = wheels
                 .iter()
                 .map(|&k| world.robots[0].wheels[k].out.torque)
@@ -96,7 +96,7 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
     let n = model.n();
     let x0 = data.first().map_or_else(
         || DVector::zeros(n),
-        |(_, z)| crate::sim::estimation::initial_state(&model, z),
+        |(_, z)| crate::estimate::robot::initial_state(&model, z),
     );
     let [p_motion, p_force] = e.initial_variance;
     let p0 = DMatrix::from_fn(n, n, |i, j| {

@@ -7,7 +7,7 @@ use crate::robot::RobotDesc;
 use crate::scenario::{EstimatorSpec, Scenario};
 use crate::sensors::Sensors;
 
-use super::super::estimation::{RobotEstimator, planar_params};
+use crate::estimate::robot::{RobotEstimator, planar_params};
 
 /// The filter model of `desc` and its gain file (read and checked against
 /// the model, the sensor rate and the GPS rate).

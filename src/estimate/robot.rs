@@ -1,12 +1,11 @@
-//! Sensors and the EKBF attached to a robot in the world: true state ->
+//! Sensors and the EKBF attached to one robot: true state ->
 //! seeded sensor models -> constant-gain filter, at the sensor rate; plus
 //! the dead reckoning (GPS-corrected) that gives a controller fed with
 //! estimates its position and heading.
 
 use nalgebra::{DMatrix, DVector};
-use rapier3d::glamx::DQuat;
 
-use crate::estimate::{Characteristic, Ekbf, Formulation, Model, PlanarParams, measurement_vector};
+use super::{Characteristic, Ekbf, Formulation, Model, PlanarParams, measurement_vector};
 use crate::robot::RobotDesc;
 use crate::sensors::{Measurement, Sensors, Truth};
 
@@ -88,7 +87,7 @@ impl RobotEstimator {
                 let x0 = initial_state(&self.model, &z);
                 self.pose = (
                     m.gps
-                        .map_or([truth.position[0], truth.position[1]], |g| g.position),
+                        .map_or([truth.position.x, truth.position.y], |g| g.position),
                     yaw,
                 );
                 self.filter = Some(Ekbf::new(
@@ -230,12 +229,5 @@ pub fn initial_state(model: &Model, z: &DVector<f64>) -> DVector<f64> {
 /// Heading (yaw about world z) of a truth sample's orientation.
 pub fn heading(t: &Truth) -> f64 {
     // Body x in the world is the first column of the rotation.
-    t.rotation[1][0].atan2(t.rotation[0][0])
-}
-
-/// The sensors' view of a root body: rotation matrix rows from a quaternion.
-pub fn rotation_rows(q: DQuat) -> [[f64; 3]; 3] {
-    let m = rapier3d::glamx::DMat3::from_quat(q);
-    // glam matrices are column-major: rows[i][j] = m.col(j)[i].
-    [0, 1, 2].map(|i| [0, 1, 2].map(|j| m.col(j)[i]))
+    t.rotation.x_axis.y.atan2(t.rotation.x_axis.x)
 }
