@@ -17,7 +17,8 @@
   0.023379 + chassis offset 0.001021) = 0.04555 kg m^2; its ixx, iyy are the
   box values of a 7.5 kg 0.50 x 0.44 x 0.10 m box scaled by the same factor
   (mass concentrated towards the middle, as the battery is).
-  tests/robot_model.rs checks mass, CoM and yaw inertia of the loaded model.
+  tests/urdf_errors.rs (shipped_robots_match_the_paper) checks mass, CoM and
+  yaw inertia of the loaded model.
 
   Frames: base_link on the axle line at mid wheelbase, x forward, y left, z up
   (REP-103); wheel joints turn about +y (positive spin drives forward).
@@ -148,8 +149,8 @@
   <!-- Robot data URDF cannot hold, read by terrasim (other tools ignore it).
        tyre: 6" x 3" hard rubber with foam insert. radial_stiffness 30 kN/m
          (0.8 mm static deflection at 24.5 N), radial_damping 300 N s/m
-         (damping ratio ~0.55 on a 2.5 kg corner; DESIGN.md measured that the
-         damper is essential), relaxation lengths 2 cm (~1/4 of the radius,
+         (damping ratio ~0.55 on a 2.5 kg corner; without it the stiff
+         radial spring rings at 1 ms steps, as measured on the first plant), relaxation lengths 2 cm (~1/4 of the radius,
          the usual order for solid tyres), rolling resistance 0.015 (hard
          rubber on a hard floor; a Coulomb torque on the spin, static at
          rest, on any ground), low-speed damping of the tyre deflection

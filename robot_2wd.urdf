@@ -3,7 +3,7 @@
   terrasim 2WD variant of the Ray et al. prototype: two driven front wheels
   and a rear ball caster (hard rubber) instead of the 4WD rear unit. The
   paper does not say which end carries the caster; the 4WD unit mounts at the
-  back, so we take a rear caster (NOTES.md).
+  back, so we take a rear caster (docs/PAPER.md).
 
   Totals: mass 10 kg, yaw inertia 0.24 kg m^2 about the CoM, track 0.44 m,
   front axle to caster 0.35 m, wheels as in robot.urdf.

@@ -165,7 +165,7 @@ mod tests {
 
     #[test]
     fn envelope_passes_the_papers_points() {
-        // NOTES.md: 0.27 N m at 1275 rpm; >= 1.75 N m at low speed; > 11 m/s possible.
+        // The paper (docs/PAPER.md): 0.27 N m at 1275 rpm; >= 1.75 N m at low speed; > 11 m/s possible.
         let w = 1275.0 * std::f64::consts::TAU / 60.0;
         assert!((M.range(w).1 - 0.27).abs() < 0.005);
         assert!(M.range(0.0).1 >= 1.75);
@@ -229,7 +229,9 @@ mod tests {
 
     #[test]
     fn speed_loop_is_stable_for_a_stiff_gain_at_1ms() {
-        // kv = 10 with Iw = 0.005 is at the edge of explicit stability (DESIGN.md).
+        // kv = 10 with Iw = 0.005 at dt = 1 ms is at the edge of explicit
+        // stability (kv dt / Iw = 2, forward Euler needs < 2): the spin is
+        // integrated implicitly for this reason.
         let mut s = Spin::default();
         let cmd = DriveCommand::Speed {
             target: 10.0,

@@ -3,7 +3,8 @@
 //! terrain and tyre models produce the wheel forces.
 //!
 //! Conventions: SI units, world z-up (x east, y north), body frame REP-103
-//! (x forward, y left, z up). See `DESIGN.md` of the project for the data flow.
+//! (x forward, y left, z up). `docs/ARCHITECTURE.md` gives the data flow, the module map and the
+//! conventions.
 
 #![warn(missing_docs)]
 

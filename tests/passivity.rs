@@ -1,7 +1,7 @@
 //! Passivity, direction of travel, symmetry and holding over every ground:
 //! every surface of `terrain/surfaces.toml` and every soil of
-//! `terrain/soils.toml` that carries the robot (DESIGN.md, "Physical
-//! invariants"). References are analytic: rest is rest, energy never exceeds
+//! `terrain/soils.toml` that carries the robot (docs/ARCHITECTURE.md §6,
+//! "Physical invariants"). References are analytic: rest is rest, energy never exceeds
 //! what went in, forward and reverse are mirror images, and on a grade the
 //! robot holds below its resistance limit and rolls away above it.
 

@@ -347,7 +347,7 @@ fn cached_tables_equal_freshly_built_ones() {
 }
 
 /// Picks one force of a wheel result.
-type Quantity = dyn Fn(&terrasim::tyre::WheelSoil) -> f64;
+type Quantity = dyn Fn(&terrasim::tyre::SoilForces) -> f64;
 
 #[test]
 fn force_tables_match_direct_integration_within_half_a_percent_of_peak() {

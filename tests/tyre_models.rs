@@ -236,7 +236,7 @@ fn mf_fx(m: &dyn TyreModel, fz: f64, slip: f64, travel: f64) -> f64 {
 #[test]
 fn magic_formula_sees_sae_slip_and_is_odd_in_it() {
     // terrasim slip s -> SAE kappa: driving s / (1 - s), braking s
-    // (DESIGN.md). The published curve at 4 kN: mu_x(10 %) = 1.0586
+    // (docs/ARCHITECTURE.md §4). The published curve at 4 kN: mu_x(10 %) = 1.0586
     // (the BNP 1987 set's value there), reached at s = 0.1 / 1.1 driving and at
     // s = -0.1 braking, with opposite signs.
     let lib = library();

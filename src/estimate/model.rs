@@ -236,7 +236,7 @@ impl Model {
         (a, hm)
     }
 
-    /// Slip ratio (DESIGN.md convention (w R - u_k) / max(|w R|, |u_k|)) and
+    /// Slip ratio (docs/ARCHITECTURE.md §4 convention (w R - u_k) / max(|w R|, |u_k|)) and
     /// slip angle of each wheel from the state's u, v, r and spins. Both
     /// speeds are estimates with noise of a few cm/s: near standstill the
     /// ratio is noise over noise, which is why the controller may not enter

@@ -5,7 +5,7 @@
 //!
 //! A wheel is not a rapier body: its mass and inertia are lumped into the
 //! body that carries it, and terrasim integrates its spin itself (see
-//! `sim::wheel`). That keeps an axle exactly aligned, lets the wheel-speed
+//! `force::wheel` and `drive::Spin`). That keeps an axle exactly aligned, lets the wheel-speed
 //! loop be implicit, and costs rapier two bodies per 4WD robot instead of six.
 
 use std::collections::HashMap;

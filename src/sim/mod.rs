@@ -17,7 +17,7 @@ use rapier3d::prelude::*;
 pub use build::{Compiled, Disturbance, RobotPlan, compile};
 pub use command::Drive;
 pub use hooks::{ContactFilter, Role};
-pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, d as to_f64};
+pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, to_f32, to_f64};
 
 use crate::control::{Controller, Observation};
 pub use crate::estimate::robot::{PlanarSample, RobotEstimator};
@@ -135,10 +135,10 @@ impl World {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
         Truth {
             time: self.time(),
-            position: robot::d(rb.center_of_mass()),
+            position: robot::to_f64(rb.center_of_mass()),
             rotation: rapier3d::glamx::DMat3::from_quat(rb.rotation().as_dquat()),
-            velocity: robot::d(rb.linvel()),
-            angular_velocity: robot::d(rb.angvel()),
+            velocity: robot::to_f64(rb.linvel()),
+            angular_velocity: robot::to_f64(rb.angvel()),
             wheel_speed: self.robots[k].wheels.iter().map(|w| w.spin.omega).collect(),
         }
     }
@@ -147,7 +147,7 @@ impl World {
     /// on it reads without noise), rad/s.
     pub fn yaw_rate(&self, k: usize) -> f64 {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
-        robot::d(rb.angvel()).dot(rb.rotation().as_dquat() * DVec3::Z)
+        robot::to_f64(rb.angvel()).dot(rb.rotation().as_dquat() * DVec3::Z)
     }
 
     /// The true values of what robot `k`'s filter estimates (None without a filter).
@@ -339,8 +339,8 @@ impl World {
                 if (d.on..d.off).contains(&self.tick) {
                     let rb = &mut self.physics.bodies[self.robots[d.robot].bodies[d.body]];
                     let w = rb.rotation().as_dquat() * d.torque;
-                    rb.add_torque(robot::f(w), false);
-                    let work = w.dot(robot::d(rb.angvel())) * h;
+                    rb.add_torque(robot::to_f32(w), false);
+                    let work = w.dot(robot::to_f64(rb.angvel())) * h;
                     self.robots[d.robot].disturbance_work += work;
                 }
             }
@@ -366,7 +366,7 @@ impl World {
         for (k, r) in self.robots.iter().enumerate() {
             for &h in &r.bodies {
                 let rb = &self.physics.bodies[h];
-                let p = robot::d(rb.translation());
+                let p = robot::to_f64(rb.translation());
                 let v = rb.linvel();
                 // A body more than a metre below the ground under it has
                 // fallen through (the contact is never that deep).
@@ -401,7 +401,7 @@ impl World {
                 continue;
             }
             let (energy, kinetic) = r.mechanical_energy(&self.physics.bodies);
-            let p = robot::d(self.physics.bodies[r.bodies[0]].translation());
+            let p = robot::to_f64(self.physics.bodies[r.bodies[0]].translation());
             let reading = monitor::Reading {
                 energy,
                 kinetic,
@@ -426,7 +426,7 @@ impl World {
     /// Root body pose of robot `k`: (position m, orientation).
     pub fn root_pose(&self, k: usize) -> (DVec3, DQuat) {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
-        (robot::d(rb.translation()), rb.rotation().as_dquat())
+        (robot::to_f64(rb.translation()), rb.rotation().as_dquat())
     }
 
     /// Whole-robot CoM velocity of robot `k`, m/s.
@@ -438,7 +438,7 @@ impl World {
         for (&h, b) in r.bodies.iter().zip(&r.desc.bodies) {
             let rb = &self.physics.bodies[h];
             // rapier's linvel is the velocity of the body's centre of mass.
-            p += robot::d(rb.linvel()) * b.mass;
+            p += robot::to_f64(rb.linvel()) * b.mass;
             m += b.mass;
         }
         p / m
@@ -452,6 +452,6 @@ impl World {
     /// Pose of body `b` of robot `k` in the world.
     pub fn body_pose(&self, k: usize, b: usize) -> (DVec3, DQuat) {
         let rb = &self.physics.bodies[self.robots[k].bodies[b]];
-        (robot::d(rb.translation()), rb.rotation().as_dquat())
+        (robot::to_f64(rb.translation()), rb.rotation().as_dquat())
     }
 }

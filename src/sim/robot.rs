@@ -76,17 +76,17 @@ pub struct RobotSim {
 const HUB_HOLD_DAMPING: f32 = 1e6;
 
 /// Convert glam f32 to f64.
-pub fn d(v: Vector) -> DVec3 {
+pub fn to_f64(v: Vector) -> DVec3 {
     v.as_dvec3()
 }
 
 /// Convert glam f64 to f32.
-pub fn f(v: DVec3) -> Vector {
+pub fn to_f32(v: DVec3) -> Vector {
     v.as_vec3()
 }
 
 fn pose_of(fr: &Frame) -> Pose {
-    Pose::from_parts(f(fr.pos), fr.rot.as_quat())
+    Pose::from_parts(to_f32(fr.pos), fr.rot.as_quat())
 }
 
 fn collider_for(g: &Geometry) -> Option<ColliderBuilder> {
@@ -140,8 +140,11 @@ impl RobotSim {
         let mut bodies = Vec::new();
         for b in &desc.bodies {
             let fr = root.mul(&b.frame);
-            let mp =
-                MassProperties::with_inertia_matrix(f(b.com), b.mass as f32, b.inertia.as_mat3());
+            let mp = MassProperties::with_inertia_matrix(
+                to_f32(b.com),
+                b.mass as f32,
+                b.inertia.as_mat3(),
+            );
             let rb = RigidBodyBuilder::dynamic()
                 .pose(pose_of(&fr))
                 .additional_mass_properties(mp)
@@ -181,7 +184,7 @@ impl RobotSim {
         }
         for c in &desc.casters {
             let cb = ColliderBuilder::ball(c.radius as f32)
-                .translation(f(c.centre))
+                .translation(to_f32(c.centre))
                 .density(0.0)
                 .friction(0.5)
                 .user_data(tag(Role::Wheel, index))
@@ -196,7 +199,7 @@ impl RobotSim {
                 .motor_model(MotorModel::ForceBased)
                 .build();
             j.data.set_local_frame1(Pose::from_parts(
-                f(p.frame.pos),
+                to_f32(p.frame.pos),
                 (p.frame.rot * arc).as_quat(),
             ));
             j.data
@@ -214,7 +217,7 @@ impl RobotSim {
                 .map(|w| {
                     let rot = DQuat::from_rotation_arc(DVec3::Y, w.axis);
                     let j = GenericJointBuilder::new(JointAxesMask::empty())
-                        .local_frame1(Pose::from_parts(f(w.centre), rot.as_quat()))
+                        .local_frame1(Pose::from_parts(to_f32(w.centre), rot.as_quat()))
                         .motor_model(JointAxis::LinX, MotorModel::ForceBased)
                         .motor_velocity(JointAxis::LinX, 0.0, HUB_HOLD_DAMPING)
                         .motor_max_force(JointAxis::LinX, 0.0)
@@ -321,13 +324,13 @@ impl RobotSim {
             let rb = &bodies[h];
             let pose = rb.position();
             let rot = pose.rotation.as_dquat();
-            let centre = d(pose.translation) + rot * wd.centre;
-            let com = d(rb.center_of_mass());
-            let omega_b = d(rb.angvel());
+            let centre = to_f64(pose.translation) + rot * wd.centre;
+            let com = to_f64(rb.center_of_mass());
+            let omega_b = to_f64(rb.angvel());
             let wp = WheelPose {
                 centre,
                 axis: rot * wd.axis,
-                velocity: d(rb.linvel()) + omega_b.cross(centre - com),
+                velocity: to_f64(rb.linvel()) + omega_b.cross(centre - com),
                 angular_velocity: omega_b,
             };
             let params = WheelParams {
@@ -348,34 +351,34 @@ impl RobotSim {
                 && let Some(j) = joints.get_mut(jh, false)
             {
                 j.data
-                    .set_local_frame2(Pose::from_parts(f(centre), rot.as_quat()))
+                    .set_local_frame2(Pose::from_parts(to_f32(centre), rot.as_quat()))
                     .set_motor_max_force(JointAxis::LinX, out.compaction as f32);
             }
             self.energy += out.power.max(0.0) * dt;
             self.work += out.power * dt;
             let rb = &mut bodies[h];
-            rb.add_force(f(out.force), false);
-            rb.add_torque(f(out.torque), false);
+            rb.add_force(to_f32(out.force), false);
+            rb.add_torque(to_f32(out.torque), false);
         }
         for (k, c) in self.desc.casters.iter().enumerate() {
             let rb = &bodies[self.bodies[c.body]];
             let pose = rb.position();
-            let centre = d(pose.translation) + pose.rotation.as_dquat() * c.centre;
-            let com = d(rb.center_of_mass());
-            let v = d(rb.linvel()) + d(rb.angvel()).cross(centre - com);
+            let centre = to_f64(pose.translation) + pose.rotation.as_dquat() * c.centre;
+            let com = to_f64(rb.center_of_mass());
+            let v = to_f64(rb.linvel()) + to_f64(rb.angvel()).cross(centre - com);
             let model = &self.caster_models[k];
             let out = caster::step(c, &self.desc.tyre, centre, v, com, terrain, model);
             self.caster_loads[k] = out.load;
             self.caster_sinkage[k] = out.sinkage;
             let rb = &mut bodies[self.bodies[c.body]];
-            rb.add_force(f(out.force), false);
-            rb.add_torque(f(out.torque), false);
+            rb.add_force(to_f32(out.force), false);
+            rb.add_torque(to_f32(out.torque), false);
         }
         if self.desc.drive.yaw_damping > 0.0 {
             let rb = &mut bodies[self.bodies[0]];
             let z = rb.position().rotation.as_dquat() * DVec3::Z;
-            let r = d(rb.angvel()).dot(z);
-            rb.add_torque(f(-z * self.desc.drive.yaw_damping * r), false);
+            let r = to_f64(rb.angvel()).dot(z);
+            rb.add_torque(to_f32(-z * self.desc.drive.yaw_damping * r), false);
         }
     }
 

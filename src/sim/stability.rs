@@ -12,7 +12,8 @@
 //!   the relaxation length (I w'' = -R^2 C N / sigma w);
 //! - the low-speed damping of the tyre deflection, on the spin and on the body.
 //!
-//! The soil's series spring is never stiffer than the tyre (DESIGN.md); the
+//! The soil's series spring is never stiffer than the tyre (the series split:
+//! the sinkage is the soil's own, so the contact is the softer of the two); the
 //! slip states are exact exponentials; rolling resistance, the speed loop,
 //! the hub hold and the pivot limits are implicit. A damped oscillator
 //! x'' + 2 z w x' + w^2 x = 0 under explicit Euler is stable for

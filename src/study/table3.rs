@@ -1,6 +1,6 @@
 //! `terrasim table3`: runs the Fig. 9/10 scenarios (three robots, high and
 //! low adhesion, slip control off and on) and sets their metrics beside the
-//! paper's Table III as decoded in `../shared/paper/NOTES.md`.
+//! paper's Table III as decoded in `docs/PAPER.md`.
 
 use std::path::{Path, PathBuf};
 
@@ -63,8 +63,8 @@ pub const PAPER: [(&str, &str, [Option<f64>; 6]); 4] = [
     ),
 ];
 
-/// NOTES.md's caveat, printed with the table.
-pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded in NOTES.md from a scrambled OCR (the most plausible reading, not a certain one); treat them as targets of magnitude. \"fails\": the robots never arrive; \"-\": an empty cell.";
+/// The caveat of `docs/PAPER.md`, printed with the table.
+pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded in docs/PAPER.md from a scrambled OCR (the most plausible reading, not a certain one); treat them as targets of magnitude. \"fails\": the robots never arrive; \"-\": an empty cell.";
 
 /// One row of our table: adhesion, robot, role, and the metrics with slip control off and on.
 #[derive(Clone, Debug)]

@@ -4,7 +4,7 @@
 ///
 /// Sample `(i, j)` (row i, column j) is the height at
 /// x = x0 + j dx, y = y0 + i dy: rows advance along +y, columns along +x
-/// (the layout of `../shared/peer-bench/terrain_256.f32`).
+/// (the layout of `terrain/terrain_256.f32`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeightGrid {
     /// Number of rows (samples along y), >= 2.

@@ -12,7 +12,7 @@ use super::error::TerrainError;
 #[serde(rename_all = "snake_case")]
 pub enum HeightFormat {
     /// Raw little-endian f32 heights in metres, row-major, row 0 at the lowest y
-    /// (the layout of `../shared/peer-bench/terrain_256.f32`).
+    /// (the layout of `terrain/terrain_256.f32`).
     RawF32,
     /// Grey PNG (8 or 16 bit), north up: image row 0 is the highest y; grey
     /// levels map linearly onto `height_range`.

@@ -1,5 +1,5 @@
 //! The speed benchmark of the plant issue, on the peer benchmark's robot,
-//! terrain and start poses (`../shared/peer-bench/params.py`), so figures
+//! terrain and start poses (the peer benchmark's `params.py`; `terrain/terrain_256.f32` is its terrain), so figures
 //! compare directly with MuJoCo's and PyBullet's: every driven wheel tracks
 //! 10 rad/s with the torque capped at 0.5 N m, dt = 1 ms, 20 s simulated,
 //! one thread.

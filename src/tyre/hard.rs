@@ -1,7 +1,7 @@
 //! Empirical hard-surface tyre laws normalised by load (adhesion coefficients).
 //!
 //! Both laws take slip in terrasim's convention and combine longitudinal and
-//! lateral slip into one resultant (terramechanics.md §3.3 / §3.4).
+//! lateral slip into one resultant (the practical slip vector of Pacejka, Tire and Vehicle Dynamics, ch. 4).
 
 use super::{TyreContact, TyreForces, TyreModel};
 
@@ -66,7 +66,7 @@ impl TyreModel for Burckhardt {
 
 /// Pacejka Magic Formula with the Bakker-Nyborg-Pacejka (SAE 870421) passenger
 /// tyre coefficients, evaluated at the wheel's own load (the low-load form of
-/// terramechanics.md §3.3 item 1), scaled to other surfaces by the similarity
+/// Bakker, Nyborg and Pacejka 1987: the friction ratio scales D and divides B), scaled to other surfaces by the similarity
 /// method F(k) = l_mu F0(k / l_mu) (Bakker, Pacejka & Lidner 1989).
 ///
 /// Units at the boundary as published: Fz in kN, force in N, slip in %, slip angle in deg.
@@ -108,7 +108,7 @@ impl MfCurve {
 }
 
 impl MagicFormulaBnp {
-    /// The BNP 1987 coefficient set at reference friction (terramechanics.md §3.2).
+    /// The BNP 1987 coefficient set at reference friction (Bakker, Nyborg and Pacejka, SAE 870421, 1987).
     pub fn bnp1987(friction_ratio: f64) -> Self {
         Self {
             long: [-21.3, 1144.0, 49.6, 226.0, 0.069, -0.006, 0.056, 0.486],

@@ -13,13 +13,13 @@ pub mod soil_library;
 pub use hard::{Burckhardt, MagicFormulaBnp};
 pub use library::{SurfaceLibrary, SurfaceLibraryError};
 pub use slip::SlipState;
-pub use soil::{Soil, SoilWheel, WheelSoil, WongReece};
+pub use soil::{Soil, SoilForces, SoilWheel, WongReece};
 pub use soil_library::SoilLibrary;
 
 /// What a tyre model is told about one wheel's contact, in the contact frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TyreContact {
-    /// Slip ratio s = (wR - v) / max(|wR|, |v|), in [-2, 2] (DESIGN.md
+    /// Slip ratio s = (wR - v) / max(|wR|, |v|), in [-2, 2] (docs/ARCHITECTURE.md §4
     /// convention: |s| <= 1 while wR and v share a sign, up to 2 when the
     /// wheel spins against its travel).
     pub slip: f64,

@@ -1,6 +1,7 @@
 //! Wong-Reece rigid-wheel terramechanics (Bekker pressure-sinkage,
 //! Mohr-Coulomb strength, Janosi-Hanamoto shear), with Ishigami-style lateral
-//! shear: ../shared/reference/terramechanics.md §1.
+//! shear (Wong, Theory of Ground Vehicles, ch. 2 and 4; Ishigami et al. 2007;
+//! docs/ARCHITECTURE.md §7).
 //!
 //! Angles are measured from the downward vertical, positive towards the
 //! front; the contact runs from the exit angle theta2 = 0 to the entry angle
@@ -88,7 +89,7 @@ impl Gauss {
 
 /// Wong-Reece forces on one rigid wheel (default: no contact, all zero).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct WheelSoil {
+pub struct SoilForces {
     /// Normal load, N.
     pub load: f64,
     /// Drawbar pull (thrust minus compaction resistance), N.
@@ -180,10 +181,10 @@ impl WongReece {
 
     /// Forces at sinkage `z` (m), slip `slip` and slip angle `beta` (rad),
     /// with the production quadrature.
-    pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> WheelSoil {
+    pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> SoilForces {
         let theta1 = self.entry_angle(z);
         if theta1 <= 0.0 {
-            return WheelSoil::default();
+            return SoilForces::default();
         }
         let theta_m = self.theta_m(theta1, slip);
         let q = Self::q(slip);
@@ -214,7 +215,7 @@ impl WongReece {
             }
         }
         let (r, b) = (self.radius, self.width);
-        WheelSoil {
+        SoilForces {
             load: r * b * acc[0],
             drawbar_pull: r * b * acc[1],
             lateral: -r * b * acc[3],
@@ -260,8 +261,8 @@ impl WongReece {
 /// the lateral force over (sinkage, slip, slip angle) (the longitudinal
 /// integrals do not depend on the slip angle in this model). The load table
 /// also drives the series split of penetration into tyre deflection and soil
-/// sinkage (DESIGN.md: the contact is never stiffer than the tyre, and the
-/// sinkage is the soil's own).
+/// sinkage (the contact is never stiffer than the tyre, and the sinkage is
+/// the soil's own).
 ///
 /// Grids: sinkage through the entry angle, log-spaced in theta1 from
 /// acos(1 - 1e-6) to 60 deg (a sinkage of half the radius, beyond which a
@@ -506,9 +507,9 @@ impl SoilWheel {
     }
 
     /// Tabulated forces at sinkage `z` (m), slip and slip angle `beta` (rad).
-    pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> WheelSoil {
+    pub fn forces_at(&self, z: f64, slip: f64, beta: f64) -> SoilForces {
         if z <= 0.0 {
-            return WheelSoil::default();
+            return SoilForces::default();
         }
         let (iz, tz, is, ts, k) = self.locate(z, slip);
         let (ib, tb) = cell(&self.v, (beta.abs().min(B_MAX) / B_MAX).sqrt());
@@ -522,7 +523,7 @@ impl SoilWheel {
             )
         };
         let lat = plane(ib) + (plane(ib + 1) - plane(ib)) * tb;
-        WheelSoil {
+        SoilForces {
             load: Self::bilinear(&self.load, iz, tz, is, ts) * k,
             drawbar_pull: Self::bilinear(&self.dp, iz, tz, is, ts) * k,
             // Tabulated for |b|; the lateral force is odd in the slip angle.
@@ -540,11 +541,11 @@ impl SoilWheel {
 /// (so at rest only the odd part acts: zero at zero slip, a spring about
 /// it, never a push); the compaction resistance is returned apart, for the
 /// force element to apply against the hub's travel.
-fn travelling(c: &TyreContact, at: impl Fn(f64, f64, f64) -> WheelSoil) -> TyreForces {
+fn travelling(c: &TyreContact, at: impl Fn(f64, f64, f64) -> SoilForces) -> TyreForces {
     let s = c.slip.clamp(-1.0, 1.0);
     let fwd = at(c.sinkage, s, c.slip_angle);
     let mirror = at(c.sinkage, -s, c.slip_angle);
-    let thrust = |f: &WheelSoil| f.drawbar_pull + f.compaction;
+    let thrust = |f: &SoilForces| f.drawbar_pull + f.compaction;
     let travel = c.travel.clamp(-1.0, 1.0);
     let blend = |a: f64, b: f64| 0.5 * (a - b) + travel * 0.5 * (a + b);
     // Load, lateral force and compaction in the travel direction's frame
