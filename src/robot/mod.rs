@@ -2,6 +2,7 @@
 //! insertion into a rapier world.
 
 pub mod desc;
+mod from_urdf_rs;
 pub mod urdf;
 
 pub use desc::{BodyDesc, CasterDesc, DriveData, Frame, PivotDesc, RobotDesc, TyreData, WheelDesc};

@@ -464,19 +464,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         });
     }
 
-    let extension = child(root, "terrasim").map(|t| {
-        t.children()
-            .filter(|c| c.is_element())
-            .map(|c| ExtElement {
-                tag: c.tag_name().name().to_string(),
-                line: doc.text_pos_at(c.range().start).row,
-                attrs: c
-                    .attributes()
-                    .map(|a| (a.name().to_string(), a.value().to_string()))
-                    .collect(),
-            })
-            .collect()
-    });
+    let extension = child(root, "terrasim").map(|t| extension_elements(&doc, t));
 
     Ok(Urdf {
         file: path.to_path_buf(),
@@ -487,17 +475,51 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
     })
 }
 
+/// The child elements of a `<terrasim>` element.
+fn extension_elements(doc: &Document, t: Node) -> Vec<ExtElement> {
+    t.children()
+        .filter(|c| c.is_element())
+        .map(|c| ExtElement {
+            tag: c.tag_name().name().to_string(),
+            line: doc.text_pos_at(c.range().start).row,
+            attrs: c
+                .attributes()
+                .map(|a| (a.name().to_string(), a.value().to_string()))
+                .collect(),
+        })
+        .collect()
+}
+
+/// Parse a `<terrasim>...</terrasim>` element on its own (the extension of
+/// a robot given in code); `path` names it in errors, lines count in `text`.
+pub fn parse_extension(text: &str, path: &Path) -> Result<Vec<ExtElement>, UrdfError> {
+    let err = |line: u32, message: String| UrdfError {
+        file: path.to_path_buf(),
+        line,
+        element: "terrasim".into(),
+        message,
+    };
+    let doc = Document::parse(text).map_err(|e| err(e.pos().row, format!("malformed XML: {e}")))?;
+    let root = doc.root_element();
+    if !root.has_tag_name("terrasim") {
+        return Err(err(
+            doc.text_pos_at(root.range().start).row,
+            format!(
+                "expected a <terrasim> element, got <{}>",
+                root.tag_name().name()
+            ),
+        ));
+    }
+    Ok(extension_elements(&doc, root))
+}
+
 fn read_inertial(cx: &Ctx, i: Node, what: &str) -> Result<Inertial, UrdfError> {
     let w = format!("{what} > inertial");
     let origin = cx.origin(i, &w)?;
     let m = child(i, "mass").ok_or_else(|| cx.err(i, &w, "missing <mass value=...>"))?;
     let mass = cx.num(m, &format!("{w} > mass"), "value")?;
-    if mass <= 0.0 {
-        return Err(cx.err(
-            m,
-            format!("{w} > mass"),
-            format!("mass must be positive and finite, got {mass}"),
-        ));
+    if let Some(message) = mass_problem(mass) {
+        return Err(cx.err(m, format!("{w} > mass"), message));
     }
     let n = child(i, "inertia").ok_or_else(|| cx.err(i, &w, "missing <inertia ixx=... />"))?;
     let wi = format!("{w} > inertia");
@@ -508,29 +530,40 @@ fn read_inertial(cx: &Ctx, i: Node, what: &str) -> Result<Inertial, UrdfError> {
     {
         v[k] = cx.num(n, &wi, name)?;
     }
-    let (ixx, iyy, izz) = (v[0], v[3], v[5]);
-    if ixx <= 0.0 || iyy <= 0.0 || izz <= 0.0 {
-        return Err(cx.err(
-            n,
-            &wi,
-            format!("principal moments must be positive, got ixx={ixx} iyy={iyy} izz={izz}"),
-        ));
-    }
-    if ixx + iyy < izz * (1.0 - 1e-6)
-        || iyy + izz < ixx * (1.0 - 1e-6)
-        || ixx + izz < iyy * (1.0 - 1e-6)
-    {
-        return Err(cx.err(
-            n,
-            &wi,
-            format!("moments violate the triangle inequality: ixx={ixx} iyy={iyy} izz={izz}"),
-        ));
+    if let Some(message) = inertia_problem(&v) {
+        return Err(cx.err(n, &wi, message));
     }
     Ok(Inertial {
         origin,
         mass,
         inertia: v,
     })
+}
+
+/// What is wrong with a link's mass, if anything.
+pub(super) fn mass_problem(mass: f64) -> Option<String> {
+    (mass <= 0.0 || !mass.is_finite())
+        .then(|| format!("mass must be positive and finite, got {mass}"))
+}
+
+/// What is wrong with an inertia [ixx, ixy, ixz, iyy, iyz, izz], if anything:
+/// positive principal moments that satisfy the triangle inequality.
+pub(super) fn inertia_problem(v: &[f64; 6]) -> Option<String> {
+    let (ixx, iyy, izz) = (v[0], v[3], v[5]);
+    if ixx <= 0.0 || iyy <= 0.0 || izz <= 0.0 {
+        return Some(format!(
+            "principal moments must be positive, got ixx={ixx} iyy={iyy} izz={izz}"
+        ));
+    }
+    if ixx + iyy < izz * (1.0 - 1e-6)
+        || iyy + izz < ixx * (1.0 - 1e-6)
+        || ixx + izz < iyy * (1.0 - 1e-6)
+    {
+        return Some(format!(
+            "moments violate the triangle inequality: ixx={ixx} iyy={iyy} izz={izz}"
+        ));
+    }
+    None
 }
 
 fn read_shape(cx: &Ctx, s: Node, what: &str, file: &Path) -> Result<Shape, UrdfError> {
@@ -598,7 +631,7 @@ fn read_shape(cx: &Ctx, s: Node, what: &str, file: &Path) -> Result<Shape, UrdfE
 
 /// Resolve a mesh filename: relative to the URDF, `file://`, or
 /// `package://NAME/...` searched in ROS_PACKAGE_PATH and next to the URDF.
-fn resolve_mesh(name: &str, urdf: &Path) -> Result<PathBuf, String> {
+pub(super) fn resolve_mesh(name: &str, urdf: &Path) -> Result<PathBuf, String> {
     let dir = urdf.parent().unwrap_or(Path::new("."));
     if let Some(rest) = name.strip_prefix("package://") {
         let (pkg, sub) = rest.split_once('/').unwrap_or((rest, ""));
