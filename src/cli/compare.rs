@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use terrasim::scenario::Scenario;
 use terrasim::study::compare;
 
 /// Run one scenario once per robot variant and print the metrics side by side.
@@ -21,10 +20,7 @@ pub struct Args {
 impl Args {
     /// Run it.
     pub fn exec(self) -> anyhow::Result<()> {
-        let s = Scenario::load(&self.scenario)?;
-        let out = self
-            .out
-            .unwrap_or_else(|| PathBuf::from("out/compare").join(&s.name));
+        let (s, out) = super::scenario_and_out(&self.scenario, self.out, "out/compare")?;
         let v = compare::run(&s, &self.urdf, &out)?;
         out!("{}", compare::describe(&v));
         compare::plot(&v, &s.name, &out)?;

@@ -114,6 +114,18 @@ fn in_repo(file: &str) -> PathBuf {
     }
 }
 
+/// Load a scenario and pick its output folder: `out` if given, else
+/// `default_root/NAME`.
+fn scenario_and_out(
+    scenario: &Path,
+    out: Option<PathBuf>,
+    default_root: &str,
+) -> anyhow::Result<(terrasim::scenario::Scenario, PathBuf)> {
+    let s = terrasim::scenario::Scenario::load(scenario)?;
+    let out = out.unwrap_or_else(|| PathBuf::from(default_root).join(&s.name));
+    Ok((s, out))
+}
+
 /// The bundled robot's wheel (radius, width, m) and static contact load (N),
 /// read from robot.urdf: the wheel the curves, the rig and the soil bench
 /// are drawn for.

@@ -4,7 +4,6 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use terrasim::run::{self as runner, RunOptions};
-use terrasim::scenario::Scenario;
 
 /// Run a scenario and write run.mcap, summary.json (and timeseries.csv).
 #[derive(clap::Args)]
@@ -34,10 +33,7 @@ impl Args {
         let path = self
             .scenario
             .unwrap_or_else(|| super::in_repo("scenarios/straight_dry.toml"));
-        let s = Scenario::load(&path)?;
-        let out = self
-            .out
-            .unwrap_or_else(|| PathBuf::from("out").join(&s.name));
+        let (s, out) = super::scenario_and_out(&path, self.out, "out")?;
         let opts = RunOptions {
             out: out.clone(),
             seed: self.seed,

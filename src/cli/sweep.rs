@@ -3,7 +3,6 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use terrasim::scenario::Scenario;
 use terrasim::study::sweep::{self, SweepSpec};
 
 /// Run a formation scenario many times and score it.
@@ -28,10 +27,7 @@ pub struct Args {
 impl Args {
     /// Run it.
     pub fn exec(self) -> anyhow::Result<()> {
-        let s = Scenario::load(&self.scenario)?;
-        let out = self
-            .out
-            .unwrap_or_else(|| PathBuf::from("out/sweep").join(&s.name));
+        let (s, out) = super::scenario_and_out(&self.scenario, self.out, "out/sweep")?;
         let threads = self.threads.unwrap_or_else(|| {
             std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
         });
