@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 pub use characteristic::Characteristic;
 pub use gain::{FilterModel, GainResult, Noise};
 pub use model::{Formulation, Model, PlanarParams};
-pub use robot::{PlanarSample, RobotEstimator};
+pub use robot::{OdometrySpec, PlanarSample, RobotEstimator};
 
 use crate::sensors::Measurement;
 

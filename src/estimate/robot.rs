@@ -60,7 +60,7 @@ pub struct RobotEstimator {
     /// filter: a 1 m^2 fix against seconds of integrated speed error).
     pub gps_blend: f64,
     /// Odometry-aided forward speed, if on.
-    pub odometry: Option<crate::scenario::OdometrySpec>,
+    pub odometry: Option<OdometrySpec>,
 }
 
 impl RobotEstimator {
@@ -230,4 +230,18 @@ pub fn initial_state(model: &Model, z: &DVector<f64>) -> DVector<f64> {
 pub fn heading(t: &Truth) -> f64 {
     // Body x in the world is the first column of the rotation.
     t.rotation.x_axis.y.atan2(t.rotation.x_axis.x)
+}
+
+/// `[estimator].odometry`: while every driven wheel's torque is small, its
+/// tyre runs at a slip of a few per cent at most, so the wheels' mean rim
+/// speed is a reading of the forward speed u, far better than the 1 Hz GPS
+/// at walking pace. Each sample then pulls the filter's u towards it.
+#[derive(Clone, Copy, Debug, serde::Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OdometrySpec {
+    /// Largest wheel torque (magnitude, every driven wheel) at which the
+    /// wheels count as rolling, N m.
+    pub torque: f64,
+    /// Fraction of the gap (mean rim speed - u) closed per sample, in (0, 1].
+    pub gain: f64,
 }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 
 use super::DriveSpec;
+pub use crate::estimate::OdometrySpec;
 use crate::input::{Check, FieldError};
 
 /// The calibration maneuver a gain is computed on.
@@ -71,20 +72,6 @@ pub struct EstimatorSpec {
     /// Odometry-aided forward speed (absent: the paper's filter alone).
     #[serde(default)]
     pub odometry: Option<OdometrySpec>,
-}
-
-/// `[estimator].odometry`: while every driven wheel's torque is small, its
-/// tyre runs at a slip of a few per cent at most, so the wheels' mean rim
-/// speed is a reading of the forward speed u, far better than the 1 Hz GPS
-/// at walking pace. Each sample then pulls the filter's u towards it.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct OdometrySpec {
-    /// Largest wheel torque (magnitude, every driven wheel) at which the
-    /// wheels count as rolling, N m.
-    pub torque: f64,
-    /// Fraction of the gap (mean rim speed - u) closed per sample, in (0, 1].
-    pub gain: f64,
 }
 
 fn default_span() -> f64 {
