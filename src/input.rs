@@ -44,12 +44,67 @@ pub enum ReadError {
     },
 }
 
-/// Read a file as text; `what` says what it was meant to be in the error.
-pub fn read_text(path: &Path, what: &'static str) -> Result<String, ReadError> {
-    std::fs::read_to_string(path).map_err(|source| ReadError::Io {
+/// The most bytes a text input (scenario, library, URDF, gain file) may
+/// hold: far above any real one, far below what would hurt the machine.
+pub const TEXT_LIMIT: u64 = 64 << 20;
+
+impl ReadError {
+    /// What went wrong, without the file name (for errors that name the
+    /// file their own way).
+    pub fn reason(&self) -> String {
+        match self {
+            Self::Io { source, .. } => source.to_string(),
+            Self::Parse { message, .. } => message.clone(),
+        }
+    }
+}
+
+/// Read a regular file of at most `limit` bytes. A FIFO, a device
+/// (`/dev/zero`) or a folder is refused before it is opened, so a read
+/// never blocks and never runs on without end; `what` says what the file
+/// was meant to be in the error.
+pub fn read_bytes(path: &Path, what: &'static str, limit: u64) -> Result<Vec<u8>, ReadError> {
+    use std::io::Read;
+    let io = |source: std::io::Error| ReadError::Io {
         file: path.to_path_buf(),
         what,
         source,
+    };
+    let refuse = |m: String| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, m));
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(refuse(
+            "not a regular file (a folder, FIFO or device); expected a file".into(),
+        ));
+    }
+    if meta.len() > limit {
+        return Err(refuse(format!(
+            "{} bytes, more than the {limit} bytes a {what} may have",
+            meta.len()
+        )));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > limit {
+        return Err(refuse(format!(
+            "grew past the {limit} bytes a {what} may have while it was read"
+        )));
+    }
+    Ok(bytes)
+}
+
+/// Read a regular text file of at most [`TEXT_LIMIT`] bytes; `what` says
+/// what it was meant to be in the error.
+pub fn read_text(path: &Path, what: &'static str) -> Result<String, ReadError> {
+    let bytes = read_bytes(path, what, TEXT_LIMIT)?;
+    String::from_utf8(bytes).map_err(|e| ReadError::Io {
+        file: path.to_path_buf(),
+        what,
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()),
     })
 }
 

@@ -24,7 +24,8 @@ pub mod terrain;
 pub mod tyre;
 
 // The robot description (URDF) and the scenario (TOML): what to simulate,
-// read through one set of input checks.
+// read through one set of input checks within one memory budget.
+pub mod budget;
 pub mod input;
 pub mod robot;
 pub mod scenario;

@@ -72,12 +72,12 @@ pub struct GainFile {
 #[derive(Debug, thiserror::Error)]
 pub enum GainError {
     /// Missing or unreadable.
-    #[error("{file}: cannot read gain file: {source} (make it with `terrasim gain SCENARIO`)")]
+    #[error("{file}: cannot read gain file: {reason} (make it with `terrasim gain SCENARIO`)")]
     Io {
         /// File.
         file: PathBuf,
         /// Cause.
-        source: std::io::Error,
+        reason: String,
     },
     /// Not a gain file.
     #[error("{file}: not a gain file: {message}")]
@@ -105,9 +105,9 @@ impl GainFile {
     /// Read a gain file and check it fits `model` at step `dt` with a GPS
     /// fix every `gps_every` samples.
     pub fn load(path: &Path, model: &Model, dt: f64, gps_every: usize) -> Result<Self, GainError> {
-        let text = std::fs::read_to_string(path).map_err(|source| GainError::Io {
+        let text = crate::input::read_text(path, "gain file").map_err(|e| GainError::Io {
             file: path.to_path_buf(),
-            source,
+            reason: e.reason(),
         })?;
         let g: GainFile = serde_json::from_str(&text).map_err(|e| GainError::Parse {
             file: path.to_path_buf(),

@@ -269,8 +269,8 @@ pub fn read(path: &Path) -> Result<Urdf, UrdfError> {
         element: "robot".into(),
         message,
     };
-    let text =
-        std::fs::read_to_string(path).map_err(|e| file_err(format!("cannot read file: {e}")))?;
+    let text = crate::input::read_text(path, "URDF")
+        .map_err(|e| file_err(format!("cannot read file: {}", e.reason())))?;
     parse(&text, path)
 }
 

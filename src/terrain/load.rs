@@ -47,7 +47,23 @@ pub fn load(
     height_range: Option<[f64; 2]>,
     scenario: &Path,
 ) -> Result<HeightGrid, TerrainError> {
-    let bytes = std::fs::read(file).map_err(|e| read_err(file, e.to_string()))?;
+    // No heightmap needs more bytes than the memory budget holds.
+    let bytes = crate::input::read_bytes(file, "heightmap", crate::budget::limit())
+        .map_err(|e| read_err(file, e.reason()))?;
+    if let (HeightFormat::RawF32 | HeightFormat::Csv, Some(r)) = (format, height_range) {
+        return Err(content_err(
+            scenario,
+            "terrain.height_range",
+            format!(
+                "no height_range for a {} heightmap (its heights are in metres as they are), got {r:?}",
+                if format == HeightFormat::Csv {
+                    "csv"
+                } else {
+                    "raw_f32"
+                }
+            ),
+        ));
+    }
     let (rows, cols, heights) = match format {
         HeightFormat::RawF32 => {
             let [rows, cols] = shape.ok_or_else(|| {
@@ -57,13 +73,15 @@ pub fn load(
                     "[rows, cols] for a raw_f32 heightmap",
                 )
             })?;
-            if bytes.len() != rows * cols * 4 {
+            crate::budget::check_grid(scenario, "terrain.shape", rows, cols)?;
+            let want = crate::budget::samples(rows, cols).and_then(|n| n.checked_mul(4));
+            if want != Some(bytes.len() as u64) {
                 return Err(content_err(
                     file,
                     "size",
                     format!(
                         "{rows} x {cols} f32 = {} bytes (terrain.shape), found {} bytes",
-                        rows * cols * 4,
+                        want.map_or("more than 2^64".into(), |w| w.to_string()),
                         bytes.len()
                     ),
                 ));
@@ -76,6 +94,15 @@ pub fn load(
         }
         HeightFormat::Csv => {
             let text = String::from_utf8(bytes).map_err(|_| read_err(file, "not UTF-8 text"))?;
+            // One sample per separator at most: the grid it can hold.
+            let n = text.bytes().filter(|b| *b == b',' || *b == b'\n').count() as u64 + 1;
+            crate::budget::check(
+                file,
+                "size",
+                "the samples of a csv heightmap",
+                Some(n),
+                crate::budget::GRID_SAMPLE_BYTES,
+            )?;
             let mut h = Vec::new();
             let mut rows = 0;
             let mut cols = 0;
@@ -199,6 +226,7 @@ fn decode_png(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
         ));
     }
     let depth = info.bit_depth;
+    crate::budget::check_grid(file, "header", h, w)?;
     let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
     reader
         .next_frame(&mut buf)
@@ -219,6 +247,22 @@ fn decode_png(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
         }
     };
     Ok((h, w, grey))
+}
+
+/// Grey levels 0..=`max` as fractions of `max`; a level above it is an error
+/// naming its sample.
+fn grey_levels(file: &Path, levels: Vec<u32>, max: usize) -> Result<Vec<f64>, TerrainError> {
+    if let Some(k) = levels.iter().position(|&g| g as usize > max) {
+        return Err(content_err(
+            file,
+            &format!("sample {k}"),
+            format!(
+                "a grey level 0..={max} (the header's maxval), found {}",
+                levels[k]
+            ),
+        ));
+    }
+    Ok(levels.into_iter().map(|g| g as f64 / max as f64).collect())
 }
 
 fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), TerrainError> {
@@ -265,35 +309,50 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
             format!("1..=65535, found {max}"),
         ));
     }
+    crate::budget::check_grid(file, "header", h, w)?;
     let n = w * h;
     let grey: Vec<f64> = if tokens[0] == "P5" {
         let data = &bytes[(pos + 1).min(bytes.len())..];
         let bpp = if max > 255 { 2 } else { 1 };
-        if data.len() < n * bpp {
+        if data.len() != n * bpp {
             return Err(content_err(
                 file,
                 "data",
-                format!("{} bytes of samples, found {}", n * bpp, data.len()),
+                format!(
+                    "{} bytes of samples ({w} x {h}, {} byte(s) each), found {}{}",
+                    n * bpp,
+                    bpp,
+                    data.len(),
+                    if data.len() > n * bpp {
+                        " (trailing data)"
+                    } else {
+                        ""
+                    }
+                ),
             ));
         }
-        if bpp == 2 {
+        let levels: Vec<u32> = if bpp == 2 {
             data.chunks_exact(2)
-                .take(n)
-                .map(|c| u16::from_be_bytes([c[0], c[1]]) as f64 / max as f64)
+                .map(|c| u16::from_be_bytes([c[0], c[1]]) as u32)
                 .collect()
         } else {
-            data.iter()
-                .take(n)
-                .map(|&b| b as f64 / max as f64)
-                .collect()
-        }
+            data.iter().map(|&b| b as u32).collect()
+        };
+        grey_levels(file, levels, max)?
     } else {
         let text = String::from_utf8_lossy(&bytes[pos..]);
-        let vals: Result<Vec<f64>, _> = text
+        let levels: Result<Vec<u32>, _> = text
             .split_ascii_whitespace()
-            .map(|t| t.parse::<f64>().map(|v| v / max as f64))
+            .map(|t| t.parse::<u32>())
             .collect();
-        let vals = vals.map_err(|_| content_err(file, "data", "integer grey levels"))?;
+        let levels = levels.map_err(|_| {
+            content_err(
+                file,
+                "data",
+                "integer grey levels 0..=maxval, whitespace-separated",
+            )
+        })?;
+        let vals = grey_levels(file, levels, max)?;
         if vals.len() != n {
             return Err(content_err(
                 file,

@@ -113,9 +113,11 @@ fn check_size(size: [f64; 2], file: &Path) -> Result<(), TerrainError> {
     }
 }
 
+/// `resolution` counts the grid's samples along each side (the grid has
+/// resolution^2 samples, spaced size / (resolution - 1)).
 fn check_resolution(n: usize, file: &Path) -> Result<(), TerrainError> {
     if (2..=8193).contains(&n) {
-        Ok(())
+        Ok(crate::budget::check_grid(file, "terrain.resolution", n, n)?)
     } else {
         Err(field_err(
             file,
@@ -239,6 +241,24 @@ impl HeightSource {
                         format!("1..=12, got {octaves}"),
                     ));
                 }
+                // Each octave's value-noise lattice: (size / w + 2)^2 values,
+                // 4x the last; an octave far below the grid spacing is what
+                // asks for gigabytes.
+                let lattice: f64 = (0..*octaves)
+                    .map(|k| {
+                        let w = wavelength / 2f64.powi(k as i32);
+                        ((size[0] / w).ceil() + 2.0) * ((size[1] / w).ceil() + 2.0)
+                    })
+                    .sum();
+                crate::budget::check(
+                    base,
+                    "terrain.octaves",
+                    &format!(
+                        "the value-noise lattices of {octaves} octaves from a {wavelength} m wavelength"
+                    ),
+                    (lattice < 1.8e19).then_some(lattice as u64),
+                    8,
+                )?;
                 let mut rng = ChaCha8Rng::seed_from_u64(*seed);
                 let mut layers = Vec::new();
                 for k in 0..*octaves {

@@ -86,10 +86,11 @@ impl SurfaceMap {
                     expected,
                 })
             };
-            let bytes = std::fs::read(&file).map_err(|e| super::TerrainError::Read {
-                file: file.clone(),
-                message: e.to_string(),
-            })?;
+            let bytes = crate::input::read_bytes(&file, "label image", crate::budget::limit())
+                .map_err(|e| super::TerrainError::Read {
+                    file: file.clone(),
+                    message: e.reason(),
+                })?;
             let dec = png::Decoder::new(std::io::Cursor::new(&bytes[..]));
             let mut r = dec
                 .read_info()
@@ -107,6 +108,9 @@ impl SurfaceMap {
                 ));
             }
             let (w, h) = (info.width as usize, info.height as usize);
+            // A label per pixel, and the decoder's buffer beside it.
+            let n = crate::budget::samples(h, w);
+            crate::budget::check(&file, "image", &format!("a {w} x {h} label image"), n, 2)?;
             let mut buf = vec![0; r.output_buffer_size().unwrap_or(0)];
             r.next_frame(&mut buf)
                 .map_err(|e| err("image", format!("a readable PNG: {e}")))?;
