@@ -203,3 +203,41 @@ fn png_declaring(w: u32, h: u32) -> Vec<u8> {
     png.extend(chunk(b"IEND", &[]));
     png
 }
+
+#[test]
+fn a_deep_fixed_joint_chain_compiles_to_the_right_mass_and_frames() {
+    // 20000 links of 1 g chained by fixed joints 1 mm apart under the
+    // chassis: one body whose mass grows by 20 kg and whose CoM moves up
+    // accordingly (reading this took 48 s before line numbers and body
+    // frames were computed once per element; it is linear now: 0.16 s in a
+    // release build, 100000 links 0.8 s).
+    let text = std::fs::read_to_string(common::repo("robot.urdf")).unwrap();
+    let n = 20_000;
+    let mut chain = String::new();
+    let mut prev = "base_link".to_string();
+    for k in 0..n {
+        chain += &format!(
+            "<link name=\"c{k}\"><inertial><mass value=\"0.001\"/><inertia ixx=\"1e-9\" ixy=\"0\" ixz=\"0\" iyy=\"1e-9\" iyz=\"0\" izz=\"1e-9\"/></inertial></link>\n\
+             <joint name=\"cj{k}\" type=\"fixed\"><parent link=\"{prev}\"/><child link=\"c{k}\"/><origin xyz=\"0 0 0.001\"/></joint>\n"
+        );
+        prev = format!("c{k}");
+    }
+    let at = text.find("<terrasim>").unwrap();
+    let long = format!("{}{chain}{}", &text[..at], &text[at..]);
+    let path = tmp("chain.urdf");
+    std::fs::write(&path, long).unwrap();
+    let d = terrasim::robot::RobotDesc::load(&path).unwrap();
+    let base = terrasim::robot::RobotDesc::load(&common::repo("robot.urdf")).unwrap();
+    assert_eq!(d.bodies.len(), base.bodies.len());
+    let added = d.bodies[0].mass - base.bodies[0].mass;
+    assert!((added - 20.0).abs() < 1e-9, "added mass {added}");
+    // The chain's CoM sits at z = 1 mm x (n + 1) / 2 = 10.0005 m above the
+    // chassis origin: the body CoM is the mass-weighted mean.
+    let m0 = base.bodies[0].mass;
+    let want = (m0 * base.bodies[0].com.z + 20.0 * 0.001 * (n as f64 + 1.0) / 2.0) / (m0 + 20.0);
+    assert!(
+        (d.bodies[0].com.z - want).abs() < 1e-9,
+        "{} vs {want}",
+        d.bodies[0].com.z
+    );
+}

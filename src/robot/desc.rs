@@ -365,11 +365,19 @@ impl<'a> Builder<'a> {
             }
             parent_joint[c] = Some(k);
         }
-        // Walk up from every link; a walk longer than the link count is a loop.
+        // Walk up from every link until a link already known to reach the
+        // root (each link is walked over once: linear in the links); a walk
+        // longer than the link count is a loop.
+        let mut reaches_root = vec![false; u.links.len()];
         for (k, l) in u.links.iter().enumerate() {
             let mut cur = k;
             let mut steps = 0;
+            let mut path = Vec::new();
             while let Some(j) = parent_joint[cur] {
+                if reaches_root[cur] {
+                    break;
+                }
+                path.push(cur);
                 cur = link_idx[u.joints[j].parent.as_str()];
                 steps += 1;
                 if steps > u.links.len() {
@@ -381,6 +389,9 @@ impl<'a> Builder<'a> {
                         message: format!("joint loop: link '{}' is its own ancestor", l.name),
                     });
                 }
+            }
+            for p in path {
+                reaches_root[p] = true;
             }
         }
         let roots: Vec<_> = (0..u.links.len())
@@ -522,7 +533,7 @@ impl<'a> Builder<'a> {
             // Convention without the extension: a continuous joint whose child
             // link has a cylinder collision is a driven wheel.
             let has_cylinder = |l: &str| {
-                u.links.iter().find(|x| x.name == l).is_some_and(|x| {
+                self.link_idx.get(l).map(|&k| &u.links[k]).is_some_and(|x| {
                     x.collisions
                         .iter()
                         .any(|s| matches!(s.geometry, Geometry::Cylinder { .. }))
@@ -906,62 +917,64 @@ impl<'a> Builder<'a> {
 
 /// The robot's rigid bodies over its link tree: a body is the root link or
 /// a pivot's child with every link fixed to it below.
-struct Tree<'t> {
-    u: &'t Urdf,
-    link_idx: &'t HashMap<&'t str, usize>,
-    parent_joint: &'t [Option<usize>],
-    pivots: Vec<&'t str>,
+struct Tree {
     /// The root link of each body: the tree's root, then each pivot's child.
     body_links: Vec<usize>,
+    /// Per link: its body's index.
+    body: Vec<usize>,
+    /// Per link: its pose in its body's frame.
+    frame: Vec<Frame>,
 }
 
-impl<'t> Tree<'t> {
-    fn new(b: &'t Builder<'t>, pivot_joints: &[&'t super::urdf::Joint]) -> Self {
-        let root = (0..b.u.links.len())
+impl Tree {
+    /// The bodies over the link tree, each link's body and pose computed
+    /// once, parents before children (linear in the links).
+    fn new(b: &Builder, pivot_joints: &[&super::urdf::Joint]) -> Self {
+        let u = b.u;
+        let n = u.links.len();
+        let root = (0..n)
             .find(|&k| b.parent_joint[k].is_none())
             .expect("one root");
         let mut body_links = vec![root];
         for p in pivot_joints {
             body_links.push(b.link_idx[p.child.as_str()]);
         }
-        Self {
-            u: b.u,
-            link_idx: &b.link_idx,
-            parent_joint: &b.parent_joint,
-            pivots: pivot_joints.iter().map(|p| p.name.as_str()).collect(),
-            body_links,
+        let mut body = vec![usize::MAX; n];
+        let mut frame = vec![Frame::IDENTITY; n];
+        for (i, &l) in body_links.iter().enumerate() {
+            body[l] = i;
         }
-    }
-
-    /// The root link of link `l`'s body: walk up to the nearest pivot child or the root.
-    fn body_root(&self, mut l: usize) -> usize {
-        loop {
-            match self.parent_joint[l] {
-                None => return l,
-                Some(j) if self.pivots.contains(&self.u.joints[j].name.as_str()) => return l,
-                Some(j) => l = self.link_idx[self.u.joints[j].parent.as_str()],
+        for k in 0..n {
+            // Walk up to a link already placed, then place the path down.
+            let mut path = Vec::new();
+            let mut l = k;
+            while body[l] == usize::MAX {
+                path.push(l);
+                let j = &u.joints[b.parent_joint[l].expect("a body root above")];
+                l = b.link_idx[j.parent.as_str()];
             }
+            for &c in path.iter().rev() {
+                let j = &u.joints[b.parent_joint[c].expect("non-root")];
+                let p = b.link_idx[j.parent.as_str()];
+                body[c] = body[p];
+                frame[c] = frame[p].mul(&Frame::from_origin(&j.origin));
+            }
+        }
+        Self {
+            body_links,
+            body,
+            frame,
         }
     }
 
     /// Pose of link `l` in its body's frame.
-    fn frame_in_body(&self, mut l: usize) -> Frame {
-        let mut f = Frame::IDENTITY;
-        let stop = self.body_root(l);
-        while l != stop {
-            let j = &self.u.joints[self.parent_joint[l].expect("non-root")];
-            f = Frame::from_origin(&j.origin).mul(&f);
-            l = self.link_idx[j.parent.as_str()];
-        }
-        f
+    fn frame_in_body(&self, l: usize) -> Frame {
+        self.frame[l]
     }
 
     /// Index of link `l`'s body.
     fn body_of(&self, l: usize) -> usize {
-        self.body_links
-            .iter()
-            .position(|&b| b == self.body_root(l))
-            .expect("body")
+        self.body[l]
     }
 }
 

@@ -328,13 +328,16 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         ));
     }
     let name = root.attribute("name").unwrap_or("robot").to_string();
+    // Line numbers by binary search over the line starts: roxmltree's
+    // text_pos_at scans from the start of the text, quadratic over a file.
+    let lines = Lines::new(text);
 
     let mut links = Vec::new();
     let mut seen: HashMap<String, u32> = HashMap::new();
     for l in children(root, "link") {
         let lname = cx.attr(l, "link", "name")?.to_string();
         let what = format!("link '{lname}'");
-        let line = doc.text_pos_at(l.range().start).row;
+        let line = lines.line(l.range().start);
         if let Some(first) = seen.insert(lname.clone(), line) {
             return Err(cx.err(
                 l,
@@ -371,7 +374,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
     for j in children(root, "joint") {
         let jname = cx.attr(j, "joint", "name")?.to_string();
         let what = format!("joint '{jname}'");
-        let line = doc.text_pos_at(j.range().start).row;
+        let line = lines.line(j.range().start);
         if let Some(first) = seen_j.insert(jname.clone(), line) {
             return Err(cx.err(
                 j,
@@ -464,7 +467,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         });
     }
 
-    let extension = child(root, "terrasim").map(|t| extension_elements(&doc, t));
+    let extension = child(root, "terrasim").map(|t| extension_elements(&lines, t));
 
     Ok(Urdf {
         file: path.to_path_buf(),
@@ -475,13 +478,29 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
     })
 }
 
+/// 1-based line of a byte offset, by binary search over the line starts.
+struct Lines(Vec<usize>);
+
+impl Lines {
+    fn new(text: &str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        Self(starts)
+    }
+
+    fn line(&self, offset: usize) -> u32 {
+        self.0.partition_point(|&s| s <= offset) as u32
+    }
+}
+
 /// The child elements of a `<terrasim>` element.
-fn extension_elements(doc: &Document, t: Node) -> Vec<ExtElement> {
+fn extension_elements(lines: &Lines, t: Node) -> Vec<ExtElement> {
     t.children()
         .filter(|c| c.is_element())
         .map(|c| ExtElement {
             tag: c.tag_name().name().to_string(),
-            line: doc.text_pos_at(c.range().start).row,
+            line: lines.line(c.range().start),
             attrs: c
                 .attributes()
                 .map(|a| (a.name().to_string(), a.value().to_string()))
@@ -510,7 +529,7 @@ pub fn parse_extension(text: &str, path: &Path) -> Result<Vec<ExtElement>, UrdfE
             ),
         ));
     }
-    Ok(extension_elements(&doc, root))
+    Ok(extension_elements(&Lines::new(text), root))
 }
 
 fn read_inertial(cx: &Ctx, i: Node, what: &str) -> Result<Inertial, UrdfError> {
