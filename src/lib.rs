@@ -37,6 +37,7 @@ pub mod sim;
 // A run and what comes out of it: the runner, what it measured, the files it
 // writes, its plots, and the cache of built model tables.
 pub mod metrics;
+pub mod out_dir;
 pub mod plot;
 pub mod record;
 pub mod run;

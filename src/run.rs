@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::metrics::{History, RunSummary, SummaryTracker};
+use crate::out_dir::partial;
 use crate::record::{CsvWriter, McapRecorder};
 use crate::robot::RobotDesc;
 use crate::scenario::Scenario;
@@ -25,6 +26,10 @@ pub struct RunOptions {
     pub progress: bool,
     /// Write PNG/SVG plots (trajectory, time histories).
     pub plots: bool,
+    /// Set (by a signal handler, say) to stop the run at the current tick:
+    /// the outputs are closed and written, and summary.json says when. The
+    /// value is the signal's number (0: run on).
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
 }
 
 /// Errors of a run.
@@ -50,6 +55,9 @@ pub enum RunError {
         /// Error.
         source: std::io::Error,
     },
+    /// The output folder is in use or cannot be made.
+    #[error(transparent)]
+    Out(#[from] crate::out_dir::OutError),
     /// The simulation diverged; outputs up to that point were written.
     #[error("{error} (outputs so far are in {out})")]
     Diverged {
@@ -99,20 +107,20 @@ pub fn run_with_history(
     if let Some(seed) = opts.seed {
         s.seed = seed;
     }
-    std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
+    // One run per folder at a time; what an earlier run left is removed,
+    // and every output is written under a temporary name until complete.
+    let _lock = crate::out_dir::OutLock::take(&opts.out)?;
     let mut world = World::build(&s)?;
+    crate::out_dir::clear_outputs(&opts.out).map_err(io(&opts.out))?;
     let mcap_path = opts.out.join("run.mcap");
     let mut rec = if opts.mcap {
-        if mcap_path.exists() {
-            std::fs::remove_file(&mcap_path).map_err(io(&mcap_path))?;
-        }
-        Some(McapRecorder::create(&mcap_path, &world)?)
+        Some(McapRecorder::create(&partial(&mcap_path), &world)?)
     } else {
         None
     };
     let csv_path = opts.out.join("timeseries.csv");
     let mut csv = if opts.csv {
-        Some(CsvWriter::create(&csv_path, &world).map_err(io(&csv_path))?)
+        Some(CsvWriter::create(&partial(&csv_path), &world).map_err(io(&csv_path))?)
     } else {
         None
     };
@@ -151,7 +159,19 @@ pub fn run_with_history(
         Ok(())
     };
     record(&world, &mut rec, &mut csv, &mut history)?;
+    let mut interrupted = None;
     for k in 0..ticks {
+        if let Some(flag) = &opts.interrupt {
+            let signal = flag.load(std::sync::atomic::Ordering::Relaxed);
+            if signal != 0 {
+                interrupted = Some(crate::metrics::Interrupted {
+                    time_s: world.time(),
+                    ticks: world.tick,
+                    signal: signal as i32,
+                });
+                break;
+            }
+        }
         if let Err(e) = world.step() {
             diverged = Some(e);
             break;
@@ -171,11 +191,16 @@ pub fn run_with_history(
     }
     let wall = t0.elapsed().as_secs_f64();
     let mcap_bytes = match rec {
-        Some(r) => r.finish()?,
+        Some(r) => {
+            let n = r.finish()?;
+            crate::out_dir::publish(&mcap_path).map_err(io(&mcap_path))?;
+            n
+        }
         None => 0,
     };
     if let Some(c) = csv {
         c.finish().map_err(io(&csv_path))?;
+        crate::out_dir::publish(&csv_path).map_err(io(&csv_path))?;
     }
     let formation = s.formation.as_ref().map(|f| {
         let team: Vec<usize> = (0..s.robot.len())
@@ -212,9 +237,15 @@ pub fn run_with_history(
         stable_step_s: world.stable_step.dt,
         stable_step_element: world.stable_step.element.clone(),
         warnings: world.monitor.warnings.clone(),
+        interrupted,
     };
     let sp = opts.out.join("summary.json");
-    std::fs::write(&sp, serde_json::to_string_pretty(&summary).expect("json")).map_err(io(&sp))?;
+    std::fs::write(
+        partial(&sp),
+        serde_json::to_string_pretty(&summary).expect("json"),
+    )
+    .map_err(io(&sp))?;
+    crate::out_dir::publish(&sp).map_err(io(&sp))?;
     Ok((summary, history, diverged.map(Box::new)))
 }
 

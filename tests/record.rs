@@ -26,6 +26,7 @@ fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::metr
             csv: true,
             progress: false,
             plots: true,
+            interrupt: None,
         },
     )
     .unwrap();
@@ -129,6 +130,7 @@ fn estimator_runs_record_estimate_and_truth_on_parallel_channels() {
             out: out.clone(),
             mcap: true,
             plots: true,
+            interrupt: None,
             ..Default::default()
         },
     )

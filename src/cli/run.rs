@@ -41,11 +41,31 @@ impl Args {
             csv: self.csv,
             plots: !self.no_plots,
             progress: s.duration * s.robot.len() as f64 > 20.0,
+            interrupt: Some(interrupt_flag()?),
         };
         let summary =
             runner::run(&s, &opts).with_context(|| format!("running {}", path.display()))?;
         out!("{}", runner::describe(&summary));
         outln!("outputs in {}", out.display());
+        if let Some(i) = &summary.interrupted {
+            eprintln!(
+                "interrupted by signal {} at t = {:.3} s (tick {}); outputs cover the run up to then",
+                i.signal, i.time_s, i.ticks
+            );
+            // The shell's convention: 128 + the signal (130 SIGINT, 143 SIGTERM).
+            std::process::exit(128 + i.signal);
+        }
         Ok(())
     }
+}
+
+/// A flag SIGINT and SIGTERM set to their number, so the run stops at the
+/// current tick and writes its outputs instead of dying with them half done.
+fn interrupt_flag() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUsize>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    for s in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_usize(s, flag.clone(), s as usize)?;
+    }
+    Ok(flag)
 }

@@ -9,7 +9,7 @@ mod summary;
 
 pub use formation::{FormationMetrics, RobotMetrics, describe, leader_distances, score};
 pub use history::{History, RobotHistory, WheelHistory};
-pub use summary::{EstimationSummary, RobotSummary, RunSummary, SummaryTracker};
+pub use summary::{EstimationSummary, Interrupted, RobotSummary, RunSummary, SummaryTracker};
 
 use rapier3d::glamx::{DQuat, DVec3};
 

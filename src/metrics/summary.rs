@@ -61,6 +61,21 @@ pub struct RunSummary {
     /// What the run's monitor saw (`[monitor]`): robots leaving the
     /// terrain, energy from nothing, pivots past their limits.
     pub warnings: Vec<crate::sim::Warning>,
+    /// Set when a signal (SIGINT, SIGTERM) stopped the run early: the
+    /// outputs cover the run up to then (absent from the file otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<Interrupted>,
+}
+
+/// When and by what a run was interrupted.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Interrupted {
+    /// Simulated time reached, s.
+    pub time_s: f64,
+    /// Ticks done.
+    pub ticks: u64,
+    /// The signal's number (2: SIGINT, 15: SIGTERM).
+    pub signal: i32,
 }
 
 /// How well one robot's filter did over a run (record samples where the

@@ -1,0 +1,116 @@
+//! An output folder holds one run: a second run into a folder in use is
+//! refused, what an earlier run left is cleared, outputs appear only when
+//! complete, and an interrupted run still writes a summary saying so and a
+//! readable MCAP.
+
+mod common;
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
+
+use terrasim::run::{self, RunOptions};
+
+fn scenario() -> terrasim::scenario::Scenario {
+    common::flat_one_robot(
+        "outputs",
+        "robot_dry",
+        "{ mode = \"torque\", torque = [0.2, 0.2, 0.2, 0.2] }",
+        0.5,
+        1e-3,
+        4,
+    )
+}
+
+fn out(name: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn opts(out: &std::path::Path, csv: bool) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        mcap: true,
+        csv,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_folder_in_use_is_refused_and_a_stale_lock_taken_over() {
+    let d = out("locked");
+    std::fs::create_dir_all(&d).unwrap();
+    // Process 1 is always alive: its lock holds.
+    std::fs::write(d.join(".terrasim.lock"), "1").unwrap();
+    let e = run::run(&scenario(), &opts(&d, false))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("locked") && e.contains("another run (process 1)"),
+        "{e}"
+    );
+    assert!(!d.join("summary.json").exists());
+    // A lock whose process is gone is taken over, and released at the end.
+    std::fs::write(d.join(".terrasim.lock"), "4000000000").unwrap();
+    run::run(&scenario(), &opts(&d, false)).unwrap();
+    assert!(d.join("summary.json").exists() && !d.join(".terrasim.lock").exists());
+}
+
+#[test]
+fn a_second_run_leaves_none_of_the_first_runs_outputs() {
+    let d = out("mixed");
+    run::run(&scenario(), &opts(&d, true)).unwrap();
+    assert!(d.join("timeseries.csv").exists());
+    std::fs::write(d.join("notes.txt"), "mine").unwrap();
+    // The second run writes no CSV: the first run's must not stay beside
+    // its summary; a user's own file stays.
+    let s = run::run(&scenario(), &opts(&d, false)).unwrap();
+    assert!(!d.join("timeseries.csv").exists());
+    assert!(d.join("notes.txt").exists());
+    let size = std::fs::metadata(d.join("run.mcap")).unwrap().len();
+    assert_eq!(s.mcap_bytes, size, "the summary quotes this run's MCAP");
+    // No partial file is left once the run is done.
+    let partial = std::fs::read_dir(&d)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".part")
+        })
+        .count();
+    assert_eq!(partial, 0);
+}
+
+#[test]
+fn an_interrupted_run_says_when_and_leaves_a_readable_mcap() {
+    let d = out("interrupted");
+    let flag = Arc::new(AtomicUsize::new(15));
+    let s = run::run(
+        &scenario(),
+        &RunOptions {
+            interrupt: Some(flag),
+            ..opts(&d, false)
+        },
+    )
+    .unwrap();
+    let i = s.interrupted.expect("interrupted");
+    assert_eq!((i.signal, i.ticks), (15, 0));
+    let text = std::fs::read_to_string(d.join("summary.json")).unwrap();
+    assert!(
+        text.contains("\"interrupted\"") && text.contains("\"signal\": 15"),
+        "{text}"
+    );
+    // The MCAP is closed properly: its summary section and footer read.
+    let bytes = std::fs::read(d.join("run.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    assert!(!summary.channels.is_empty());
+    // A run not interrupted says nothing of it.
+    let d = out("whole");
+    run::run(&scenario(), &opts(&d, false)).unwrap();
+    let text = std::fs::read_to_string(d.join("summary.json")).unwrap();
+    assert!(!text.contains("interrupted"), "{text}");
+}
