@@ -114,3 +114,33 @@ fn an_interrupted_run_says_when_and_leaves_a_readable_mcap() {
     let text = std::fs::read_to_string(d.join("summary.json")).unwrap();
     assert!(!text.contains("interrupted"), "{text}");
 }
+
+#[test]
+fn torques_beyond_the_motor_are_reported_once_not_clamped_silently() {
+    let s = common::flat_one_robot(
+        "beyond",
+        "robot_dry",
+        "{ mode = \"torque\", torque = [1000.0, 1.0, 1.0, 1.0] }",
+        0.2,
+        1e-3,
+        4,
+    );
+    let w = terrasim::sim::World::build(&s).unwrap();
+    let beyond: Vec<_> = w
+        .monitor
+        .warnings
+        .iter()
+        .filter(|x| x.kind == "drive_beyond_motor")
+        .collect();
+    assert_eq!(beyond.len(), 1, "{:?}", w.monitor.warnings);
+    assert_eq!(beyond[0].worst, 1000.0);
+    assert!(
+        beyond[0].detail.contains("robot[0].drive.torque") && beyond[0].detail.contains("1.946"),
+        "{}",
+        beyond[0].detail
+    );
+    // Within the limit: no word.
+    let s = scenario();
+    let w = terrasim::sim::World::build(&s).unwrap();
+    assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
+}

@@ -13,7 +13,7 @@ use crate::scenario::{MonitorSpec, OnEvent};
 pub struct Warning {
     /// Robot name.
     pub robot: String,
-    /// `left_terrain`, `energy_gain` or `joint_limit`.
+    /// `left_terrain`, `energy_gain`, `joint_limit` or `drive_beyond_motor`.
     pub kind: &'static str,
     /// When it was first seen, s.
     pub first_s: f64,

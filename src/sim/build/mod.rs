@@ -42,6 +42,10 @@ pub struct Compiled {
     pub disturbances: Vec<Disturbance>,
     /// The smallest stable step over the robots, and what sets it.
     pub stable_step: StableStep,
+    /// What the scenario asks that the robots cannot do (open-loop torques
+    /// beyond a motor's limit, clamped to it), reported with the run's
+    /// monitor warnings.
+    pub warnings: Vec<super::Warning>,
 }
 
 /// One robot, compiled: its description, start and ground laws.
@@ -81,6 +85,7 @@ pub fn compile(s: &Scenario) -> Result<Compiled, SimError> {
     // ball's width fixed point is a few ms per soil).
     let mut urdfs: Vec<(PathBuf, Arc<RobotDesc>, CasterModels)> = Vec::new();
     let mut robots = Vec::new();
+    let mut warnings = Vec::new();
     let mut stable_step = StableStep {
         dt: f64::INFINITY,
         element: String::new(),
@@ -97,6 +102,7 @@ pub fn compile(s: &Scenario) -> Result<Compiled, SimError> {
             }
         };
         check_drive(&Check::new(&s.file), k, r, &desc)?;
+        warnings.extend(beyond_motor(k, r, &desc));
         let root = start::place(&desc, &terrain, r.position, r.yaw_deg.to_radians());
         start::check_start(s, k, &desc, &root, &terrain)?;
         let models = ground::models_for(&surfaces, &desc, &mut soil_cache)
@@ -128,6 +134,35 @@ pub fn compile(s: &Scenario) -> Result<Compiled, SimError> {
         robots,
         disturbances,
         stable_step,
+        warnings,
+    })
+}
+
+/// An open-loop drive asking more torque than the motor gives: the motor
+/// clamps it, and the run says so once (the largest such value).
+fn beyond_motor(k: usize, r: &RobotSpec, desc: &RobotDesc) -> Option<super::Warning> {
+    let limit = desc.drive.torque_limit;
+    let (field, values): (&str, Vec<f64>) = match &r.drive {
+        DriveSpec::Torque { torque } => ("torque", torque.clone()),
+        DriveSpec::Schedule { points } => (
+            "points",
+            points.iter().flat_map(|p| p[1..].to_vec()).collect(),
+        ),
+        DriveSpec::Speed { cap, .. } => ("cap", vec![*cap]),
+        DriveSpec::Formation {} => return None,
+    };
+    let worst = values.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    (worst > limit).then(|| super::Warning {
+        robot: r.name.clone(),
+        kind: "drive_beyond_motor",
+        first_s: 0.0,
+        ticks: 0,
+        worst,
+        detail: format!(
+            "robot[{k}].drive.{field} asks up to {worst} N m, beyond the motor's torque limit \
+             of {limit} N m ({}): the motor gives at most its limit",
+            desc.file.display()
+        ),
     })
 }
 
@@ -219,7 +254,8 @@ impl World {
         }
         let g = &c.terrain.grid;
         let extent = [g.x0, g.y0, g.x0 + g.size_x(), g.y0 + g.size_y()];
-        let monitor = Monitor::new(s.monitor, extent, robots.len());
+        let mut monitor = Monitor::new(s.monitor, extent, robots.len());
+        monitor.warnings.extend(c.warnings);
         // A tick longer than the stable step is split into substeps; the
         // controllers, sensors and recorder still run per tick.
         let substeps = (s.dt / c.stable_step.dt).ceil().clamp(1.0, 1e6) as u32;
