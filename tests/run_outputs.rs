@@ -144,3 +144,44 @@ fn torques_beyond_the_motor_are_reported_once_not_clamped_silently() {
     let w = terrasim::sim::World::build(&s).unwrap();
     assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
 }
+
+#[test]
+fn an_mcap_cut_short_as_by_sigkill_gives_back_every_complete_chunk() {
+    // A run killed mid-way leaves run.mcap.part without its summary and
+    // footer. Cut a finished recording at 60 %: the streaming reader (magic
+    // at the end not required) returns messages up to the cut's last whole
+    // chunk, in order, then stops with an error rather than garbage.
+    let d = out("cut");
+    let s = common::flat_one_robot(
+        "cut",
+        "robot_dry",
+        "{ mode = \"torque\", torque = [0.2, 0.2, 0.2, 0.2] }",
+        5.0,
+        1e-3,
+        4,
+    );
+    run::run(&s, &opts(&d, false)).unwrap();
+    let bytes = std::fs::read(d.join("run.mcap")).unwrap();
+    let all = mcap::MessageStream::new(&bytes).unwrap().count();
+    let cut = &bytes[..bytes.len() * 6 / 10];
+    let opts = mcap::read::Options::IgnoreEndMagic.into();
+    let mut recovered = 0;
+    let mut last_time = 0;
+    for m in mcap::MessageStream::new_with_options(cut, opts).unwrap() {
+        match m {
+            Ok(m) => {
+                assert!(m.log_time >= last_time, "in order");
+                last_time = m.log_time;
+                recovered += 1;
+            }
+            Err(_) => break,
+        }
+    }
+    eprintln!("recovered {recovered} of {all} messages from 60 % of the file");
+    // Most of the first 60 % of the file comes back (chunks are ~1 MB or
+    // less), none of what lay beyond the cut.
+    assert!(
+        recovered > all / 3 && recovered < all,
+        "{recovered} of {all}"
+    );
+}
