@@ -86,15 +86,7 @@ fn load(
     shape: Option<[usize; 2]>,
     range: Option<[f64; 2]>,
 ) -> Result<HeightGrid, String> {
-    HeightSource::File {
-        path: file.to_path_buf(),
-        format,
-        size: [4.0, 2.0],
-        shape,
-        height_range: range,
-    }
-    .build(&tmp("scenario.toml"))
-    .map_err(|e| e.to_string())
+    common::load_heightmap(format, file, shape, range, &tmp("scenario.toml"))
 }
 
 #[test]

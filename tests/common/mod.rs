@@ -77,3 +77,23 @@ pub fn flat_one_robot(
         ),
     )
 }
+
+/// Build a `file` terrain of a 4 m x 2 m extent from heightmap `file`, as a
+/// scenario `scenario` would name it; the error as text.
+pub fn load_heightmap(
+    format: terrasim::terrain::HeightFormat,
+    file: &Path,
+    shape: Option<[usize; 2]>,
+    range: Option<[f64; 2]>,
+    scenario: &Path,
+) -> Result<terrasim::terrain::HeightGrid, String> {
+    terrasim::terrain::HeightSource::File {
+        path: file.to_path_buf(),
+        format,
+        size: [4.0, 2.0],
+        shape,
+        height_range: range,
+    }
+    .build(scenario)
+    .map_err(|e| e.to_string())
+}
