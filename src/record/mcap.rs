@@ -98,10 +98,32 @@ pub struct McapRecorder {
     buf: Vec<u8>,
 }
 
-fn record_err(file: &Path, e: impl std::fmt::Display) -> RecordError {
+fn record_err<E: std::error::Error + 'static>(file: &Path, e: E) -> RecordError {
     RecordError {
         file: file.to_path_buf(),
-        message: e.to_string(),
+        message: describe(&e),
+    }
+}
+
+/// An error with its causes; a full disk said in words (the MCAP writer's
+/// own message is only "I/O error from writing").
+fn describe(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut message = e.to_string();
+    let mut full = false;
+    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    while let Some(c) = cause {
+        if !std::ptr::addr_eq(c, e) {
+            message += &format!(": {c}");
+        }
+        full |= c
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::StorageFull);
+        cause = c.source();
+    }
+    if full {
+        format!("the disk is full ({message})")
+    } else {
+        message
     }
 }
 
@@ -288,7 +310,7 @@ impl McapRecorder {
         Ok(())
     }
 
-    fn err(&self, e: impl std::fmt::Display) -> RecordError {
+    fn err<E: std::error::Error + 'static>(&self, e: E) -> RecordError {
         record_err(&self.file, e)
     }
 
@@ -469,4 +491,27 @@ fn scene_update(w: &World) -> SceneUpdate {
 fn dedup(mut v: Vec<usize>) -> Vec<usize> {
     v.dedup();
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_disk_is_said_in_words_with_the_file() {
+        // What the MCAP writer returns when a write fails with ENOSPC.
+        let e = mcap::McapError::Io(std::io::Error::from(std::io::ErrorKind::StorageFull));
+        let r = record_err(Path::new("out/run.mcap.part"), e).to_string();
+        assert!(
+            r.starts_with("out/run.mcap.part: cannot write MCAP: the disk is full (I/O error"),
+            "{r}"
+        );
+        // Other failures keep their own words and causes.
+        let e = mcap::McapError::Io(std::io::Error::from(std::io::ErrorKind::PermissionDenied));
+        let r = record_err(Path::new("x.mcap"), e).to_string();
+        assert!(
+            !r.contains("disk is full") && r.contains("ermission denied"),
+            "{r}"
+        );
+    }
 }
