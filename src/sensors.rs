@@ -5,9 +5,9 @@
 //! drift (a random walk); every rate and level from the scenario's
 //! `[sensors]` table. The same seed gives the same measurements.
 
+use crate::math::{DMat3, DVec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rapier3d::glamx::{DMat3, DVec3};
 use serde::Deserialize;
 
 use crate::GRAVITY as G;

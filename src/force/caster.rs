@@ -1,7 +1,7 @@
 //! One caster's step: a freely swivelling ball on the tyre's radial spring
 //! and damper, which on soil sinks as a wheel does and bulldozes.
 
-use rapier3d::glamx::DVec3;
+use crate::math::DVec3;
 
 use crate::robot::{CasterDesc, TyreData};
 use crate::terrain::Terrain;

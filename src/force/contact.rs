@@ -7,7 +7,7 @@
 //! tyre's radial spring and damper. The slices' loads give the contact point
 //! (load-weighted) and normal.
 
-use rapier3d::glamx::DVec3;
+use crate::math::DVec3;
 
 use crate::terrain::{HeightGrid, SurfaceMap};
 

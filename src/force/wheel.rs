@@ -5,7 +5,7 @@
 
 use std::f64::consts::PI;
 
-use rapier3d::glamx::DVec3;
+use crate::math::DVec3;
 
 use super::contact::{self, RadialTyre, WheelPose};
 use crate::drive::{DriveCommand, Motor, Spin};

@@ -192,20 +192,8 @@ fn joint(j: &urdf_rs::Joint, what: &str, origin: &Path) -> Result<Joint, UrdfErr
             ));
         }
     };
-    let v = *j.axis.xyz;
-    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    if n < 1e-9 && kind != JointKind::Fixed {
-        return Err(err(
-            origin,
-            format!("{what} > axis"),
-            "zero axis; expected a non-zero direction",
-        ));
-    }
-    let axis = if n < 1e-9 {
-        v
-    } else {
-        [v[0] / n, v[1] / n, v[2] / n]
-    };
+    let axis =
+        urdf::unit_axis(*j.axis.xyz, kind).map_err(|m| err(origin, format!("{what} > axis"), m))?;
     // urdf-rs's defaults for a missing <limit>: zeros (URDF < 1.2) or
     // infinite bounds (1.2). Neither is a limit a pivot can have.
     let (lo, hi) = (j.limit.lower, j.limit.upper);

@@ -418,19 +418,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
             None => [1.0, 0.0, 0.0],
             Some(a) => {
                 let v = cx.vec3(a, &format!("{what} > axis"), "xyz", [1.0, 0.0, 0.0])?;
-                let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                if n < 1e-9 && kind != JointKind::Fixed {
-                    return Err(cx.err(
-                        a,
-                        format!("{what} > axis"),
-                        "zero axis; expected a non-zero direction",
-                    ));
-                }
-                if n < 1e-9 {
-                    v
-                } else {
-                    [v[0] / n, v[1] / n, v[2] / n]
-                }
+                unit_axis(v, kind).map_err(|m| cx.err(a, format!("{what} > axis"), m))?
             }
         };
         let limits = match child(j, "limit") {
@@ -556,6 +544,20 @@ fn read_inertial(cx: &Ctx, i: Node, what: &str) -> Result<Inertial, UrdfError> {
         origin,
         mass,
         inertia: v,
+    })
+}
+
+/// A joint axis made unit length; a zero axis is an error unless the joint
+/// is fixed (where it is never used).
+pub(super) fn unit_axis(v: [f64; 3], kind: JointKind) -> Result<[f64; 3], &'static str> {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if n < 1e-9 && kind != JointKind::Fixed {
+        return Err("zero axis; expected a non-zero direction");
+    }
+    Ok(if n < 1e-9 {
+        v
+    } else {
+        [v[0] / n, v[1] / n, v[2] / n]
     })
 }
 

@@ -76,17 +76,17 @@ struct LibraryFile {
 /// The check of one library entry's values: `check(field, v, ok, expected)`
 /// is `Ok` if `ok` holds and `v` is finite, else the error naming the file,
 /// the entry and the field. Shared by the surface and soil libraries.
-pub(crate) fn entry_check<'a>(
-    path: &'a Path,
-    entry: &'a str,
-) -> impl Fn(&str, f64, bool, &str) -> Result<(), SurfaceLibraryError> + 'a {
+pub(crate) fn entry_check(
+    path: &Path,
+    entry: String,
+) -> impl Fn(&str, f64, bool, &str) -> Result<(), SurfaceLibraryError> + '_ {
     move |field, v, ok, expected| {
         if ok && v.is_finite() {
             Ok(())
         } else {
             Err(SurfaceLibraryError::Value {
                 file: path.to_path_buf(),
-                entry: entry.into(),
+                entry: entry.clone(),
                 field: field.into(),
                 expected: expected.into(),
                 value: v,
@@ -123,7 +123,7 @@ impl SurfaceLibrary {
         let file: LibraryFile = crate::input::parse_toml(text, path)?;
         let mut surfaces = BTreeMap::new();
         for (name, spec) in file.surface {
-            let check = entry_check(path, &name);
+            let check = entry_check(path, name.clone());
             let model: Arc<dyn TyreModel> = match spec {
                 SurfaceSpec::Burckhardt { c1, c2, c3, .. } => {
                     check(
@@ -146,7 +146,6 @@ impl SurfaceLibrary {
                     Arc::new(MagicFormulaBnp::bnp1987(friction_ratio))
                 }
             };
-            drop(check);
             surfaces.insert(name.clone(), Surface { name, model });
         }
         Ok(Self {

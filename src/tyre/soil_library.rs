@@ -51,7 +51,7 @@ impl SoilLibrary {
         let f: SoilFile = crate::input::parse_toml(text, path)?;
         let mut soils = BTreeMap::new();
         for (name, s) in f.soil {
-            let check = super::library::entry_check(path, &name);
+            let check = super::library::entry_check(path, name.clone());
             check("n", s.n, s.n > 0.0, "a sinkage exponent > 0")?;
             check(
                 "kc_kN",
@@ -96,7 +96,6 @@ impl SoilLibrary {
                 (0.0..=1.0).contains(&s.c2),
                 "a coefficient in 0-1",
             )?;
-            drop(check);
             soils.insert(
                 name.clone(),
                 Soil {
