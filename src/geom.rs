@@ -20,7 +20,7 @@ pub fn inside_polygon(points: &[[f64; 2]], p: [f64; 2]) -> bool {
 /// A planar outline in the world x-y plane: surface regions and obstacle
 /// footprints.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(tag = "shape", rename_all = "snake_case")]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Shape {
     /// Axis-aligned rectangle.
     Rect {
@@ -42,6 +42,8 @@ pub enum Shape {
         points: Vec<[f64; 2]>,
     },
 }
+
+crate::input::deserialize_by_tag!(Shape, "shape");
 
 impl Shape {
     /// Whether (x, y) lies inside.

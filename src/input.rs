@@ -121,6 +121,62 @@ pub fn read_toml<T: DeserializeOwned>(path: &Path, what: &'static str) -> Result
     parse_toml(&read_text(path, what)?, path)
 }
 
+/// Read a table whose variant is named by its field `tag` (`kind = "bumps"`)
+/// into an enum whose derived `Deserialize` is externally tagged (derived
+/// with `#[serde(remote = "Self")]`, passed as `inner`). serde's own
+/// internally tagged enums buffer the table and so lose the field an error
+/// is in ("invalid type: floating point `0.25`, expected usize"); this way
+/// the error says which field, under which variant.
+pub fn by_tag<'de, D, T>(
+    d: D,
+    tag: &'static str,
+    inner: impl FnOnce(toml::Table) -> Result<T, toml::de::Error>,
+) -> Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    use serde::Deserialize as _;
+    use serde::de::Error as _;
+    let mut table = toml::Table::deserialize(d)?;
+    let variant = match table.remove(tag) {
+        Some(toml::Value::String(v)) => v,
+        Some(other) => {
+            return Err(D::Error::custom(format!(
+                "field `{tag}`: expected a string, got {}",
+                other.type_str()
+            )));
+        }
+        None => return Err(D::Error::missing_field(tag)),
+    };
+    let mut outer = toml::Table::new();
+    outer.insert(variant.clone(), toml::Value::Table(table));
+    inner(outer).map_err(|e| {
+        let text = e.to_string();
+        let msg = text.trim_end();
+        D::Error::custom(match msg.rsplit_once("\nin `") {
+            Some((what, field)) => format!(
+                "field `{}` (with {tag} = \"{variant}\"): {what}",
+                field.trim_end_matches('`')
+            ),
+            None => format!("{tag} = \"{variant}\": {msg}"),
+        })
+    })
+}
+
+/// `impl Deserialize` for an enum derived with `#[serde(remote = "Self")]`
+/// (externally tagged), reading it as a table tagged by field `$tag`
+/// through [`by_tag`].
+macro_rules! deserialize_by_tag {
+    ($ty:ty, $tag:literal) => {
+        impl<'de> serde::Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                crate::input::by_tag(d, $tag, |t| <$ty>::deserialize(t))
+            }
+        }
+    };
+}
+pub(crate) use deserialize_by_tag;
+
 /// Checks of the values read from one file: each returns the value or a
 /// [`FieldError`] naming the file and the field.
 #[derive(Clone, Copy, Debug)]

@@ -388,7 +388,7 @@ pub fn formation_plots(
 pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let mut out = Vec::new();
     for r in h.robots.iter().filter(|r| !r.estimate.is_empty()) {
-        let t = &h.t[h.t.len() - r.estimate.len()..];
+        let t = &r.estimate_t;
         let pair = |name: &str, f: &dyn Fn(&crate::estimate::PlanarSample) -> f64| -> Vec<Curve> {
             vec![
                 (

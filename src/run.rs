@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::metrics::{History, RunSummary, SummaryTracker};
+use crate::metrics::{History, RunMetrics, RunSummary, SummaryTracker};
 use crate::out_dir::partial;
 use crate::record::{CsvWriter, McapRecorder};
 use crate::robot::RobotDesc;
@@ -143,13 +143,13 @@ pub fn run_with_history(
     let mut tracker = SummaryTracker::new(&world);
     let t0 = Instant::now();
     let mut diverged = None;
-    let mut history = History::new(&world);
+    let mut metrics = RunMetrics::new(&s, &world);
     let record = |w: &World,
                   rec: &mut Option<McapRecorder>,
                   csv: &mut Option<CsvWriter>,
-                  hist: &mut History|
+                  metrics: &mut RunMetrics|
      -> Result<(), RunError> {
-        hist.record(w);
+        metrics.record(w);
         if let Some(r) = rec {
             r.record(w)?;
         }
@@ -158,7 +158,7 @@ pub fn run_with_history(
         }
         Ok(())
     };
-    record(&world, &mut rec, &mut csv, &mut history)?;
+    record(&world, &mut rec, &mut csv, &mut metrics)?;
     let mut interrupted = None;
     for k in 0..ticks {
         if let Some(flag) = &opts.interrupt {
@@ -178,7 +178,7 @@ pub fn run_with_history(
         }
         tracker.update(&world);
         if world.tick.is_multiple_of(every) {
-            record(&world, &mut rec, &mut csv, &mut history)?;
+            record(&world, &mut rec, &mut csv, &mut metrics)?;
         }
         if let Some(b) = &bar
             && k % 256 == 0
@@ -202,18 +202,14 @@ pub fn run_with_history(
         c.finish().map_err(io(&csv_path))?;
         crate::out_dir::publish(&csv_path).map_err(io(&csv_path))?;
     }
-    let formation = s.formation.as_ref().map(|f| {
-        let team: Vec<usize> = (0..s.robot.len())
-            .filter(|&k| matches!(s.robot[k].drive, crate::scenario::DriveSpec::Formation {}))
-            .collect();
-        crate::metrics::score(&history, f, &s.metrics, &team)
-    });
+    let formation = metrics.formation();
+    let history = &metrics.history;
     if opts.plots {
-        crate::plot::run_plots(&history, &s.name, &opts.out)?;
-        crate::plot::estimation_plots(&history, &s.name, &opts.out)?;
+        crate::plot::run_plots(history, &s.name, &opts.out)?;
+        crate::plot::estimation_plots(history, &s.name, &opts.out)?;
         if let (Some(f), Some(m)) = (&s.formation, &formation) {
             let obstacles: Vec<_> = s.obstacle.iter().map(|o| o.footprint()).collect();
-            crate::plot::formation_plots(&history, f, m, &obstacles, &s.name, &opts.out)?;
+            crate::plot::formation_plots(history, f, m, &obstacles, &s.name, &opts.out)?;
         }
     }
     let summary = RunSummary {
@@ -227,12 +223,7 @@ pub fn run_with_history(
         diverged: diverged.as_ref().map(|e| e.to_string()),
         robots: tracker.finish(&world),
         formation,
-        estimation: history
-            .robots
-            .iter()
-            .filter(|r| !r.estimate.is_empty())
-            .map(|r| crate::metrics::EstimationSummary::of(&r.name, &r.estimate))
-            .collect(),
+        estimation: metrics.estimation(),
         physics_substeps: world.substeps,
         stable_step_s: world.stable_step.dt,
         stable_step_element: world.stable_step.element.clone(),
@@ -246,7 +237,7 @@ pub fn run_with_history(
     )
     .map_err(io(&sp))?;
     crate::out_dir::publish(&sp).map_err(io(&sp))?;
-    Ok((summary, history, diverged.map(Box::new)))
+    Ok((summary, metrics.history, diverged.map(Box::new)))
 }
 
 /// What `terrasim check` found valid.

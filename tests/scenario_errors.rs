@@ -107,6 +107,68 @@ fn schema_errors_name_the_key() {
 }
 
 #[test]
+fn errors_inside_tagged_tables_name_the_field_and_the_variant() {
+    // [terrain], drives, regions and obstacles are tables whose variant is
+    // one of their fields; an error inside one names the field it is in.
+    check(
+        "size = [20.0, 20.0]",
+        "size = [20.0, 20.0]\nresolution = 0.25",
+        &[
+            "bad_case.toml",
+            "unknown field `resolution`",
+            "kind = \"flat\"",
+        ],
+    );
+    check(
+        "kind = \"flat\"\nsize = [20.0, 20.0]",
+        "kind = \"bumps\"\nsize = [20.0, 20.0]\nresolution = 0.25\namplitude = 0.1\nwavelength = [2.0, 2.0]",
+        &[
+            "bad_case.toml",
+            "field `resolution` (with kind = \"bumps\")",
+            "expected usize",
+        ],
+    );
+    check(
+        "kind = \"flat\"\n",
+        "",
+        &["bad_case.toml", "missing field `kind`"],
+    );
+    check(
+        "torque = [0.1, 0.1, 0.1, 0.1]",
+        "torque = [0.1, 0.1, 0.1, \"x\"]",
+        &["bad_case.toml", "field `torque` (with mode = \"torque\")"],
+    );
+    check(
+        "mode = \"torque\"",
+        "mode = 3",
+        &[
+            "bad_case.toml",
+            "field `mode`: expected a string, got integer",
+        ],
+    );
+    // A region's misspelt key was silently ignored under `flatten`.
+    check(
+        "default = \"robot_dry\"",
+        "default = \"robot_dry\"\nregion = [{ shape = \"circle\", centre = [0.0, 0.0], radius = 1.0, radus = 2.0, surface = \"robot_wet\" }]",
+        &[
+            "bad_case.toml",
+            "unknown field `radus`",
+            "shape = \"circle\"",
+        ],
+    );
+    check(
+        "default = \"robot_dry\"",
+        "default = \"robot_dry\"\nregion = [{ shape = \"circle\", centre = [0.0, 0.0], radius = 1.0 }]",
+        &["bad_case.toml", "missing field `surface`"],
+    );
+    check(
+        "[surface]",
+        "[[obstacle]]\nshape = \"box\"\ncentre = [5.0, 5.0]\nsize = [1.0, 1.0, 1.0]\n[surface]",
+        &["bad_case.toml", "shape = \"box\": unknown field `centre`"],
+    );
+}
+
+#[test]
 fn unknown_surface_is_named_with_the_library() {
     check(
         "default = \"robot_dry\"",

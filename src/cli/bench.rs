@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use terrasim::tools::bench::{self, Case};
+use terrasim::tools::memory;
 
 /// Speed benchmark on the peer bench's cases, recording off and on.
 #[derive(clap::Args)]
@@ -32,6 +33,21 @@ pub struct Args {
     /// Instead of the robot cases: the soil tables' build time and per-evaluation cost.
     #[arg(long)]
     soil: bool,
+    /// Instead of the speed cases: peak memory of whole runs against
+    /// simulated time (`--memory-seconds`), robots (`--memory-robots`) and
+    /// recording (MCAP and plots off, then on).
+    #[arg(long)]
+    memory: bool,
+    /// With --memory: simulated durations, s.
+    #[arg(long, value_delimiter = ',', default_value = "60,600,3600")]
+    memory_seconds: Vec<f64>,
+    /// With --memory: robot counts (1 and 3: fig10_on_ekbf; more: circling
+    /// robots on flat ground).
+    #[arg(long, value_delimiter = ',', default_value = "1,3,100")]
+    memory_robots: Vec<usize>,
+    /// Internal: run one memory case (ROBOTS:SECONDS[:rec]) in this process.
+    #[arg(long, hide = true)]
+    memory_one: Option<String>,
 }
 
 impl Args {
@@ -40,6 +56,19 @@ impl Args {
         let repo = super::repo_root();
         if self.soil {
             return soil(&repo);
+        }
+        if let Some(spec) = &self.memory_one {
+            let (robots, seconds, rec) = memory::parse_spec(spec).with_context(|| {
+                format!("--memory-one: expected ROBOTS:SECONDS[:rec], got {spec}")
+            })?;
+            let out = tempfile_dir(spec)?;
+            let r = memory::run_case(robots, seconds, rec, &repo, &out);
+            let _ = std::fs::remove_dir_all(&out);
+            outln!("{}", serde_json::to_string(&r?)?);
+            return Ok(());
+        }
+        if self.memory {
+            return self.memory_table();
         }
         let four_wd = match self.robot.as_str() {
             "4wd" => true,
@@ -89,6 +118,36 @@ impl Args {
         }
         Ok(())
     }
+}
+
+impl Args {
+    fn memory_table(&self) -> anyhow::Result<()> {
+        let exe = std::env::current_exe()?;
+        outln!("{}", memory::table_header());
+        for &robots in &self.memory_robots {
+            for rec in [false, true] {
+                let mut first = None;
+                for &seconds in &self.memory_seconds {
+                    eprintln!("  running {robots} robots for {seconds} s, recording {rec} ...");
+                    let r = memory::run_in_child(&exe, robots, seconds, rec)?;
+                    let f = first.get_or_insert_with(|| r.clone());
+                    outln!("{}", memory::table_row(&r, f));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A fresh scratch folder for one memory case.
+fn tempfile_dir(tag: &str) -> anyhow::Result<PathBuf> {
+    let d = std::env::temp_dir().join(format!(
+        "terrasim_memory_{}_{}",
+        std::process::id(),
+        tag.replace(':', "_")
+    ));
+    std::fs::create_dir_all(&d).with_context(|| format!("cannot create {}", d.display()))?;
+    Ok(d)
 }
 
 fn soil(repo: &std::path::Path) -> anyhow::Result<()> {

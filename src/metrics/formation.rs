@@ -1,7 +1,8 @@
 //! How a formation run is scored (the README defines each figure): distance
 //! to the leader h(t), settling time, overshoot, peak speed, the closest
-//! approach to another robot, and the final formation error. Computed from a
-//! run's [`History`] and the scenario's `[formation]` table, so a run can be
+//! approach to another robot, and the final formation error. Streamed sample
+//! by sample during a run ([`FormationTracker`], memory flat in run length),
+//! or computed from a recorded [`History`] ([`score`]) so a run can be
 //! rescored without being rerun.
 
 use serde::Serialize;
@@ -67,68 +68,149 @@ pub fn leader_distances(h: &History, f: &FormationSpec, k: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Score robots `robots` (indices into the history) of a run.
+/// Score robots `robots` (indices into the history) of a run, from its
+/// recorded samples (the same figures a [`FormationTracker`] streams).
 pub fn score(
     h: &History,
     f: &FormationSpec,
     m: &MetricsSpec,
     robots: &[usize],
 ) -> FormationMetrics {
-    let h0 = f.leader_well.rest;
-    let d0 = f.pair_well.rest;
-    let n = h.t.len();
-    let mut out = Vec::new();
-    for &k in robots {
-        let r = &h.robots[k];
-        let dist = leader_distances(h, f, k);
-        // The last sample outside the band decides the settling time.
-        let settling_s = match dist.iter().rposition(|d| (d - h0).abs() > m.settle_band) {
-            None => h.t.first().copied(),
-            Some(i) if i + 1 < n => Some(h.t[i + 1]),
-            Some(_) => None,
-        };
-        let min_h = dist.iter().copied().fold(f64::INFINITY, f64::min);
-        let min_robot = robots
-            .iter()
-            .filter(|&&j| j != k)
-            .flat_map(|&j| {
-                let o = &h.robots[j];
-                (0..n).map(move |i| (r.x[i] - o.x[i]).hypot(r.y[i] - o.y[i]))
-            })
-            .reduce(f64::min);
-        out.push(RobotMetrics {
-            name: r.name.clone(),
-            settling_s,
-            overshoot_m: (h0 - min_h).max(0.0),
-            peak_speed_mps: r.speed.iter().copied().fold(0.0, f64::max),
-            min_h_m: min_h,
-            final_h_m: dist.last().copied().unwrap_or(f64::NAN),
-            min_robot_distance_m: min_robot,
-        });
-    }
-    let rms = |v: &[f64]| {
-        if v.is_empty() {
-            0.0
-        } else {
-            (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+    let names: Vec<String> = h.robots.iter().map(|r| r.name.clone()).collect();
+    let mut tracker = FormationTracker::new(f, m, robots, &names);
+    let mut xy = vec![[0.0; 2]; h.robots.len()];
+    let mut speed = vec![0.0; h.robots.len()];
+    for i in 0..h.t.len() {
+        for (k, r) in h.robots.iter().enumerate() {
+            xy[k] = [r.x[i], r.y[i]];
+            speed[k] = r.speed[i];
         }
-    };
-    let ring: Vec<f64> = out.iter().map(|r| r.final_h_m - h0).collect();
-    let mut pairs = Vec::new();
-    if n > 0 {
-        for (a, &i) in robots.iter().enumerate() {
-            for &j in &robots[a + 1..] {
-                let (p, q) = (&h.robots[i], &h.robots[j]);
-                pairs.push((p.x[n - 1] - q.x[n - 1]).hypot(p.y[n - 1] - q.y[n - 1]) - d0);
+        tracker.sample(h.t[i], &xy, &speed);
+    }
+    tracker.finish()
+}
+
+/// One robot's running scores.
+#[derive(Clone, Debug)]
+struct Track {
+    name: String,
+    settling_s: Option<f64>,
+    /// No in-band sample since the last one outside the band (or the start).
+    waiting: bool,
+    min_h: f64,
+    peak_speed: f64,
+    final_h: f64,
+    min_robot: Option<f64>,
+}
+
+/// The formation scores of a run, updated sample by sample, so they cost
+/// the same memory for a minute as for a day. Fed the record samples, it
+/// gives exactly the figures [`score`] computes from a full history.
+#[derive(Clone, Debug)]
+pub struct FormationTracker {
+    leaders: Vec<Leader>,
+    h0: f64,
+    d0: f64,
+    band: f64,
+    team: Vec<usize>,
+    tracks: Vec<Track>,
+    /// Positions of the whole world's robots at the latest sample, m.
+    last_xy: Option<Vec<[f64; 2]>>,
+}
+
+impl FormationTracker {
+    /// Score the robots `team` (indices into the world's robots, whose
+    /// names are `names`).
+    pub fn new(f: &FormationSpec, m: &MetricsSpec, team: &[usize], names: &[String]) -> Self {
+        Self {
+            leaders: f.leaders(),
+            h0: f.leader_well.rest,
+            d0: f.pair_well.rest,
+            band: m.settle_band,
+            team: team.to_vec(),
+            tracks: team
+                .iter()
+                .map(|&k| Track {
+                    name: names[k].clone(),
+                    settling_s: None,
+                    waiting: true,
+                    min_h: f64::INFINITY,
+                    peak_speed: 0.0,
+                    final_h: f64::NAN,
+                    min_robot: None,
+                })
+                .collect(),
+            last_xy: None,
+        }
+    }
+
+    /// Take one sample at time `t` (s): every world robot's root position
+    /// `xy` (m) and ground speed `speed` (m/s).
+    pub fn sample(&mut self, t: f64, xy: &[[f64; 2]], speed: &[f64]) {
+        for (tr, &k) in self.tracks.iter_mut().zip(&self.team) {
+            let d = leader_distance(&self.leaders, xy[k], t);
+            // The first in-band sample after the last one outside the
+            // band is the settling time; a sample outside resets it.
+            if (d - self.h0).abs() > self.band {
+                tr.settling_s = None;
+                tr.waiting = true;
+            } else if tr.waiting {
+                tr.settling_s = Some(t);
+                tr.waiting = false;
+            }
+            tr.min_h = tr.min_h.min(d);
+            tr.peak_speed = tr.peak_speed.max(speed[k]);
+            tr.final_h = d;
+            for &j in self.team.iter().filter(|&&j| j != k) {
+                let r = (xy[k][0] - xy[j][0]).hypot(xy[k][1] - xy[j][1]);
+                tr.min_robot = Some(tr.min_robot.map_or(r, |m: f64| m.min(r)));
             }
         }
+        match &mut self.last_xy {
+            Some(v) => v.copy_from_slice(xy),
+            None => self.last_xy = Some(xy.to_vec()),
+        }
     }
-    FormationMetrics {
-        settle_band_m: m.settle_band,
-        h0_m: h0,
-        d0_m: d0,
-        robots: out,
-        formation_error_m: rms(&ring) + rms(&pairs),
+
+    /// The scores so far.
+    pub fn finish(&self) -> FormationMetrics {
+        let h0 = self.h0;
+        let out: Vec<RobotMetrics> = self
+            .tracks
+            .iter()
+            .map(|tr| RobotMetrics {
+                name: tr.name.clone(),
+                settling_s: tr.settling_s,
+                overshoot_m: (h0 - tr.min_h).max(0.0),
+                peak_speed_mps: tr.peak_speed,
+                min_h_m: tr.min_h,
+                final_h_m: tr.final_h,
+                min_robot_distance_m: tr.min_robot,
+            })
+            .collect();
+        let rms = |v: &[f64]| {
+            if v.is_empty() {
+                0.0
+            } else {
+                (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+            }
+        };
+        let ring: Vec<f64> = out.iter().map(|r| r.final_h_m - h0).collect();
+        let mut pairs = Vec::new();
+        if let Some(xy) = &self.last_xy {
+            for (a, &i) in self.team.iter().enumerate() {
+                for &j in &self.team[a + 1..] {
+                    pairs.push((xy[i][0] - xy[j][0]).hypot(xy[i][1] - xy[j][1]) - self.d0);
+                }
+            }
+        }
+        FormationMetrics {
+            settle_band_m: self.band,
+            h0_m: h0,
+            d0_m: self.d0,
+            robots: out,
+            formation_error_m: rms(&ring) + rms(&pairs),
+        }
     }
 }
 
@@ -219,6 +301,7 @@ mod tests {
                     ..Default::default()
                 },
             ],
+            ..Default::default()
         };
         let m = score(&h, &spec(), &MetricsSpec::default(), &[0, 1]);
         let a = &m.robots[0];

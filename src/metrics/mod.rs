@@ -1,15 +1,22 @@
 //! What a run measured: the body state of a robot at an instant, the
-//! in-memory time history of a run, the per-run facts of `summary.json`, and
-//! the formation scores computed from the history. Pure reads of the world;
+//! bounded in-memory time history a run's plots are drawn from, the per-run
+//! facts of `summary.json`, and the formation and estimation scores, each
+//! streamed sample by sample. Pure reads of the world;
 //! [`crate::record`] writes them to files.
 
+mod estimation;
 mod formation;
 mod history;
+mod streams;
 mod summary;
 
-pub use formation::{FormationMetrics, RobotMetrics, describe, leader_distances, score};
+pub use estimation::{EstimationSummary, EstimationTracker};
+pub use formation::{
+    FormationMetrics, FormationTracker, RobotMetrics, describe, leader_distances, score,
+};
 pub use history::{History, RobotHistory, WheelHistory};
-pub use summary::{EstimationSummary, Interrupted, RobotSummary, RunSummary, SummaryTracker};
+pub use streams::RunMetrics;
+pub use summary::{Interrupted, RobotSummary, RunSummary, SummaryTracker};
 
 use rapier3d::glamx::{DQuat, DVec3};
 

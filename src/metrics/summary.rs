@@ -50,7 +50,7 @@ pub struct RunSummary {
     /// Scores of the robots under formation control (runs with a `[formation]` table).
     pub formation: Option<super::FormationMetrics>,
     /// Per robot with an estimator: RMS errors of its estimates against the truth.
-    pub estimation: Vec<EstimationSummary>,
+    pub estimation: Vec<super::EstimationSummary>,
     /// Physics substeps per tick (1 unless `dt` exceeds the stable step).
     pub physics_substeps: u32,
     /// The stable physics step of the robots' force elements, s, and the
@@ -76,60 +76,6 @@ pub struct Interrupted {
     pub ticks: u64,
     /// The signal's number (2: SIGINT, 15: SIGTERM).
     pub signal: i32,
-}
-
-/// How well one robot's filter did over a run (record samples where the
-/// robot moved faster than 0.5 m/s, below which slip is undefined).
-#[derive(Clone, Debug, Default, Serialize, PartialEq)]
-pub struct EstimationSummary {
-    /// Robot name.
-    pub name: String,
-    /// Samples used.
-    pub samples: usize,
-    /// RMS error of the forward speed, m/s.
-    pub u_rms: f64,
-    /// RMS error of the yaw rate, rad/s.
-    pub r_rms: f64,
-    /// RMS error of the slip ratio over all model wheels (-).
-    pub slip_rms: f64,
-    /// RMS error of the per-wheel force states (N, or N m on soil).
-    pub force_rms: f64,
-}
-
-impl EstimationSummary {
-    /// Scores of a robot's recorded (truth, estimate) pairs.
-    pub fn of(
-        name: &str,
-        pairs: &[(crate::estimate::PlanarSample, crate::estimate::PlanarSample)],
-    ) -> Self {
-        let moving: Vec<_> = pairs.iter().filter(|(t, _)| t.u.hypot(t.v) > 0.5).collect();
-        let rms = |v: Vec<f64>| {
-            if v.is_empty() {
-                0.0
-            } else {
-                (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
-            }
-        };
-        let per_wheel = |f: &dyn Fn(&crate::estimate::PlanarSample) -> &Vec<f64>| {
-            rms(moving
-                .iter()
-                .flat_map(|(t, e)| {
-                    f(t).iter()
-                        .zip(f(e))
-                        .map(|(a, b)| b - a)
-                        .collect::<Vec<_>>()
-                })
-                .collect())
-        };
-        Self {
-            name: name.to_string(),
-            samples: moving.len(),
-            u_rms: rms(moving.iter().map(|(t, e)| e.u - t.u).collect()),
-            r_rms: rms(moving.iter().map(|(t, e)| e.r - t.r).collect()),
-            slip_rms: per_wheel(&|s| &s.slip),
-            force_rms: per_wheel(&|s| &s.force),
-        }
-    }
 }
 
 /// Accumulates [`RobotSummary`]s tick by tick.

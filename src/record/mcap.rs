@@ -276,11 +276,8 @@ impl McapRecorder {
             serde_json::to_writer(&mut self.buf, &BodyState::of(w, k))
                 .map_err(|e| record_err(&self.file, e))?;
             self.robots[k].state.log_with_meta(&self.buf, meta);
-            if let (Some((est, tru)), Some(t), Some(e)) = (
-                &self.robots[k].estimate,
-                w.true_planar(k),
-                w.robots[k].estimator.as_ref().and_then(|e| e.estimate()),
-            ) {
+            if let (Some((est, tru)), Some((t, e))) = (&self.robots[k].estimate, w.estimate_pair(k))
+            {
                 for (ch, v) in [(est, &e), (tru, &t)] {
                     self.buf.clear();
                     serde_json::to_writer(&mut self.buf, v)

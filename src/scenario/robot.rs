@@ -25,7 +25,7 @@ pub struct RobotSpec {
 
 /// Open-loop drive of one robot's driven wheels (URDF wheel order).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DriveSpec {
     /// Constant torque per driven wheel, N m.
     Torque {
@@ -53,6 +53,8 @@ pub enum DriveSpec {
         cap: f64,
     },
 }
+
+crate::input::deserialize_by_tag!(DriveSpec, "mode");
 
 impl RobotSpec {
     /// Check robot `k` (name, start, drive) against the robots before it.

@@ -103,7 +103,7 @@ impl Default for MonitorSpec {
 
 /// A static obstacle (a fixed rapier body).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObstacleSpec {
     /// Box standing on the terrain.
     Box {
@@ -125,6 +125,8 @@ pub enum ObstacleSpec {
         height: f64,
     },
 }
+
+crate::input::deserialize_by_tag!(ObstacleSpec, "shape");
 
 impl ObstacleSpec {
     /// Footprint on the ground plane (for the obstacle potential).

@@ -178,6 +178,13 @@ impl World {
         })
     }
 
+    /// Robot `k`'s (truth, estimate) of what its filter estimates, once
+    /// the filter has an estimate (None without a filter or before).
+    pub fn estimate_pair(&self, k: usize) -> Option<(PlanarSample, PlanarSample)> {
+        let est = self.robots[k].estimator.as_ref()?.estimate()?;
+        Some((self.true_planar(k)?, est))
+    }
+
     fn run_estimators(&mut self) {
         for k in 0..self.robots.len() {
             if self.robots[k].estimator.is_none() {

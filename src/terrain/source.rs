@@ -13,7 +13,7 @@ use super::load::HeightFormat;
 
 /// Description of a terrain's height grid, as written in a scenario's `[terrain]` table.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum HeightSource {
     /// Level ground at z = 0.
     Flat {
@@ -92,6 +92,8 @@ pub enum HeightSource {
         height_range: Option<[f64; 2]>,
     },
 }
+
+crate::input::deserialize_by_tag!(HeightSource, "kind");
 
 fn field_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
     TerrainError::Field(crate::input::FieldError {

@@ -7,14 +7,35 @@ use serde::Deserialize;
 /// with the obstacle footprints).
 pub use crate::geom::Shape as RegionShape;
 
-/// One surface region of a scenario.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+/// One surface region of a scenario: its outline's fields beside
+/// `surface` in one table (`{ shape = "rect", min = .., max = .., surface = .. }`).
+#[derive(Clone, Debug, PartialEq)]
 pub struct RegionSpec {
     /// Outline.
-    #[serde(flatten)]
     pub shape: RegionShape,
     /// Surface name from the surface library.
     pub surface: String,
+}
+
+impl<'de> Deserialize<'de> for RegionSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        // Not `#[serde(flatten)]`: that hands the shape every other key and
+        // so cannot refuse a misspelt one.
+        let mut table = toml::Table::deserialize(d)?;
+        let surface = match table.remove("surface") {
+            Some(toml::Value::String(s)) => s,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "field `surface`: expected a surface name (a string), got {}",
+                    other.type_str()
+                )));
+            }
+            None => return Err(D::Error::missing_field("surface")),
+        };
+        let shape = <RegionShape as Deserialize>::deserialize(table).map_err(D::Error::custom)?;
+        Ok(Self { shape, surface })
+    }
 }
 
 /// A label image: an 8-bit greyscale PNG over the terrain's extent (north

@@ -154,7 +154,9 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
     )
 }
 
-fn peak_rss_mb() -> f64 {
+/// Peak resident memory of this process so far, MB (Linux VmHWM; NaN
+/// where unknown).
+pub fn peak_rss_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
@@ -350,39 +352,51 @@ pub fn run_in_child(
     seconds: f64,
     recording: bool,
 ) -> Result<(String, CaseResult), BenchError> {
-    let mut cmd = std::process::Command::new(exe);
-    cmd.args([
-        "bench",
-        "--one",
-        case.letter(),
-        "--robot",
-        robot,
-        "--runs",
-        &runs.to_string(),
-        "--seconds",
-        &seconds.to_string(),
-    ]);
+    let mut args = vec![
+        "bench".to_string(),
+        "--one".into(),
+        case.letter().into(),
+        "--robot".into(),
+        robot.into(),
+        "--runs".into(),
+        runs.to_string(),
+        "--seconds".into(),
+        seconds.to_string(),
+    ];
     if recording {
-        cmd.arg("--record");
+        args.push("--record".into());
     }
-    let letter = || case.letter().to_string();
-    let out = cmd.output().map_err(|source| BenchError::Spawn {
-        case: letter(),
-        exe: exe.to_path_buf(),
-        source,
-    })?;
+    child_json(exe, &args, case.letter())
+}
+
+/// Run `exe ARGS` and read the one JSON line it prints; `case` names the
+/// case in errors.
+pub fn child_json<T: serde::de::DeserializeOwned>(
+    exe: &Path,
+    args: &[String],
+    case: &str,
+) -> Result<(String, T), BenchError> {
+    let label = || case.to_string();
+    let out = std::process::Command::new(exe)
+        .args(args)
+        .output()
+        .map_err(|source| BenchError::Spawn {
+            case: label(),
+            exe: exe.to_path_buf(),
+            source,
+        })?;
     if !out.status.success() {
         return Err(BenchError::Child {
-            case: letter(),
+            case: label(),
             stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
         });
     }
     let line = String::from_utf8(out.stdout).map_err(|e| BenchError::Output {
-        case: letter(),
+        case: label(),
         message: e.to_string(),
     })?;
     let r = serde_json::from_str(line.trim()).map_err(|e| BenchError::Output {
-        case: letter(),
+        case: label(),
         message: e.to_string(),
     })?;
     Ok((line, r))

@@ -1,8 +1,10 @@
-//! Tools around the simulator: the speed benchmark (`bench`), the
+//! Tools around the simulator: the speed and memory benchmarks (`bench`,
+//! `memory`), the
 //! single-wheel test rig (`rig`), force-slip curves (`curves`) and the
 //! estimator's gain computation (`gain`).
 
 pub mod bench;
 pub mod curves;
 pub mod gain;
+pub mod memory;
 pub mod rig;

@@ -43,7 +43,7 @@ pub enum SurfaceLibraryError {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(tag = "model", deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 enum SurfaceSpec {
     #[serde(rename = "burckhardt")]
     Burckhardt {
@@ -66,6 +66,8 @@ enum SurfaceSpec {
         note: Option<String>,
     },
 }
+
+crate::input::deserialize_by_tag!(SurfaceSpec, "model");
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
