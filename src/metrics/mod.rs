@@ -14,7 +14,9 @@ pub use estimation::{EstimationSummary, EstimationTracker};
 pub use formation::{
     FormationMetrics, FormationTracker, RobotMetrics, describe, leader_distances, score,
 };
-pub use history::{History, RobotHistory, WheelHistory};
+pub use history::{
+    History, MAX_SAMPLES, MIN_SAMPLES, ROBOT_SAMPLE_LIMIT, RobotHistory, WheelHistory,
+};
 pub use streams::RunMetrics;
 pub use summary::{Interrupted, RobotSummary, RunSummary, SummaryTracker};
 
