@@ -163,6 +163,35 @@ where
     })
 }
 
+/// Read a number or a list of numbers as a list (`torque = 0.3` is
+/// `torque = [0.3]`): per-wheel fields written once for every wheel.
+pub fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    struct V;
+    impl<'de> serde::de::Visitor<'de> for V {
+        type Value = Vec<f64>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a number or a list of numbers")
+        }
+        fn visit_f64<E>(self, v: f64) -> Result<Vec<f64>, E> {
+            Ok(vec![v])
+        }
+        fn visit_i64<E>(self, v: i64) -> Result<Vec<f64>, E> {
+            Ok(vec![v as f64])
+        }
+        fn visit_u64<E>(self, v: u64) -> Result<Vec<f64>, E> {
+            Ok(vec![v as f64])
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut a: A) -> Result<Vec<f64>, A::Error> {
+            let mut out = Vec::new();
+            while let Some(x) = a.next_element::<f64>()? {
+                out.push(x);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_any(V)
+}
+
 /// `impl Deserialize` for an enum derived with `#[serde(remote = "Self")]`
 /// (externally tagged), reading it as a table tagged by field `$tag`
 /// through [`by_tag`].

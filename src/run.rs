@@ -8,7 +8,7 @@ use crate::metrics::{History, RunMetrics, RunSummary, SummaryTracker};
 use crate::out_dir::partial;
 use crate::record::{CsvWriter, McapRecorder};
 use crate::robot::RobotDesc;
-use crate::scenario::Scenario;
+use crate::scenario::{Override, Scenario};
 use crate::sim::{SimError, World};
 
 /// Options of `terrasim run`.
@@ -215,6 +215,7 @@ pub fn run_with_history(
     let summary = RunSummary {
         scenario: s.name.clone(),
         seed: s.seed,
+        overrides: s.overrides.clone(),
         simulated_s: world.time(),
         ticks: world.tick,
         wall_s: wall,
@@ -251,11 +252,26 @@ pub enum Checked {
 
 /// Validate a URDF or a scenario (by extension) without running it.
 pub fn check(path: &Path) -> Result<Checked, RunError> {
+    check_with(path, &[])
+}
+
+/// [`check`] with `--set` overrides (for a scenario; a URDF takes none).
+pub fn check_with(path: &Path, overrides: &[Override]) -> Result<Checked, RunError> {
     if path.extension().is_some_and(|e| e == "urdf") {
+        if let Some(o) = overrides.first() {
+            return Err(crate::scenario::ScenarioError::Override {
+                file: path.to_path_buf(),
+                error: crate::scenario::OverrideError {
+                    text: o.to_string(),
+                    reason: "overrides apply to scenarios, not to URDFs".into(),
+                },
+            }
+            .into());
+        }
         let d = RobotDesc::load(path).map_err(SimError::from)?;
         Ok(Checked::Robot(Box::new(d)))
     } else {
-        let s = Scenario::load(path)?;
+        let s = Scenario::load_with(path, overrides)?;
         // The compile step reads and checks every file the run would; it
         // builds no rapier world.
         crate::sim::compile(&s)?;

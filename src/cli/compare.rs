@@ -12,6 +12,11 @@ pub struct Args {
     /// Robot URDF (repeatable; e.g. --urdf robot.urdf --urdf robot_2wd.urdf).
     #[arg(long, required = true)]
     urdf: Vec<PathBuf>,
+    /// Change the scenario before it is read: PATH=VALUE with a TOML value
+    /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
+    /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::parse_override)]
+    set: Vec<terrasim::scenario::Override>,
     /// Output folder (default: out/compare/NAME).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -20,7 +25,7 @@ pub struct Args {
 impl Args {
     /// Run it.
     pub fn exec(self) -> anyhow::Result<()> {
-        let (s, out) = super::scenario_and_out(&self.scenario, self.out, "out/compare")?;
+        let (s, out) = super::scenario_and_out(&self.scenario, &self.set, self.out, "out/compare")?;
         let v = compare::run(&s, &self.urdf, &out)?;
         out!("{}", compare::describe(&v));
         compare::plot(&v, &s.name, &out)?;

@@ -27,6 +27,8 @@ macro_rules! outln {
     }};
 }
 
+use terrasim::scenario::Override;
+
 mod bench;
 mod check;
 mod compare;
@@ -118,12 +120,18 @@ fn in_repo(file: &str) -> PathBuf {
 /// `default_root/NAME`.
 fn scenario_and_out(
     scenario: &Path,
+    overrides: &[Override],
     out: Option<PathBuf>,
     default_root: &str,
 ) -> anyhow::Result<(terrasim::scenario::Scenario, PathBuf)> {
-    let s = terrasim::scenario::Scenario::load(scenario)?;
+    let s = terrasim::scenario::Scenario::load_with(scenario, overrides)?;
     let out = out.unwrap_or_else(|| PathBuf::from(default_root).join(&s.name));
     Ok((s, out))
+}
+
+/// `--set PATH=VALUE` as clap reads it.
+fn parse_override(text: &str) -> Result<Override, String> {
+    Override::parse(text).map_err(|e| e.reason)
 }
 
 /// The bundled robot's wheel (radius, width, m) and static contact load (N),

@@ -10,6 +10,11 @@ use terrasim::run::{self as runner, RunOptions};
 pub struct Args {
     /// Scenario file (default: the bundled scenarios/straight_dry.toml).
     scenario: Option<PathBuf>,
+    /// Change the scenario before it is read: PATH=VALUE with a TOML value
+    /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
+    /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::parse_override)]
+    set: Vec<terrasim::scenario::Override>,
     /// Output folder (default: out/NAME).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -33,7 +38,7 @@ impl Args {
         let path = self
             .scenario
             .unwrap_or_else(|| super::in_repo("scenarios/straight_dry.toml"));
-        let (s, out) = super::scenario_and_out(&path, self.out, "out")?;
+        let (s, out) = super::scenario_and_out(&path, &self.set, self.out, "out")?;
         let opts = RunOptions {
             out: out.clone(),
             seed: self.seed,

@@ -19,6 +19,11 @@ pub struct Args {
     /// Runs in flight at once (default: the machine's cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Change the scenario before it is read: PATH=VALUE with a TOML value
+    /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
+    /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::parse_override)]
+    set: Vec<terrasim::scenario::Override>,
     /// Output folder (default: out/sweep/NAME).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -27,7 +32,7 @@ pub struct Args {
 impl Args {
     /// Run it.
     pub fn exec(self) -> anyhow::Result<()> {
-        let (s, out) = super::scenario_and_out(&self.scenario, self.out, "out/sweep")?;
+        let (s, out) = super::scenario_and_out(&self.scenario, &self.set, self.out, "out/sweep")?;
         let threads = self.threads.unwrap_or_else(|| {
             std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
         });

@@ -33,6 +33,9 @@ pub struct RunSummary {
     pub scenario: String,
     /// Seed used.
     pub seed: u64,
+    /// The `--set` overrides the scenario was run with (absent when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub overrides: Vec<String>,
     /// Simulated time reached, s.
     pub simulated_s: f64,
     /// Physics ticks done.

@@ -16,6 +16,7 @@ use crate::terrain::{HeightSource, SurfaceMapSpec};
 mod check;
 mod estimator;
 mod formation;
+mod overrides;
 mod robot;
 mod world;
 
@@ -23,6 +24,7 @@ pub use estimator::{CalibrationSpec, EstimatorSpec, OdometrySpec};
 pub use formation::{
     Feed, FormationSpec, LeaderSpec, MetricsSpec, ObstaclePotentialSpec, PidSpec, WellSpec,
 };
+pub use overrides::{Override, OverrideError};
 pub use robot::{DriveSpec, RobotSpec};
 pub use world::{DisturbanceSpec, MonitorSpec, ObstacleSpec, OnEvent, RecordSpec};
 
@@ -35,6 +37,22 @@ pub enum ScenarioError {
     /// A field's value is not acceptable.
     #[error(transparent)]
     Field(#[from] FieldError),
+    /// An override cannot be understood or applied.
+    #[error("{file}: {error}")]
+    Override {
+        /// Scenario file.
+        file: PathBuf,
+        /// What is wrong with it.
+        error: OverrideError,
+    },
+    /// The scenario with its overrides is not acceptable (the file alone is).
+    #[error("{source} (with --set {overrides})")]
+    Overridden {
+        /// The overrides, as given.
+        overrides: String,
+        /// What is wrong.
+        source: Box<ScenarioError>,
+    },
 }
 
 /// One run.
@@ -99,6 +117,10 @@ pub struct Scenario {
     /// File this was read from (not part of the TOML).
     #[serde(skip)]
     pub file: PathBuf,
+    /// The `--set` overrides applied to the file, as `PATH=VALUE` (not
+    /// part of the TOML).
+    #[serde(skip)]
+    pub overrides: Vec<String>,
 }
 
 fn default_dt() -> f64 {
@@ -153,12 +175,52 @@ impl Scenario {
             estimator: None,
             monitor: Default::default(),
             file,
+            overrides: vec![],
         }
     }
 
     /// Read and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         Self::parse(&crate::input::read_text(path, "scenario")?, path)
+    }
+
+    /// Read a scenario file with `--set` overrides applied to its TOML
+    /// before it is checked, so the result is checked exactly as a file
+    /// saying the same would be. The file alone is checked first (its
+    /// errors point at its lines).
+    pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Self, ScenarioError> {
+        let text = crate::input::read_text(path, "scenario")?;
+        let base = Self::parse(&text, path)?;
+        if overrides.is_empty() {
+            return Ok(base);
+        }
+        let mut table: toml::Table = crate::input::parse_toml(&text, path)?;
+        for o in overrides {
+            o.apply(&mut table)
+                .map_err(|error| ScenarioError::Override {
+                    file: path.to_path_buf(),
+                    error,
+                })?;
+        }
+        let list: Vec<String> = overrides.iter().map(Override::to_string).collect();
+        let joined = list.join(" --set ");
+        let wrap = |source: ScenarioError| ScenarioError::Overridden {
+            overrides: joined.clone(),
+            source: Box::new(source),
+        };
+        let mut s = Self::deserialize(table).map_err(|e| {
+            wrap(
+                ReadError::Parse {
+                    file: path.to_path_buf(),
+                    message: e.to_string().trim_end().to_string(),
+                }
+                .into(),
+            )
+        })?;
+        s.file = path.to_path_buf();
+        s.overrides = list;
+        s.validate().map_err(wrap)?;
+        Ok(s)
     }
 
     /// Parse and validate scenario text; `path` names it and anchors relative paths.

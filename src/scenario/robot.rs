@@ -23,13 +23,16 @@ pub struct RobotSpec {
     pub drive: DriveSpec,
 }
 
-/// Open-loop drive of one robot's driven wheels (URDF wheel order).
+/// Open-loop drive of one robot's driven wheels (URDF wheel order). A
+/// single value (`torque = 0.3`, `target = [10.0]`, schedule rows `[t, T]`)
+/// is every driven wheel's, so one drive serves the 4WD and the 2WD robot.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DriveSpec {
     /// Constant torque per driven wheel, N m.
     Torque {
-        /// One torque per driven wheel.
+        /// One torque per driven wheel, or one for all.
+        #[serde(deserialize_with = "crate::input::one_or_many")]
         torque: Vec<f64>,
     },
     /// Piecewise-linear torque schedule: rows [t, T_1, ..., T_n], times ascending
@@ -42,7 +45,8 @@ pub enum DriveSpec {
     Formation {},
     /// Wheel-speed targets with a PI loop and a torque cap.
     Speed {
-        /// One target per driven wheel, rad/s.
+        /// One target per driven wheel, or one for all, rad/s.
+        #[serde(deserialize_with = "crate::input::one_or_many")]
         target: Vec<f64>,
         /// Proportional gain, N m s/rad.
         kp: f64,
@@ -55,6 +59,46 @@ pub enum DriveSpec {
 }
 
 crate::input::deserialize_by_tag!(DriveSpec, "mode");
+
+impl DriveSpec {
+    /// This drive for a robot with `n` driven wheels: a single value given
+    /// for all wheels is repeated `n` times; anything else is as written.
+    pub fn for_wheels(&self, n: usize) -> DriveSpec {
+        let spread = |v: &[f64]| {
+            if v.len() == 1 {
+                vec![v[0]; n]
+            } else {
+                v.to_vec()
+            }
+        };
+        match self {
+            Self::Torque { torque } => Self::Torque {
+                torque: spread(torque),
+            },
+            Self::Schedule { points } => Self::Schedule {
+                points: points
+                    .iter()
+                    .map(|row| match row.split_first() {
+                        Some((t, rest)) => std::iter::once(*t).chain(spread(rest)).collect(),
+                        None => row.clone(),
+                    })
+                    .collect(),
+            },
+            Self::Speed {
+                target,
+                kp,
+                ki,
+                cap,
+            } => Self::Speed {
+                target: spread(target),
+                kp: *kp,
+                ki: *ki,
+                cap: *cap,
+            },
+            Self::Formation {} => Self::Formation {},
+        }
+    }
+}
 
 impl RobotSpec {
     /// Check robot `k` (name, start, drive) against the robots before it.

@@ -14,10 +14,10 @@ use super::super::command::Drive;
 /// scenario without `[formation]` (only a scenario built in code can have
 /// one; files are refused) drives with zero torque.
 pub(super) fn drive(s: &Scenario, spec: &DriveSpec, desc: &RobotDesc) -> Drive {
-    if let Some(d) = Drive::open_loop(spec) {
+    let n_driven = desc.wheels.iter().filter(|w| w.driven).count();
+    if let Some(d) = Drive::open_loop(&spec.for_wheels(n_driven)) {
         return d;
     }
-    let n_driven = desc.wheels.iter().filter(|w| w.driven).count();
     match &s.formation {
         Some(f) => {
             Drive::controller(Box::new(formation_controller(f, &s.obstacle, n_driven))

@@ -166,10 +166,11 @@ fn beyond_motor(k: usize, r: &RobotSpec, desc: &RobotDesc) -> Option<super::Warn
     })
 }
 
-/// A drive must give one value per driven wheel of the robot's URDF.
+/// A drive must give one value per driven wheel of the robot's URDF (or
+/// one for all).
 fn check_drive(c: &Check, k: usize, r: &RobotSpec, desc: &RobotDesc) -> Result<(), FieldError> {
     let n_driven = desc.wheels.iter().filter(|w| w.driven).count();
-    let (name, len) = match &r.drive {
+    let (name, len) = match &r.drive.for_wheels(n_driven) {
         DriveSpec::Torque { torque } => ("torque", torque.len()),
         DriveSpec::Schedule { points } => ("points[0]", points[0].len() - 1),
         DriveSpec::Speed { target, .. } => ("target", target.len()),
@@ -177,7 +178,7 @@ fn check_drive(c: &Check, k: usize, r: &RobotSpec, desc: &RobotDesc) -> Result<(
     };
     c.ensure(len == n_driven, format!("robot[{k}].drive.{name}"), || {
         format!(
-            "one value per driven wheel of {} ({n_driven}), found {len}",
+            "one value per driven wheel of {} ({n_driven}) or one for all, found {len}",
             desc.file.display()
         )
     })
