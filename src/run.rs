@@ -126,20 +126,9 @@ pub fn run_with_history(
     };
     let every = s.record_every();
     let ticks = s.ticks();
-    let bar = if opts.progress {
-        let b = indicatif::ProgressBar::new(ticks);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:40}] {percent}% sim {elapsed_precise} eta {eta}",
-            )
-            .expect("template")
-            .progress_chars("=> "),
-        );
-        b.set_message(s.name.clone());
-        Some(b)
-    } else {
-        None
-    };
+    let bar = opts
+        .progress
+        .then(|| progress_bar(ticks, &s.name, "{percent}% sim"));
     let mut tracker = SummaryTracker::new(&world);
     let t0 = Instant::now();
     let mut diverged = None;
@@ -239,6 +228,22 @@ pub fn run_with_history(
     .map_err(io(&sp))?;
     crate::out_dir::publish(&sp).map_err(io(&sp))?;
     Ok((summary, metrics.history, diverged.map(Box::new)))
+}
+
+/// A progress bar over `len` steps labelled `msg`, showing `what` (an
+/// indicatif template fragment such as `{percent}%`), the elapsed time
+/// and an ETA.
+pub fn progress_bar(len: u64, msg: &str, what: &str) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(len);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{msg}} [{{bar:40}}] {what} {{elapsed_precise}} eta {{eta}}"
+        ))
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    b.set_message(msg.to_string());
+    b
 }
 
 /// What `terrasim check` found valid.

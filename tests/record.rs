@@ -200,17 +200,54 @@ fn the_mcap_reads_back_through_its_summary_footer_and_crcs() {
     let (out, _) = run_into("record_summary", None);
     let bytes = std::fs::read(out.join("run.mcap")).unwrap();
     assert_eq!(crc32(b"123456789"), 0xCBF4_3926, "the CRC-32 check value");
+    let summary = read_back(&bytes);
+    // A few channels: each chunk also indexes its messages per channel.
+    assert!(
+        summary
+            .chunk_indexes
+            .iter()
+            .all(|ci| !ci.message_index_offsets.is_empty())
+    );
+}
+
+#[test]
+fn a_many_channel_recording_reads_back_without_message_indexes() {
+    // 13 robots: 67 channels, past terrasim::record::MESSAGE_INDEX_CHANNELS.
+    // Written without per-chunk message indexes (whose per-channel entries
+    // made memory grow with the run), it must read back the same way.
+    let s = terrasim::tools::memory::scenario(13, 0.5, &common::repo(".")).unwrap();
+    let out = std::env::temp_dir().join("terrasim_record_many");
+    let opts = terrasim::run::RunOptions {
+        out: out.clone(),
+        mcap: true,
+        ..Default::default()
+    };
+    terrasim::run::run(&s, &opts).unwrap();
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let summary = read_back(&bytes);
+    assert_eq!(summary.channels.len(), 2 + 13 * 5);
+    assert!(
+        summary
+            .chunk_indexes
+            .iter()
+            .all(|ci| ci.message_index_offsets.is_empty())
+    );
+}
+
+/// Read an MCAP as a viewer that seeks does, checking it on the way;
+/// returns its summary.
+fn read_back(bytes: &[u8]) -> mcap::Summary {
     // Streamed with chunk CRCs validated.
     let mut streamed: BTreeMap<String, u64> = BTreeMap::new();
     let opts = mcap::read::Options::ValidateChunkCrcs.into();
-    for m in mcap::MessageStream::new_with_options(&bytes, opts).unwrap() {
+    for m in mcap::MessageStream::new_with_options(bytes, opts).unwrap() {
         *streamed
             .entry(m.unwrap().channel.topic.clone())
             .or_default() += 1;
     }
     let total: u64 = streamed.values().sum();
     // Footer: the summary starts inside the file, and the CRCs match.
-    let footer = mcap::read::footer(&bytes).unwrap();
+    let footer = mcap::read::footer(bytes).unwrap();
     let start = footer.summary_start as usize;
     assert!(start > 0 && start < bytes.len(), "summary start {start}");
     let end = bytes.len() - 8 - 4; // magic, then the CRC field itself
@@ -221,7 +258,7 @@ fn the_mcap_reads_back_through_its_summary_footer_and_crcs() {
     let data_crc = u32::from_le_bytes(bytes[data_end + 9..data_end + 13].try_into().unwrap());
     assert_eq!(data_crc, crc32(&bytes[..data_end]), "data section CRC");
     // Summary: statistics and channels agree with the streamed messages.
-    let summary = mcap::Summary::read(&bytes)
+    let summary = mcap::Summary::read(bytes)
         .unwrap()
         .expect("a summary section");
     let stats = summary.stats.as_ref().expect("statistics");
@@ -236,7 +273,7 @@ fn the_mcap_reads_back_through_its_summary_footer_and_crcs() {
     let mut via_index = 0u64;
     assert!(!summary.chunk_indexes.is_empty());
     for ci in &summary.chunk_indexes {
-        for m in summary.stream_chunk(&bytes, ci).unwrap() {
+        for m in summary.stream_chunk(bytes, ci).unwrap() {
             let m = m.unwrap();
             assert!(
                 (ci.message_start_time..=ci.message_end_time).contains(&m.log_time),
@@ -247,4 +284,5 @@ fn the_mcap_reads_back_through_its_summary_footer_and_crcs() {
         }
     }
     assert_eq!(via_index, total);
+    summary
 }

@@ -36,6 +36,7 @@ mod curves;
 mod gain;
 mod rig;
 mod run;
+mod study;
 mod sweep;
 mod table3;
 
@@ -79,6 +80,12 @@ enum Cmd {
     Gain(gain::Args),
     /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
     Check(check::Args),
+    /// Plan a study file into a manifest of explicit runs (then `run
+    /// MANIFEST [--shard K/N]` and `merge`).
+    Plan(study::PlanArgs),
+    /// Merge a study's results (one folder or every shard's) into
+    /// merged.csv and report.md.
+    Merge(study::MergeArgs),
 }
 
 /// Parse the command line and run the subcommand.
@@ -93,6 +100,8 @@ pub fn main() -> anyhow::Result<()> {
         Cmd::Sweep(a) => a.exec(),
         Cmd::Gain(a) => a.exec(),
         Cmd::Check(a) => a.exec(),
+        Cmd::Plan(a) => a.exec(),
+        Cmd::Merge(a) => a.exec(),
     }
 }
 
@@ -114,6 +123,11 @@ fn in_repo(file: &str) -> PathBuf {
     } else {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(file)
     }
+}
+
+/// The machine's cores (1 if unknown).
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
 }
 
 /// Load a scenario and pick its output folder: `out` if given, else

@@ -8,7 +8,8 @@ use terrasim::run::{self as runner, RunOptions};
 /// Run a scenario and write run.mcap, summary.json (and timeseries.csv).
 #[derive(clap::Args)]
 pub struct Args {
-    /// Scenario file (default: the bundled scenarios/straight_dry.toml).
+    /// Scenario file (default: the bundled scenarios/straight_dry.toml), or
+    /// a study's manifest.json (see `terrasim plan`).
     scenario: Option<PathBuf>,
     /// Change the scenario before it is read: PATH=VALUE with a TOML value
     /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
@@ -30,6 +31,21 @@ pub struct Args {
     /// Do not draw the PNG/SVG plots.
     #[arg(long)]
     no_plots: bool,
+    /// With a study manifest: run only shard K of N (K from 0); default:
+    /// the scheduler's (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX,
+    /// HQ_TASK_ID), else all runs.
+    #[arg(long, value_parser = terrasim::study::batch::Shard::parse)]
+    shard: Option<terrasim::study::batch::Shard>,
+    /// With a study manifest: the shard count where the scheduler gives
+    /// only an index (JOB_COMPLETION_INDEX, HQ_TASK_ID).
+    #[arg(long)]
+    shards: Option<usize>,
+    /// With a study manifest: rerun this one run with its full outputs.
+    #[arg(long)]
+    index: Option<usize>,
+    /// With a study manifest: runs in flight at once (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 impl Args {
@@ -38,6 +54,13 @@ impl Args {
         let path = self
             .scenario
             .unwrap_or_else(|| super::in_repo("scenarios/straight_dry.toml"));
+        if path.extension().is_some_and(|e| e == "json") {
+            // A study manifest: run its runs (or one of them).
+            return match self.index {
+                Some(i) => super::study::rerun(&path, i, self.out),
+                None => super::study::run(&path, self.shard, self.shards, self.threads),
+            };
+        }
         let (s, out) = super::scenario_and_out(&path, &self.set, self.out, "out")?;
         let opts = RunOptions {
             out: out.clone(),
@@ -66,7 +89,7 @@ impl Args {
 
 /// A flag SIGINT and SIGTERM set to their number, so the run stops at the
 /// current tick and writes its outputs instead of dying with them half done.
-fn interrupt_flag() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUsize>> {
+pub(super) fn interrupt_flag() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUsize>> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let flag = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
     for s in [SIGINT, SIGTERM] {

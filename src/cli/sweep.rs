@@ -8,7 +8,8 @@ use terrasim::study::sweep::{self, SweepSpec};
 /// Run a formation scenario many times and score it.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Scenario file (with a [formation]).
+    /// Study file (plan, run on all cores, merge), or a scenario file
+    /// with a [formation] (its runs over seeds and moved starts).
     scenario: PathBuf,
     /// Number of runs.
     #[arg(long, default_value_t = 8)]
@@ -32,6 +33,14 @@ pub struct Args {
 impl Args {
     /// Run it.
     pub fn exec(self) -> anyhow::Result<()> {
+        if super::study::is_study(&self.scenario) {
+            // A study file: plan, run on all cores, merge.
+            let (_, root) = super::study::plan(&self.scenario, self.out)?;
+            let manifest = super::study::manifest_path(&root);
+            super::study::run(&manifest, None, None, self.threads)?;
+            super::study::merge(&[root], None, None)?;
+            return Ok(());
+        }
         let (s, out) = super::scenario_and_out(&self.scenario, &self.set, self.out, "out/sweep")?;
         let threads = self.threads.unwrap_or_else(|| {
             std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)

@@ -159,6 +159,26 @@ fn colour(r: f64, g: f64, b: f64) -> Color {
     Color { r, g, b, a: 1.0 }
 }
 
+/// Recordings with more channels than this are written without per-chunk
+/// message indexes. The writer keeps, for the file's summary, one chunk
+/// index per chunk (1 MiB of messages) with an entry per channel in it:
+/// with 100 robots (600 channels) that grew by ~200 MB per 10 simulated
+/// minutes. Without message indexes a chunk index is a few dozen bytes and
+/// memory stays flat; readers still seek by time through the chunk
+/// indexes and read a chunk's messages in order (the MCAP format makes
+/// message indexes optional). 64 channels is 10 robots with 4 wheels.
+pub const MESSAGE_INDEX_CHANNELS: usize = 64;
+
+/// Channels a world's recording has: /tf, /scene, and per robot its state,
+/// one per wheel and two with an estimator.
+pub fn channel_count(w: &World) -> usize {
+    2 + w
+        .robots
+        .iter()
+        .map(|r| 1 + r.desc.wheels.len() + 2 * usize::from(r.estimator.is_some()))
+        .sum::<usize>()
+}
+
 impl McapRecorder {
     /// Create `path` (which must not exist yet) and write the static scene.
     pub fn create(path: &Path, w: &World) -> Result<Self, RecordError> {
@@ -168,7 +188,9 @@ impl McapRecorder {
         };
         let ctx = Context::new();
         // zstd level 1: ~2x faster than the default level for a few % more bytes.
-        let options = foxglove::McapWriteOptions::new().compression_level(1);
+        let options = foxglove::McapWriteOptions::new()
+            .compression_level(1)
+            .emit_message_indexes(channel_count(w) <= MESSAGE_INDEX_CHANNELS);
         let handle = ctx
             .mcap_writer_with_options(options)
             .create_new_buffered_file(path)

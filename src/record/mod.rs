@@ -7,4 +7,4 @@ mod csv;
 mod mcap;
 
 pub use csv::CsvWriter;
-pub use mcap::{McapRecorder, RecordError};
+pub use mcap::{MESSAGE_INDEX_CHANNELS, McapRecorder, RecordError, channel_count};
