@@ -206,3 +206,68 @@ fn a_changed_input_stops_a_batch() {
         "{e}"
     );
 }
+
+#[test]
+fn pods_of_an_indexed_job_run_their_shards_through_the_command() {
+    // What a Kubernetes Indexed Job's pods do: the same command in each,
+    // told apart only by JOB_COMPLETION_INDEX.
+    let m = plan("k8s");
+    let root = scratch("k8s");
+    let manifest = root.join("manifest.json");
+    m.save(&manifest).unwrap();
+    for k in 0..2 {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_terrasim"))
+            .args([
+                "run",
+                manifest.to_str().unwrap(),
+                "--shards",
+                "2",
+                "--threads",
+                "1",
+            ])
+            .env("JOB_COMPLETION_INDEX", k.to_string())
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{text}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            text.contains(&format!("shard {k}/2: 12 runs, 12 done now")),
+            "{text}"
+        );
+    }
+    let merged = merge::merge(&m, std::slice::from_ref(&root));
+    assert!(merged.missing.is_empty(), "{:?}", merged.missing);
+    let local = scratch("k8s_local");
+    batch::run_batch(&m, &local, None, 2, false, None).unwrap();
+    assert_eq!(merged.csv, merge::merge(&m, &[local]).csv);
+}
+
+#[test]
+fn the_kubernetes_job_is_an_indexed_job_with_as_many_shards_as_completions() {
+    let text = std::fs::read_to_string(common::repo("deploy/k8s/study-job.yaml")).unwrap();
+    let field = |key: &str| -> String {
+        text.lines()
+            .map(str::trim)
+            .find_map(|l| l.strip_prefix(&format!("{key}: ")))
+            .unwrap_or_else(|| panic!("no `{key}:` in study-job.yaml"))
+            .to_string()
+    };
+    assert_eq!(field("kind"), "Job");
+    assert_eq!(field("apiVersion"), "batch/v1");
+    assert_eq!(field("completionMode"), "Indexed");
+    let completions = field("completions");
+    let command = field("command");
+    assert!(
+        command.contains(&format!("\"--shards\", \"{completions}\"")),
+        "the pods' --shards must equal completions ({completions}): {command}"
+    );
+    assert!(
+        command.contains("\"run\", \"/study/manifest.json\""),
+        "{command}"
+    );
+}

@@ -97,7 +97,7 @@ fn inputs_of(s: &Scenario, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// Hash the files (the version first); errors name the file.
+/// Hash the files' contents (the version first); errors name the file.
 pub fn hash_inputs(files: &[PathBuf]) -> Result<(String, Vec<InputFile>), StudyError> {
     let mut all = fnv1a(env!("CARGO_PKG_VERSION").as_bytes(), FNV_OFFSET);
     let mut out = Vec::new();
@@ -105,7 +105,7 @@ pub fn hash_inputs(files: &[PathBuf]) -> Result<(String, Vec<InputFile>), StudyE
         let bytes = crate::input::read_bytes(f, "study input", crate::budget::limit())
             .map_err(StudyError::Read)?;
         let h = fnv1a(&bytes, FNV_OFFSET);
-        all = fnv1a(f.to_string_lossy().as_bytes(), all);
+        // Contents only: the same inputs checked out elsewhere hash alike.
         all = fnv1a(&h.to_le_bytes(), all);
         out.push(InputFile {
             file: f.clone(),
@@ -143,7 +143,10 @@ type Point = Vec<(String, toml::Value)>;
 /// then the sampled points; then the seeds), check each run's scenario as
 /// `--set` would, and hash the inputs.
 pub fn plan(spec: &StudySpec) -> Result<Manifest, StudyError> {
+    // Absolute, so that every path the runs read is: a shard may run in
+    // another working folder (a Slurm job's, a pod's).
     let scenario_path = spec.scenario_path();
+    let scenario_path = std::path::absolute(&scenario_path).unwrap_or(scenario_path);
     let scen_err = |source| StudyError::Scenario {
         study: spec.file.clone(),
         source,
@@ -246,7 +249,7 @@ pub fn plan(spec: &StudySpec) -> Result<Manifest, StudyError> {
     Ok(Manifest {
         terrasim: env!("CARGO_PKG_VERSION").to_string(),
         study: spec.name.clone(),
-        scenario: std::path::absolute(&scenario_path).unwrap_or(scenario_path),
+        scenario: scenario_path,
         varied,
         metrics: spec.metrics.clone(),
         inputs_hash,
