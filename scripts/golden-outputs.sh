@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fingerprints of every bundled scenario's outputs: one line per scenario
 # with the SHA-256 of run.mcap, of timeseries.csv and of summary.json with
-# its wall-clock fields (wall_s, realtime_factor) removed. A change that
+# its wall-clock fields (wall_s, realtime_factor) and the MCAP size removed
+# (the MCAP has its own fingerprint). A change that
 # must not move the physics (a refactor) leaves this list byte-identical:
 #
 #   scripts/golden-outputs.sh > before.txt   # on the old commit
@@ -27,7 +28,7 @@ for s in scenarios/*.toml; do
   summary=$(python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
-for k in ("wall_s", "realtime_factor"):
+for k in ("wall_s", "realtime_factor", "mcap_bytes"):
     d.pop(k, None)
 print(json.dumps(d, sort_keys=True))' "$out/summary.json" | sha256sum | cut -c1-16)
   echo "$name mcap=$mcap csv=$csv summary=$summary"

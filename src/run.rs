@@ -114,7 +114,9 @@ pub fn run_with_history(
     crate::out_dir::clear_outputs(&opts.out).map_err(io(&opts.out))?;
     let mcap_path = opts.out.join("run.mcap");
     let mut rec = if opts.mcap {
-        Some(McapRecorder::create(&partial(&mcap_path), &world)?)
+        let r = McapRecorder::create(&partial(&mcap_path), &world)?;
+        r.describe_run(&s)?;
+        Some(r)
     } else {
         None
     };

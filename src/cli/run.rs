@@ -46,6 +46,11 @@ pub struct Args {
     /// With a study manifest: runs in flight at once (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Rerun the run a terrasim MCAP recorded, from the scenario, inputs,
+    /// overrides and seed attached to it (output: --out, default
+    /// out/rerun/NAME); the new MCAP is byte-identical.
+    #[arg(long, value_name = "RUN.MCAP", conflicts_with = "scenario")]
+    from: Option<PathBuf>,
 }
 
 impl Args {
@@ -61,7 +66,21 @@ impl Args {
                 None => super::study::run(&path, self.shard, self.shards, self.threads),
             };
         }
-        let (s, out) = super::scenario_and_out(&path, &self.set, self.out, "out")?;
+        let scratch = std::env::temp_dir().join(format!("terrasim_rerun_{}", std::process::id()));
+        let (s, out) = match &self.from {
+            Some(mcap) => {
+                anyhow::ensure!(
+                    self.set.is_empty() && self.seed.is_none(),
+                    "--from reruns a recording as it was: no --set or --seed"
+                );
+                let s = terrasim::record::provenance::scenario_from(mcap, &scratch)?;
+                let out = self
+                    .out
+                    .unwrap_or_else(|| PathBuf::from("out/rerun").join(&s.name));
+                (s, out)
+            }
+            None => super::scenario_and_out(&path, &self.set, self.out, "out")?,
+        };
         let opts = RunOptions {
             out: out.clone(),
             seed: self.seed,
@@ -71,8 +90,9 @@ impl Args {
             progress: s.duration * s.robot.len() as f64 > 20.0,
             interrupt: Some(interrupt_flag()?),
         };
-        let summary =
-            runner::run(&s, &opts).with_context(|| format!("running {}", path.display()))?;
+        let result = runner::run(&s, &opts);
+        let _ = std::fs::remove_dir_all(&scratch);
+        let summary = result.with_context(|| format!("running {}", s.file.display()))?;
         out!("{}", runner::describe(&summary));
         outln!("outputs in {}", out.display());
         if let Some(i) = &summary.interrupted {

@@ -333,6 +333,27 @@ impl McapRecorder {
         record_err(&self.file, e)
     }
 
+    /// Write what made this run into the file: the `terrasim` metadata
+    /// record and the scenario and its inputs as attachments
+    /// ([`super::provenance`]).
+    pub fn describe_run(&self, s: &crate::scenario::Scenario) -> Result<(), RecordError> {
+        let (meta, inputs) = super::provenance::describe(s).map_err(|e| self.err(e))?;
+        let h = self.handle.as_ref().expect("open until finished");
+        h.write_metadata(super::provenance::METADATA, meta)
+            .map_err(|e| self.err(e))?;
+        for i in inputs {
+            h.attach(&foxglove::McapAttachment {
+                log_time: 0,
+                create_time: 0,
+                name: i.name,
+                media_type: i.media_type.into(),
+                data: std::borrow::Cow::Owned(i.data),
+            })
+            .map_err(|e| self.err(e))?;
+        }
+        Ok(())
+    }
+
     /// Finish the file (index, footer) and return its size in bytes.
     pub fn finish(mut self) -> Result<u64, RecordError> {
         if let Some(h) = self.handle.take() {

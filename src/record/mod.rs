@@ -5,6 +5,7 @@
 
 mod csv;
 mod mcap;
+pub mod provenance;
 
 pub use csv::CsvWriter;
 pub use mcap::{MESSAGE_INDEX_CHANNELS, McapRecorder, RecordError, channel_count};

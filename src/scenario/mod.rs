@@ -231,6 +231,35 @@ impl Scenario {
         Ok(s)
     }
 
+    /// Every file a run of this scenario reads besides the scenario itself,
+    /// as written in it (relative to its folder), each once: URDFs, ground
+    /// libraries, heightmap, label image, estimator gain.
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let mut out: Vec<PathBuf> = Vec::new();
+        let mut add = |p: &Path| {
+            if !out.iter().any(|q| q == p) {
+                out.push(p.to_path_buf());
+            }
+        };
+        for r in &self.robot {
+            add(&r.urdf);
+        }
+        add(&self.surface_library);
+        if let Some(l) = &self.soil_library {
+            add(l);
+        }
+        if let HeightSource::File { path, .. } = &self.terrain {
+            add(path);
+        }
+        if let Some(li) = &self.surface.label_image {
+            add(&li.path);
+        }
+        if let Some(e) = &self.estimator {
+            add(&e.gain);
+        }
+        out
+    }
+
     /// Resolve a path written in the scenario against its folder.
     pub fn resolve(&self, p: &Path) -> PathBuf {
         self.file.parent().unwrap_or(Path::new(".")).join(p)

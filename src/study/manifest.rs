@@ -15,7 +15,6 @@ use serde::{Deserialize, Serialize};
 use super::spec::{Method, StudyError, StudySpec};
 use crate::input::ReadError;
 use crate::scenario::{Override, Scenario};
-use crate::terrain::HeightSource;
 
 /// One planned run.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -75,25 +74,14 @@ pub fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
 /// FNV-1a's offset basis.
 pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
-/// Every file a scenario's run reads, besides the scenario itself.
+/// Every file a scenario's run reads, besides the scenario itself, added
+/// to `out` once each (resolved against the scenario's folder).
 fn inputs_of(s: &Scenario, out: &mut Vec<PathBuf>) {
-    let mut add = |p: PathBuf| {
+    for p in s.inputs() {
+        let p = s.resolve(&p);
         if !out.contains(&p) {
             out.push(p);
         }
-    };
-    for r in &s.robot {
-        add(s.resolve(&r.urdf));
-    }
-    add(s.resolve(&s.surface_library));
-    if let Some(l) = &s.soil_library {
-        add(s.resolve(l));
-    }
-    if let HeightSource::File { path, .. } = &s.terrain {
-        add(s.resolve(path));
-    }
-    if let Some(li) = &s.surface.label_image {
-        add(s.resolve(&li.path));
     }
 }
 
