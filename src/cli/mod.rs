@@ -33,6 +33,7 @@ mod bench;
 mod check;
 mod compare;
 mod curves;
+mod diff;
 mod gain;
 mod rig;
 mod run;
@@ -86,6 +87,9 @@ enum Cmd {
     /// Merge a study's results (one folder or every shard's) into
     /// merged.csv and report.md.
     Merge(study::MergeArgs),
+    /// Compare two runs (folders or MCAP files) field by field against
+    /// tolerances; exit 0 within them, 1 otherwise.
+    Diff(diff::Args),
 }
 
 /// Parse the command line and run the subcommand.
@@ -102,6 +106,7 @@ pub fn main() -> anyhow::Result<()> {
         Cmd::Check(a) => a.exec(),
         Cmd::Plan(a) => a.exec(),
         Cmd::Merge(a) => a.exec(),
+        Cmd::Diff(a) => a.exec(),
     }
 }
 
