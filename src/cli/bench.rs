@@ -45,6 +45,10 @@ pub struct Args {
     /// robots on flat ground).
     #[arg(long, value_delimiter = ',', default_value = "1,3,100")]
     memory_robots: Vec<usize>,
+    /// Instead of the speed cases: the study machinery's cost (plan and
+    /// merge of 10^4 runs, a run's overhead beyond the simulation).
+    #[arg(long)]
+    study: bool,
     /// Internal: run one memory case (ROBOTS:SECONDS[:rec]) in this process.
     #[arg(long, hide = true)]
     memory_one: Option<String>,
@@ -69,6 +73,24 @@ impl Args {
         }
         if self.memory {
             return self.memory_table();
+        }
+        if self.study {
+            let scratch = tempfile_dir("study")?;
+            let f = terrasim::tools::study_bench::measure(&repo, &scratch, 100, 200)
+                .map_err(anyhow::Error::msg);
+            let _ = std::fs::remove_dir_all(&scratch);
+            let f = f?;
+            outln!(
+                "terrasim bench --study: plan of {} runs {:.3} s (target < 1 s); merge of {} results {:.3} s (target < 5 s); \
+                 per-run overhead {:.2} ms over {} one-tick runs (scenario, compile, world, outputs, result; target < 5 ms)",
+                f.runs,
+                f.plan_s,
+                f.runs,
+                f.merge_s,
+                f.overhead_ms,
+                f.overhead_runs
+            );
+            return Ok(());
         }
         let four_wd = match self.robot.as_str() {
             "4wd" => true,

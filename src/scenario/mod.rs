@@ -189,12 +189,20 @@ impl Scenario {
     /// saying the same would be. The file alone is checked first (its
     /// errors point at its lines).
     pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Self, ScenarioError> {
-        let text = crate::input::read_text(path, "scenario")?;
-        let base = Self::parse(&text, path)?;
+        Self::parse_with(&crate::input::read_text(path, "scenario")?, path, overrides)
+    }
+
+    /// [`Scenario::load_with`] on text already read from `path`.
+    pub fn parse_with(
+        text: &str,
+        path: &Path,
+        overrides: &[Override],
+    ) -> Result<Self, ScenarioError> {
+        let base = Self::parse(text, path)?;
         if overrides.is_empty() {
             return Ok(base);
         }
-        let mut table: toml::Table = crate::input::parse_toml(&text, path)?;
+        let mut table: toml::Table = crate::input::parse_toml(text, path)?;
         for o in overrides {
             o.apply(&mut table)
                 .map_err(|error| ScenarioError::Override {

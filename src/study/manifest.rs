@@ -140,7 +140,10 @@ pub fn plan(spec: &StudySpec) -> Result<Manifest, StudyError> {
         source,
     };
     let fixed = spec.fixed()?;
-    let base = Scenario::load_with(&scenario_path, &fixed).map_err(scen_err)?;
+    // Read once: every run's scenario is this text with its overrides.
+    let text =
+        crate::input::read_text(&scenario_path, "scenario").map_err(|e| scen_err(e.into()))?;
+    let base = Scenario::parse_with(&text, &scenario_path, &fixed).map_err(scen_err)?;
 
     // Grid points, then sampled rows.
     let mut points: Vec<Point> = vec![vec![]];
@@ -223,7 +226,7 @@ pub fn plan(spec: &StudySpec) -> Result<Manifest, StudyError> {
             overrides.push(format!("seed={seed}"));
             let parsed =
                 parse_all(&overrides).map_err(|e| scen_err(e.into_scenario(&scenario_path)))?;
-            let s = Scenario::load_with(&scenario_path, &parsed).map_err(scen_err)?;
+            let s = Scenario::parse_with(&text, &scenario_path, &parsed).map_err(scen_err)?;
             inputs_of(&s, &mut files);
             runs.push(PlannedRun {
                 index,

@@ -8,3 +8,4 @@ pub mod curves;
 pub mod gain;
 pub mod memory;
 pub mod rig;
+pub mod study_bench;
