@@ -35,6 +35,7 @@ mod compare;
 mod curves;
 mod diff;
 mod gain;
+mod regress;
 mod rig;
 mod run;
 mod study;
@@ -90,6 +91,9 @@ enum Cmd {
     /// Compare two runs (folders or MCAP files) field by field against
     /// tolerances; exit 0 within them, 1 otherwise.
     Diff(diff::Args),
+    /// Run a suite of scenarios against golden results stored in the
+    /// repository (default regress/bundled.toml); --bless rewrites them.
+    Regress(regress::Args),
 }
 
 /// Parse the command line and run the subcommand.
@@ -107,6 +111,7 @@ pub fn main() -> anyhow::Result<()> {
         Cmd::Plan(a) => a.exec(),
         Cmd::Merge(a) => a.exec(),
         Cmd::Diff(a) => a.exec(),
+        Cmd::Regress(a) => a.exec(),
     }
 }
 
