@@ -130,6 +130,16 @@ fn shards_merge_to_the_local_result_byte_for_byte() {
     let whole = csv_of(&m, std::slice::from_ref(&local));
     assert!(whole.missing.is_empty() && whole.not_ok.is_empty());
     assert_eq!(whole.csv.lines().count(), 25);
+    // A figure per varied parameter (seed aside), mean within min..max.
+    assert_eq!(whole.figures.len(), 3);
+    for (_, panels) in &whole.figures {
+        for (_, _, _, curves) in panels {
+            let [mean, min, max] = [&curves[0].1, &curves[1].1, &curves[2].1];
+            for i in 0..mean.len() {
+                assert!(min[i].1 <= mean[i].1 && mean[i].1 <= max[i].1);
+            }
+        }
+    }
 
     // Three shards in three folders, as three machines would: shard k from
     // Kubernetes' JOB_COMPLETION_INDEX with the count given.
@@ -270,4 +280,19 @@ fn the_kubernetes_job_is_an_indexed_job_with_as_many_shards_as_completions() {
         command.contains("\"run\", \"/study/manifest.json\""),
         "{command}"
     );
+}
+
+#[test]
+fn an_interrupted_batch_keeps_what_is_done_and_writes_nothing_half_done() {
+    // Ctrl-C before the batch starts a run: nothing is run or written, and
+    // the batch says it was interrupted; running again does everything.
+    let m = plan("interrupt");
+    let root = scratch("interrupt");
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(2));
+    let r = batch::run_batch(&m, &root, None, 2, false, Some(flag)).unwrap();
+    assert!(r.interrupted);
+    assert_eq!(r.ran, 0);
+    assert!(merge::merge(&m, std::slice::from_ref(&root)).missing.len() == 24);
+    let again = batch::run_batch(&m, &root, None, 2, false, None).unwrap();
+    assert_eq!((again.ran, again.skipped), (24, 0));
 }

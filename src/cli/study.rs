@@ -120,11 +120,23 @@ pub fn merge(
         let p = out.join(name);
         std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
     }
+    for (k, (param, panels)) in merged.figures.iter().enumerate() {
+        terrasim::plot::curve_plots(
+            &out,
+            &format!("study_param{k}"),
+            &format!(
+                "{}: the metrics against {param} (mean, min, max over the other runs)",
+                m.study
+            ),
+            panels,
+        )?;
+    }
     out!("{}", merged.report);
     outln!(
-        "wrote {} and {}",
+        "wrote {}, {} and {} figures (study_paramK.png/.svg, K: the varied parameters in order)",
         out.join("merged.csv").display(),
-        out.join("report.md").display()
+        out.join("report.md").display(),
+        merged.figures.len()
     );
     Ok(merged)
 }

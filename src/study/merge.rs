@@ -23,7 +23,14 @@ pub struct Merged {
     pub not_ok: Vec<usize>,
     /// Runs whose only results were made from other inputs.
     pub mismatched: Vec<usize>,
+    /// Per varied parameter: (its path, one panel per report metric: the
+    /// metric's mean, min and max over all runs at each value of the
+    /// parameter, i.e. spread over seeds and the other parameters).
+    pub figures: Vec<(String, Vec<Panel>)>,
 }
+
+/// One plot panel: (title, x label, y label, curves).
+pub type Panel = (String, String, String, Vec<crate::plot::Curve>);
 
 fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
@@ -123,7 +130,93 @@ pub fn merge(m: &Manifest, dirs: &[PathBuf]) -> Merged {
         csv += "\n";
     }
     out.csv = csv;
-    out.report = report(m, &results, &params, &report_columns(m, &cols), &out);
+    let shown = report_columns(m, &cols);
+    out.report = report(m, &results, &params, &shown, &out);
+    out.figures = figures(m, &results, &params, &shown);
+    if !out.figures.is_empty() {
+        out.report += "\nFigures (mean, min and max of each metric over the runs at each value):\n";
+        for (k, (p, _)) in out.figures.iter().enumerate() {
+            out.report += &format!("- `study_param{k}.png`: against `{p}`\n");
+        }
+    }
+    out
+}
+
+/// The figures of [`Merged::figures`]. A parameter whose values are not all
+/// numbers is plotted against the index of its value (the x label lists
+/// them).
+fn figures(
+    m: &Manifest,
+    results: &[Option<RunResult>],
+    params: &[&String],
+    cols: &[String],
+) -> Vec<(String, Vec<Panel>)> {
+    let mut out = Vec::new();
+    for p in params {
+        let mut values: Vec<String> = Vec::new();
+        for r in results.iter().flatten() {
+            let v = m.runs[r.index].params.get(*p).cloned().unwrap_or_default();
+            if !values.contains(&v) {
+                values.push(v);
+            }
+        }
+        let numeric: Option<Vec<f64>> = values.iter().map(|v| v.parse::<f64>().ok()).collect();
+        let x_of = |v: &str| -> f64 {
+            match &numeric {
+                Some(xs) => xs[values.iter().position(|w| w == v).expect("listed")],
+                None => values.iter().position(|w| w == v).expect("listed") as f64,
+            }
+        };
+        let x_label = match &numeric {
+            Some(_) => (*p).clone(),
+            None => format!(
+                "{p}: {}",
+                values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| format!("{i} = {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        let mut panels = Vec::new();
+        for c in cols {
+            let mut by_x: BTreeMap<u64, (f64, Vec<f64>)> = BTreeMap::new();
+            for r in results.iter().flatten() {
+                let v = m.runs[r.index].params.get(*p).cloned().unwrap_or_default();
+                let Some(y) = r.metrics.iter().find(|(k, _)| k == c).and_then(|(_, y)| *y) else {
+                    continue;
+                };
+                let x = x_of(&v);
+                by_x.entry(x.to_bits()).or_insert((x, vec![])).1.push(y);
+            }
+            let mut pts: Vec<(f64, Vec<f64>)> = by_x.into_values().collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let curve = |name: &str, f: &dyn Fn(&[f64]) -> f64| -> crate::plot::Curve {
+                (
+                    name.to_string(),
+                    pts.iter().map(|(x, ys)| (*x, f(ys))).collect(),
+                )
+            };
+            panels.push((
+                c.clone(),
+                x_label.clone(),
+                c.clone(),
+                vec![
+                    curve("mean", &|ys| ys.iter().sum::<f64>() / ys.len() as f64),
+                    curve("min", &|ys| {
+                        ys.iter().copied().fold(f64::INFINITY, f64::min)
+                    }),
+                    curve("max", &|ys| {
+                        ys.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                    }),
+                ],
+            ));
+        }
+        if !panels.is_empty() {
+            out.push(((*p).clone(), panels));
+        }
+    }
     out
 }
 
