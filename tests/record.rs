@@ -286,3 +286,62 @@ fn read_back(bytes: &[u8]) -> mcap::Summary {
     assert_eq!(via_index, total);
     summary
 }
+
+/// The `/scene` message of a scenario run for 0.05 s: (its size in bytes,
+/// the decoded update).
+fn scene_of(name: &str) -> (usize, foxglove::messages::SceneUpdate) {
+    use foxglove::Decode as _;
+    let sets = [terrasim::scenario::Override::parse("duration=0.05").unwrap()];
+    let s = terrasim::scenario::Scenario::load_with(
+        &common::repo(&format!("scenarios/{name}.toml")),
+        &sets,
+    )
+    .unwrap();
+    let out = std::env::temp_dir().join(format!("terrasim_scene_{name}"));
+    let opts = terrasim::run::RunOptions {
+        out: out.clone(),
+        mcap: true,
+        ..Default::default()
+    };
+    terrasim::run::run(&s, &opts).unwrap();
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let m = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .find(|m| m.channel.topic == "/scene")
+        .expect("a /scene message");
+    let n = m.data.len();
+    (
+        n,
+        foxglove::messages::SceneUpdate::decode(m.data.as_ref()).unwrap(),
+    )
+}
+
+#[test]
+fn the_scene_terrain_is_capped_and_shows_its_surfaces() {
+    // formation_bumps: a 481 x 481 grid (was a 231,361-vertex, 21 MB scene;
+    // at the 128-per-side cap it is ~1.5 MB).
+    let (bytes, scene) = scene_of("formation_bumps");
+    let terrain = scene.entities.iter().find(|e| e.id == "terrain").unwrap();
+    let n = terrain.triangles[0].points.len();
+    assert!(n <= 256 * 256, "{n} vertices");
+    assert!(bytes < 2_000_000, "/scene is {bytes} bytes");
+    // sand_patch_4wd: flat ground (2 x 2 nodes) with a sand region: the
+    // mesh is resampled so the region has its own colour.
+    let (_, scene) = scene_of("sand_patch_4wd");
+    let t = &scene
+        .entities
+        .iter()
+        .find(|e| e.id == "terrain")
+        .unwrap()
+        .triangles[0];
+    let distinct: std::collections::BTreeSet<String> = t
+        .colors
+        .iter()
+        .map(|c| format!("{:.2} {:.2} {:.2}", c.r, c.g, c.b))
+        .collect();
+    assert!(distinct.len() >= 2, "one colour only: {distinct:?}");
+    assert_eq!(t.colors.len(), t.points.len());
+    assert_eq!(t.indices.len() % 3, 0);
+    assert!(t.indices.iter().all(|&i| (i as usize) < t.points.len()));
+}

@@ -413,17 +413,6 @@ fn primitive(e: &mut SceneEntity, f: &Frame, g: &Geometry, c: Color) {
 fn scene_update(w: &World) -> SceneUpdate {
     let mut entities = Vec::new();
     let g = &w.terrain.grid;
-    // At most ~256 x 256 vertices: enough to see, small enough to open fast.
-    let step = (g.rows.max(g.cols) / 256).max(1);
-    let rows: Vec<usize> = (0..g.rows)
-        .step_by(step)
-        .chain(std::iter::once(g.rows - 1))
-        .collect();
-    let cols: Vec<usize> = (0..g.cols)
-        .step_by(step)
-        .chain(std::iter::once(g.cols - 1))
-        .collect();
-    let (rows, cols) = (dedup(rows), dedup(cols));
     let palette = [
         colour(0.55, 0.55, 0.55),
         colour(0.35, 0.45, 0.75),
@@ -432,22 +421,26 @@ fn scene_update(w: &World) -> SceneUpdate {
         colour(0.40, 0.60, 0.35),
         colour(0.90, 0.90, 0.95),
     ];
-    let mut points = Vec::new();
-    let mut colors = Vec::new();
     let several = w.terrain.surfaces.names.len() > 1;
-    for &i in &rows {
-        for &j in &cols {
-            let (x, y) = (g.x0 + j as f64 * g.dx, g.y0 + i as f64 * g.dy);
+    let (xs, ys) = (
+        mesh_axis(g.x0, g.dx, g.cols, several),
+        mesh_axis(g.y0, g.dy, g.rows, several),
+    );
+    let mut points = Vec::with_capacity(xs.len() * ys.len());
+    let mut colors = Vec::new();
+    for &y in &ys {
+        for &x in &xs {
             points.push(Point3 {
                 x,
                 y,
-                z: g.at(i, j),
+                z: g.height(x, y),
             });
             if several {
                 colors.push(palette[w.terrain.surfaces.surface_at(x, y) as usize % palette.len()]);
             }
         }
     }
+    let (rows, cols) = (ys, xs);
     let nc = cols.len() as u32;
     let mut indices = Vec::new();
     for i in 0..rows.len() as u32 - 1 {
@@ -528,9 +521,33 @@ fn scene_update(w: &World) -> SceneUpdate {
     }
 }
 
-fn dedup(mut v: Vec<usize>) -> Vec<usize> {
-    v.dedup();
-    v
+/// Vertices per side of the scene's terrain mesh at most: enough to see,
+/// small enough to open fast (formation_bumps' 481 x 481 grid was a 21 MB
+/// scene message; at 128 it is ~1.5 MB, a coloured vertex costing ~90 B).
+pub const MESH_SIDE: usize = 128;
+/// Vertices per side a coarse grid is resampled to when it carries several
+/// surfaces, so that their regions show (a flat grid has 2 x 2 nodes).
+pub const SURFACE_MESH_SIDE: usize = 128;
+
+/// Coordinates (m) of the mesh vertices along one axis of a grid of `n`
+/// nodes from `x0` at spacing `dx`: the nodes themselves when there are at
+/// most [`MESH_SIDE`] (and no surfaces to show between them), else evenly
+/// spaced points over the same extent, both ends included.
+fn mesh_axis(x0: f64, dx: f64, n: usize, surfaces: bool) -> Vec<f64> {
+    let m = if n > MESH_SIDE {
+        MESH_SIDE
+    } else if surfaces && n < SURFACE_MESH_SIDE {
+        SURFACE_MESH_SIDE
+    } else {
+        n
+    };
+    if m == n {
+        return (0..n).map(|j| x0 + j as f64 * dx).collect();
+    }
+    let span = (n.max(2) - 1) as f64 * dx;
+    (0..m)
+        .map(|j| x0 + span * j as f64 / (m - 1) as f64)
+        .collect()
 }
 
 #[cfg(test)]
