@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fingerprints of every bundled scenario's outputs: one line per scenario
-# with the SHA-256 of run.mcap, of timeseries.csv and of summary.json with
+# with the SHA-256 of run.mcap, of timeseries.csv + wheels.csv and of summary.json with
 # its wall-clock fields (wall_s, realtime_factor) and the MCAP size removed
 # (the MCAP has its own fingerprint). A change that
 # must not move the physics (a refactor) leaves this list byte-identical:
@@ -24,7 +24,7 @@ for s in scenarios/*.toml; do
     continue
   fi
   mcap=$(sha256sum "$out/run.mcap" | cut -c1-16)
-  csv=$(sha256sum "$out/timeseries.csv" | cut -c1-16)
+  csv=$(cat "$out/timeseries.csv" "$out/wheels.csv" | sha256sum | cut -c1-16)
   summary=$(python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))

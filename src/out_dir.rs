@@ -127,7 +127,7 @@ pub fn clear_outputs(out: &Path) -> std::io::Result<()> {
             .trim_end_matches(".svg");
         let ours = matches!(
             name.strip_suffix(".part").unwrap_or(&name),
-            "run.mcap" | "timeseries.csv" | "summary.json"
+            "run.mcap" | "timeseries.csv" | "wheels.csv" | "summary.json"
         ) || ((name.ends_with(".png") || name.ends_with(".svg"))
             && (matches!(
                 stem,

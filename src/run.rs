@@ -84,7 +84,7 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 }
 
 /// Run a scenario to its end, writing `run.mcap`, `summary.json` and
-/// optionally `timeseries.csv` into `opts.out`.
+/// optionally `timeseries.csv` and `wheels.csv` into `opts.out`.
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let (summary, _, diverged) = run_with_history(scenario, opts)?;
     match diverged {
@@ -192,6 +192,8 @@ pub fn run_with_history(
     if let Some(c) = csv {
         c.finish().map_err(io(&csv_path))?;
         crate::out_dir::publish(&csv_path).map_err(io(&csv_path))?;
+        let wheels = crate::record::wheels_path(&csv_path);
+        crate::out_dir::publish(&wheels).map_err(io(&wheels))?;
     }
     let formation = metrics.formation();
     let history = &metrics.history;

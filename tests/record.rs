@@ -345,3 +345,55 @@ fn the_scene_terrain_is_capped_and_shows_its_surfaces() {
     assert_eq!(t.indices.len() % 3, 0);
     assert!(t.indices.iter().all(|&i| (i as usize) < t.points.len()));
 }
+
+#[test]
+fn a_mixed_variant_run_writes_csv_with_fixed_columns() {
+    // One 4WD and two 2WD robots in one run: every row of each file has
+    // its header's fields (the old single file gave 49 header fields and
+    // 31 in the 2WD rows), wheels named by their URDF links.
+    let sets = [
+        "duration=0.2",
+        "robot[1].urdf=\"../robot_2wd.urdf\"",
+        "robot[2].urdf=\"../robot_2wd.urdf\"",
+    ]
+    .map(|s| terrasim::scenario::Override::parse(s).unwrap());
+    let s = terrasim::scenario::Scenario::load_with(&common::repo("scenarios/fig9_on.toml"), &sets)
+        .unwrap();
+    let out = std::env::temp_dir().join("terrasim_csv_mixed");
+    let opts = terrasim::run::RunOptions {
+        out: out.clone(),
+        csv: true,
+        ..Default::default()
+    };
+    terrasim::run::run(&s, &opts).unwrap();
+    for (file, header) in [
+        ("timeseries.csv", terrasim::record::BODY_COLUMNS),
+        ("wheels.csv", terrasim::record::WHEEL_COLUMNS),
+    ] {
+        let text = std::fs::read_to_string(out.join(file)).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some(header), "{file}");
+        let n = header.split(',').count();
+        for (i, l) in lines.enumerate() {
+            assert_eq!(l.split(',').count(), n, "{file} row {i}: {l}");
+        }
+    }
+    let wheels = std::fs::read_to_string(out.join("wheels.csv")).unwrap();
+    let at0: Vec<&str> = wheels
+        .lines()
+        .skip(1)
+        .filter(|l| l.starts_with("0.0000,"))
+        .collect();
+    let per = |robot: &str| {
+        at0.iter()
+            .filter(|l| l.split(',').nth(1) == Some(robot))
+            .count()
+    };
+    let names: Vec<&str> = s.robot.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!((per(names[0]), per(names[1]), per(names[2])), (4, 2, 2));
+    assert!(
+        at0.iter()
+            .any(|l| l.split(',').nth(2) == Some("rear_left_wheel")),
+        "{at0:?}"
+    );
+}

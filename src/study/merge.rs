@@ -32,14 +32,6 @@ pub struct Merged {
 /// One plot panel: (title, x label, y label, curves).
 pub type Panel = (String, String, String, Vec<crate::plot::Curve>);
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 fn number(v: Option<f64>) -> String {
     v.map_or(String::new(), |x| format!("{x}"))
 }
@@ -103,12 +95,12 @@ pub fn merge(m: &Manifest, dirs: &[PathBuf]) -> Merged {
     let mut csv = String::from("index,seed");
     for p in &params {
         csv += ",";
-        csv += &csv_field(p);
+        csv += &crate::record::csv_field(p);
     }
     csv += ",status";
     for c in &cols {
         csv += ",";
-        csv += &csv_field(c);
+        csv += &crate::record::csv_field(c);
     }
     csv += "\n";
     for (i, r) in results.iter().enumerate() {
@@ -117,7 +109,7 @@ pub fn merge(m: &Manifest, dirs: &[PathBuf]) -> Merged {
         csv += &format!("{i},{}", run.seed);
         for p in &params {
             csv += ",";
-            csv += &csv_field(run.params.get(*p).map_or("", String::as_str));
+            csv += &crate::record::csv_field(run.params.get(*p).map_or("", String::as_str));
         }
         csv += ",";
         csv += &r.status;
