@@ -169,6 +169,16 @@ fn colour(r: f64, g: f64, b: f64) -> Color {
 /// message indexes optional). 64 channels is 10 robots with 4 wheels.
 pub const MESSAGE_INDEX_CHANNELS: usize = 64;
 
+/// Uncompressed bytes per chunk: 1 MiB (the mcap crate's default), times
+/// channels / 64 for recordings of many channels (at most 16 MiB). The
+/// writer keeps one chunk index (~130-260 B) per chunk for the summary:
+/// with 100 robots at 1 MiB that grew 7.9 MB over an hour (49.7 -> 57.6
+/// MB); chunks 7x larger grow 7x slower, at the cost of a 7 MiB chunk
+/// buffer and of up to that much lost to a SIGKILL (0.6 s of such a run).
+pub fn chunk_size(channels: usize) -> u64 {
+    (1 << 20) * (channels / MESSAGE_INDEX_CHANNELS).clamp(1, 16) as u64
+}
+
 /// Channels a world's recording has: /tf, /scene, and per robot its state,
 /// one per wheel and two with an estimator.
 pub fn channel_count(w: &World) -> usize {
@@ -188,9 +198,11 @@ impl McapRecorder {
         };
         let ctx = Context::new();
         // zstd level 1: ~2x faster than the default level for a few % more bytes.
+        let channels = channel_count(w);
         let options = foxglove::McapWriteOptions::new()
             .compression_level(1)
-            .emit_message_indexes(channel_count(w) <= MESSAGE_INDEX_CHANNELS);
+            .chunk_size(Some(chunk_size(channels)))
+            .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS);
         let handle = ctx
             .mcap_writer_with_options(options)
             .create_new_buffered_file(path)
@@ -553,6 +565,13 @@ fn mesh_axis(x0: f64, dx: f64, n: usize, surfaces: bool) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chunks_grow_with_the_channels() {
+        assert_eq!(chunk_size(23), 1 << 20);
+        assert_eq!(chunk_size(502), 7 << 20);
+        assert_eq!(chunk_size(100_000), 16 << 20);
+    }
 
     #[test]
     fn a_full_disk_is_said_in_words_with_the_file() {
