@@ -216,13 +216,7 @@ fn a_many_channel_recording_reads_back_without_message_indexes() {
     // Written without per-chunk message indexes (whose per-channel entries
     // made memory grow with the run), it must read back the same way.
     let s = terrasim::tools::memory::scenario(13, 0.5, &common::repo(".")).unwrap();
-    let out = std::env::temp_dir().join("terrasim_record_many");
-    let opts = terrasim::run::RunOptions {
-        out: out.clone(),
-        mcap: true,
-        ..Default::default()
-    };
-    terrasim::run::run(&s, &opts).unwrap();
+    let out = run_scenario(&s, "terrasim_record_many", true, false);
     let bytes = std::fs::read(out.join("run.mcap")).unwrap();
     let summary = read_back(&bytes);
     assert_eq!(summary.channels.len(), 2 + 13 * 5);
@@ -287,23 +281,50 @@ fn read_back(bytes: &[u8]) -> mcap::Summary {
     summary
 }
 
-/// The `/scene` message of a scenario run for 0.05 s: (its size in bytes,
-/// the decoded update).
-fn scene_of(name: &str) -> (usize, foxglove::messages::SceneUpdate) {
-    use foxglove::Decode as _;
-    let sets = [terrasim::scenario::Override::parse("duration=0.05").unwrap()];
+/// Run bundled scenario `name` with overrides `sets` into a fresh temp
+/// folder `dir` (MCAP and/or CSV); returns the folder.
+fn run_bundled(name: &str, sets: &[&str], dir: &str, mcap: bool, csv: bool) -> std::path::PathBuf {
+    let sets: Vec<_> = sets
+        .iter()
+        .map(|s| terrasim::scenario::Override::parse(s).unwrap())
+        .collect();
     let s = terrasim::scenario::Scenario::load_with(
         &common::repo(&format!("scenarios/{name}.toml")),
         &sets,
     )
     .unwrap();
-    let out = std::env::temp_dir().join(format!("terrasim_scene_{name}"));
+    run_scenario(&s, dir, mcap, csv)
+}
+
+/// Run `s` into a fresh temp folder `dir`; returns the folder.
+fn run_scenario(
+    s: &terrasim::scenario::Scenario,
+    dir: &str,
+    mcap: bool,
+    csv: bool,
+) -> std::path::PathBuf {
+    let out = std::env::temp_dir().join(dir);
     let opts = terrasim::run::RunOptions {
         out: out.clone(),
-        mcap: true,
+        mcap,
+        csv,
         ..Default::default()
     };
-    terrasim::run::run(&s, &opts).unwrap();
+    terrasim::run::run(s, &opts).unwrap();
+    out
+}
+
+/// The `/scene` message of a scenario run for 0.05 s: (its size in bytes,
+/// the decoded update).
+fn scene_of(name: &str) -> (usize, foxglove::messages::SceneUpdate) {
+    use foxglove::Decode as _;
+    let out = run_bundled(
+        name,
+        &["duration=0.05"],
+        &format!("terrasim_scene_{name}"),
+        true,
+        false,
+    );
     let bytes = std::fs::read(out.join("run.mcap")).unwrap();
     let m = mcap::MessageStream::new(&bytes)
         .unwrap()
@@ -355,17 +376,9 @@ fn a_mixed_variant_run_writes_csv_with_fixed_columns() {
         "duration=0.2",
         "robot[1].urdf=\"../robot_2wd.urdf\"",
         "robot[2].urdf=\"../robot_2wd.urdf\"",
-    ]
-    .map(|s| terrasim::scenario::Override::parse(s).unwrap());
-    let s = terrasim::scenario::Scenario::load_with(&common::repo("scenarios/fig9_on.toml"), &sets)
-        .unwrap();
-    let out = std::env::temp_dir().join("terrasim_csv_mixed");
-    let opts = terrasim::run::RunOptions {
-        out: out.clone(),
-        csv: true,
-        ..Default::default()
-    };
-    terrasim::run::run(&s, &opts).unwrap();
+    ];
+    let out = run_bundled("fig9_on", &sets, "terrasim_csv_mixed", false, true);
+    let s = terrasim::scenario::Scenario::load(&common::repo("scenarios/fig9_on.toml")).unwrap();
     for (file, header) in [
         ("timeseries.csv", terrasim::record::BODY_COLUMNS),
         ("wheels.csv", terrasim::record::WHEEL_COLUMNS),
