@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::metrics::{History, RunMetrics, RunSummary, SummaryTracker};
 use crate::out_dir::partial;
-use crate::record::{CsvWriter, McapRecorder};
+use crate::record::{CsvWriter, LiveOptions, Recorder};
 use crate::robot::RobotDesc;
 use crate::scenario::{Override, Scenario};
 use crate::sim::{SimError, World};
@@ -26,6 +26,8 @@ pub struct RunOptions {
     pub progress: bool,
     /// Write PNG/SVG plots (trajectory, time histories).
     pub plots: bool,
+    /// Serve the run live over the Foxglove WebSocket protocol, paced.
+    pub live: Option<LiveOptions>,
     /// Set (by a signal handler, say) to stop the run at the current tick:
     /// the outputs are closed and written, and summary.json says when. The
     /// value is the signal's number (0: run on).
@@ -113,13 +115,30 @@ pub fn run_with_history(
     let mut world = World::build(&s)?;
     crate::out_dir::clear_outputs(&opts.out).map_err(io(&opts.out))?;
     let mcap_path = opts.out.join("run.mcap");
-    let mut rec = if opts.mcap {
-        let r = McapRecorder::create(&partial(&mcap_path), &world)?;
+    let mcap_part = partial(&mcap_path);
+    let mut rec = if opts.mcap || opts.live.is_some() {
+        let r = Recorder::create(
+            opts.mcap.then_some(mcap_part.as_path()),
+            opts.live.as_ref(),
+            &world,
+        )?;
         r.describe_run(&s)?;
         Some(r)
     } else {
         None
     };
+    let stopped = || {
+        opts.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed) != 0)
+    };
+    if let Some(live) = rec.as_mut().and_then(Recorder::live) {
+        eprintln!("live: open {} in Foxglove", live.url());
+        if opts.live.as_ref().is_some_and(|o| o.wait) {
+            eprintln!("live: waiting for a client to subscribe (Ctrl-C to stop)");
+            live.wait_for_client(&stopped);
+        }
+    }
     let csv_path = opts.out.join("timeseries.csv");
     let mut csv = if opts.csv {
         Some(CsvWriter::create(&partial(&csv_path), &world).map_err(io(&csv_path))?)
@@ -136,7 +155,7 @@ pub fn run_with_history(
     let mut diverged = None;
     let mut metrics = RunMetrics::new(&s, &world);
     let record = |w: &World,
-                  rec: &mut Option<McapRecorder>,
+                  rec: &mut Option<Recorder>,
                   csv: &mut Option<CsvWriter>,
                   metrics: &mut RunMetrics|
      -> Result<(), RunError> {
@@ -184,7 +203,9 @@ pub fn run_with_history(
     let mcap_bytes = match rec {
         Some(r) => {
             let n = r.finish()?;
-            crate::out_dir::publish(&mcap_path).map_err(io(&mcap_path))?;
+            if opts.mcap {
+                crate::out_dir::publish(&mcap_path).map_err(io(&mcap_path))?;
+            }
             n
         }
         None => 0,

@@ -26,7 +26,7 @@ fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::metr
             csv: true,
             progress: false,
             plots: true,
-            interrupt: None,
+            ..Default::default()
         },
     )
     .unwrap();

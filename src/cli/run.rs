@@ -46,6 +46,27 @@ pub struct Args {
     /// With a study manifest: runs in flight at once (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Serve the run live over the Foxglove WebSocket protocol (open
+    /// ws://HOST:PORT in Foxglove: "Open connection"), with the MCAP's
+    /// channels; the MCAP is written as without --live.
+    #[arg(long)]
+    live: bool,
+    /// With --live: the interface to listen on (0.0.0.0: all).
+    #[arg(long, default_value = "127.0.0.1", requires = "live")]
+    host: String,
+    /// With --live: the TCP port (0: any free one, printed).
+    #[arg(long, default_value_t = 8765, requires = "live")]
+    port: u16,
+    /// With --live: simulated seconds per wall-clock second (1: real time,
+    /// 0.5: half speed, `max`: as fast as it runs).
+    #[arg(long, value_name = "X", default_value = "1", requires = "live",
+          value_parser = terrasim::record::live::parse_realtime)]
+    // Spelled out so that clap takes the parser's Option<f64> as the value
+    // (a bare `Option<T>` field means "T, if given").
+    realtime: std::option::Option<f64>,
+    /// With --live: hold the run at t = 0 until a client subscribes.
+    #[arg(long, requires = "live")]
+    wait: bool,
     /// Rerun the run a terrasim MCAP recorded, from the scenario, inputs,
     /// overrides and seed attached to it (output: --out, default
     /// out/rerun/NAME); the new MCAP is byte-identical.
@@ -89,6 +110,12 @@ impl Args {
             plots: !self.no_plots,
             progress: s.duration * s.robot.len() as f64 > 20.0,
             interrupt: Some(interrupt_flag()?),
+            live: self.live.then(|| terrasim::record::LiveOptions {
+                host: self.host.clone(),
+                port: self.port,
+                realtime: self.realtime,
+                wait: self.wait,
+            }),
         };
         let result = runner::run(&s, &opts);
         let _ = std::fs::remove_dir_all(&scratch);

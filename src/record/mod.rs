@@ -1,11 +1,15 @@
-//! Run outputs written to files: the MCAP recording (Foxglove well-known
-//! schemas for frames and scene, JSON channels for per-wheel and body state)
-//! and the optional CSV time series (tidy: body rows and wheel rows). What is measured lives in
-//! [`crate::metrics`]; this module only writes it.
+//! Run outputs: the MCAP recording (Foxglove well-known schemas for frames
+//! and scene, JSON channels for per-wheel and body state), the same
+//! channels served live over the Foxglove WebSocket protocol, and the
+//! optional CSV time series (tidy: body rows and wheel rows). What is
+//! measured lives in [`crate::metrics`]; this module only writes it.
 
 mod csv;
-mod mcap;
+pub mod live;
 pub mod provenance;
+mod recorder;
+mod scene;
 
 pub use csv::{BODY_COLUMNS, CsvWriter, WHEEL_COLUMNS, field as csv_field, wheels_path};
-pub use mcap::{MESSAGE_INDEX_CHANNELS, McapRecorder, RecordError, channel_count};
+pub use live::{LiveError, LiveOptions, LiveSink};
+pub use recorder::{MESSAGE_INDEX_CHANNELS, RecordError, Recorder, channel_count};

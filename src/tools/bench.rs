@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::record::McapRecorder;
+use crate::record::Recorder;
 use crate::scenario::{DriveSpec, RobotSpec, Scenario};
 use crate::sim::World;
 use crate::terrain::{HeightFormat, HeightSource};
@@ -188,7 +188,7 @@ pub fn run_case(
         let path = scratch.join(format!("bench_{}_{k}.mcap", case.letter()));
         let _ = std::fs::remove_file(&path);
         let mut rec = if recording {
-            Some(McapRecorder::create(&path, &w)?)
+            Some(Recorder::create(Some(&path), None, &w)?)
         } else {
             None
         };

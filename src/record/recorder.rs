@@ -1,39 +1,43 @@
-//! The MCAP writer. Frames and shapes use Foxglove's well-known schemas
-//! (`foxglove.FrameTransforms`, `foxglove.SceneUpdate`, through the official
-//! `foxglove` crate); per-wheel and body state go out as JSON with a JSON
-//! schema, which Foxglove's plot panel reads directly.
+//! The recorder: one run's channels and messages, logged into a foxglove
+//! `Context` whose sinks are the MCAP file and, with `--live`, the
+//! WebSocket server ([`super::live`]). Frames and shapes use Foxglove's
+//! well-known schemas (`foxglove.FrameTransforms`, `foxglove.SceneUpdate`,
+//! through the official `foxglove` crate); per-wheel and body state go out
+//! as JSON with a JSON schema, which Foxglove's plot panel reads directly.
 //!
 //! Every timestamp is simulation time (ns from t = 0), each run has its own
 //! `Context`, and nothing wall-clock goes in: the same scenario and seed give
-//! a byte-identical file.
+//! a byte-identical file, served live or not.
 
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use foxglove::messages::{
-    Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, Point3, Pose,
-    Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, TriangleListPrimitive,
-    Vector3,
-};
+use foxglove::messages::{FrameTransform, FrameTransforms, SceneUpdate};
 use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema};
-use rapier3d::glamx::{DQuat, DVec3};
+use rapier3d::glamx::DQuat;
 use serde::Serialize;
 
+use super::live::{LiveError, LiveOptions, LiveSink};
+use super::scene::{quat, scene_update, stamp, v3};
 use crate::metrics::BodyState;
-use crate::robot::Frame;
-use crate::robot::urdf::Geometry;
 use crate::sim::World;
 
 /// A recording failure.
 #[derive(Debug, thiserror::Error)]
-#[error("{file}: cannot write MCAP: {message}")]
-pub struct RecordError {
-    /// The MCAP file.
-    pub file: PathBuf,
-    /// What failed.
-    pub message: String,
+pub enum RecordError {
+    /// The MCAP file could not be written.
+    #[error("{file}: cannot write MCAP: {message}")]
+    Write {
+        /// The MCAP file.
+        file: PathBuf,
+        /// What failed.
+        message: String,
+    },
+    /// The live server could not start.
+    #[error(transparent)]
+    Live(#[from] LiveError),
 }
 
 const ESTIMATE_SCHEMA: &str = r#"{"title":"terrasim.PlanarEstimate","type":"object","properties":{
@@ -86,20 +90,25 @@ struct RobotChannels {
     estimate: Option<(Arc<RawChannel>, Arc<RawChannel>)>,
 }
 
-/// Writes one run's MCAP.
-pub struct McapRecorder {
+/// Records one run: into its MCAP file, to live clients, or both.
+pub struct Recorder {
+    /// The MCAP file, or what errors name when there is none.
     file: PathBuf,
     _ctx: Arc<Context>,
     handle: Option<McapWriterHandle<BufWriter<File>>>,
+    live: Option<LiveSink>,
     tf: Channel<FrameTransforms>,
     /// The /tf message, built once and updated in place (frame ids are fixed).
     tf_msg: FrameTransforms,
+    scene: Channel<SceneUpdate>,
+    /// The static scene, kept for live clients that subscribe after t = 0.
+    scene_msg: Option<SceneUpdate>,
     robots: Vec<RobotChannels>,
     buf: Vec<u8>,
 }
 
 fn record_err<E: std::error::Error + 'static>(file: &Path, e: E) -> RecordError {
-    RecordError {
+    RecordError::Write {
         file: file.to_path_buf(),
         message: describe(&e),
     }
@@ -125,38 +134,6 @@ fn describe(e: &(dyn std::error::Error + 'static)) -> String {
     } else {
         message
     }
-}
-
-fn v3(v: DVec3) -> Vector3 {
-    Vector3 {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    }
-}
-
-fn quat(q: DQuat) -> Quaternion {
-    Quaternion {
-        x: q.x,
-        y: q.y,
-        z: q.z,
-        w: q.w,
-    }
-}
-
-fn pose(f: &Frame) -> Pose {
-    Pose {
-        position: Some(v3(f.pos)),
-        orientation: Some(quat(f.rot)),
-    }
-}
-
-fn stamp(ns: u64) -> Timestamp {
-    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
-}
-
-fn colour(r: f64, g: f64, b: f64) -> Color {
-    Color { r, g, b, a: 1.0 }
 }
 
 /// Recordings with more channels than this are written without per-chunk
@@ -189,26 +166,40 @@ pub fn channel_count(w: &World) -> usize {
         .sum::<usize>()
 }
 
-impl McapRecorder {
-    /// Create `path` (which must not exist yet) and write the static scene.
-    pub fn create(path: &Path, w: &World) -> Result<Self, RecordError> {
-        let err = |message: String| RecordError {
-            file: path.to_path_buf(),
+impl Recorder {
+    /// Start recording `w`: into `mcap` (a file that must not exist yet)
+    /// and/or served live; the static scene goes out first.
+    pub fn create(
+        mcap: Option<&Path>,
+        live: Option<&LiveOptions>,
+        w: &World,
+    ) -> Result<Self, RecordError> {
+        let file = mcap.map_or_else(|| PathBuf::from("(live view)"), Path::to_path_buf);
+        let err = |message: String| RecordError::Write {
+            file: file.clone(),
             message,
         };
         let ctx = Context::new();
-        // zstd level 1: ~2x faster than the default level for a few % more bytes.
-        let channels = channel_count(w);
-        let options = foxglove::McapWriteOptions::new()
-            .compression_level(1)
-            .chunk_size(Some(chunk_size(channels)))
-            .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS);
-        let handle = ctx
-            .mcap_writer_with_options(options)
-            .create_new_buffered_file(path)
-            .map_err(|e| err(e.to_string()))?;
+        let handle = match mcap {
+            Some(path) => {
+                // zstd level 1: ~2x faster than the default level for a few % more bytes.
+                let channels = channel_count(w);
+                let options = foxglove::McapWriteOptions::new()
+                    .compression_level(1)
+                    .chunk_size(Some(chunk_size(channels)))
+                    .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS);
+                Some(
+                    ctx.mcap_writer_with_options(options)
+                        .create_new_buffered_file(path)
+                        .map_err(|e| err(e.to_string()))?,
+                )
+            }
+            None => None,
+        };
         let tf = ctx.channel_builder("/tf").build::<FrameTransforms>();
-        let scene = ctx.channel_builder("/scene").build::<SceneUpdate>();
+        let scene = ctx
+            .channel_builder(super::scene::TOPIC)
+            .build::<SceneUpdate>();
         let raw = |topic: String, name: &str, schema: &'static str| {
             ctx.channel_builder(topic)
                 .message_encoding("json")
@@ -257,7 +248,8 @@ impl McapRecorder {
                 estimate,
             });
         }
-        scene.log_with_time(&scene_update(w), 0u64);
+        let scene_msg = scene_update(w);
+        scene.log_with_time(&scene_msg, 0u64);
         let mut transforms = Vec::new();
         for r in &w.robots {
             for bd in &r.desc.bodies {
@@ -276,21 +268,37 @@ impl McapRecorder {
                 });
             }
         }
+        // Started last, so that no client can miss a channel or the scene.
+        let live = live.map(|o| LiveSink::start(&ctx, o)).transpose()?;
         Ok(Self {
-            file: path.to_path_buf(),
+            file,
             _ctx: ctx,
-            handle: Some(handle),
+            handle,
+            scene_msg: live.is_some().then_some(scene_msg),
+            live,
             tf,
             tf_msg: FrameTransforms { transforms },
+            scene,
             robots,
             buf: Vec::with_capacity(512),
         })
+    }
+
+    /// The live server, when serving.
+    pub fn live(&mut self) -> Option<&mut LiveSink> {
+        self.live.as_mut()
     }
 
     /// Record the world's current state.
     pub fn record(&mut self, w: &World) -> Result<(), RecordError> {
         let ns = w.tick * (w.dt * 1e9).round() as u64;
         let ts = Some(stamp(ns));
+        if let (Some(live), Some(scene)) = (&self.live, &self.scene_msg) {
+            for sink in live.take_scene_requests() {
+                let meta = PartialMetadata { log_time: Some(ns) };
+                self.scene.log_with_meta_to_sink(scene, meta, Some(sink));
+            }
+        }
         let mut tf = self.tf_msg.transforms.iter_mut();
         for (k, r) in w.robots.iter().enumerate() {
             for b in 0..r.desc.bodies.len() {
@@ -338,6 +346,9 @@ impl McapRecorder {
             }
         }
         self.tf.log_with_time(&self.tf_msg, ns);
+        if let Some(live) = &mut self.live {
+            live.tick(ns);
+        }
         Ok(())
     }
 
@@ -347,10 +358,12 @@ impl McapRecorder {
 
     /// Write what made this run into the file: the `terrasim` metadata
     /// record and the scenario and its inputs as attachments
-    /// ([`super::provenance`]).
+    /// ([`super::provenance`]). Nothing without a file.
     pub fn describe_run(&self, s: &crate::scenario::Scenario) -> Result<(), RecordError> {
+        let Some(h) = self.handle.as_ref() else {
+            return Ok(());
+        };
         let (meta, inputs) = super::provenance::describe(s).map_err(|e| self.err(e))?;
-        let h = self.handle.as_ref().expect("open until finished");
         h.write_metadata(super::provenance::METADATA, meta)
             .map_err(|e| self.err(e))?;
         for i in inputs {
@@ -366,200 +379,29 @@ impl McapRecorder {
         Ok(())
     }
 
-    /// Finish the file (index, footer) and return its size in bytes.
+    /// Stop serving, finish the file (index, footer) and return its size
+    /// in bytes (0 without a file).
     pub fn finish(mut self) -> Result<u64, RecordError> {
-        if let Some(h) = self.handle.take() {
-            h.close().map_err(|e| self.err(e))?;
+        if let Some(mut live) = self.live.take() {
+            live.stop();
         }
+        let Some(h) = self.handle.take() else {
+            return Ok(0);
+        };
+        h.close().map_err(|e| self.err(e))?;
         std::fs::metadata(&self.file)
             .map(|m| m.len())
             .map_err(|e| self.err(e))
     }
 }
 
-impl Drop for McapRecorder {
+impl Drop for Recorder {
     fn drop(&mut self) {
         // A run that stops on an error still leaves a readable file.
         if let Some(h) = self.handle.take() {
             let _ = h.close();
         }
     }
-}
-
-fn primitive(e: &mut SceneEntity, f: &Frame, g: &Geometry, c: Color) {
-    match g {
-        Geometry::Box(s) => e.cubes.push(CubePrimitive {
-            pose: Some(pose(f)),
-            size: Some(Vector3 {
-                x: s[0],
-                y: s[1],
-                z: s[2],
-            }),
-            color: Some(c),
-        }),
-        Geometry::Cylinder { radius, length } => e.cylinders.push(CylinderPrimitive {
-            pose: Some(pose(f)),
-            size: Some(Vector3 {
-                x: 2.0 * radius,
-                y: 2.0 * radius,
-                z: *length,
-            }),
-            bottom_scale: 1.0,
-            top_scale: 1.0,
-            color: Some(c),
-        }),
-        Geometry::Sphere(r) => e.spheres.push(SpherePrimitive {
-            pose: Some(pose(f)),
-            size: Some(Vector3 {
-                x: 2.0 * r,
-                y: 2.0 * r,
-                z: 2.0 * r,
-            }),
-            color: Some(c),
-        }),
-        Geometry::Mesh { .. } => {}
-    }
-}
-
-/// The static scene: terrain mesh (coloured by surface) and every robot's shapes.
-fn scene_update(w: &World) -> SceneUpdate {
-    let mut entities = Vec::new();
-    let g = &w.terrain.grid;
-    let palette = [
-        colour(0.55, 0.55, 0.55),
-        colour(0.35, 0.45, 0.75),
-        colour(0.55, 0.40, 0.25),
-        colour(0.85, 0.75, 0.45),
-        colour(0.40, 0.60, 0.35),
-        colour(0.90, 0.90, 0.95),
-    ];
-    let several = w.terrain.surfaces.names.len() > 1;
-    let (xs, ys) = (
-        mesh_axis(g.x0, g.dx, g.cols, several),
-        mesh_axis(g.y0, g.dy, g.rows, several),
-    );
-    let mut points = Vec::with_capacity(xs.len() * ys.len());
-    let mut colors = Vec::new();
-    for &y in &ys {
-        for &x in &xs {
-            points.push(Point3 {
-                x,
-                y,
-                z: g.height(x, y),
-            });
-            if several {
-                colors.push(palette[w.terrain.surfaces.surface_at(x, y) as usize % palette.len()]);
-            }
-        }
-    }
-    let (rows, cols) = (ys, xs);
-    let nc = cols.len() as u32;
-    let mut indices = Vec::new();
-    for i in 0..rows.len() as u32 - 1 {
-        for j in 0..nc - 1 {
-            let a = i * nc + j;
-            indices.extend_from_slice(&[a, a + 1, a + nc, a + 1, a + nc + 1, a + nc]);
-        }
-    }
-    entities.push(SceneEntity {
-        frame_id: "world".into(),
-        id: "terrain".into(),
-        frame_locked: true,
-        triangles: vec![TriangleListPrimitive {
-            pose: Some(pose(&Frame::IDENTITY)),
-            points,
-            color: (!several).then_some(palette[0]),
-            colors,
-            indices,
-        }],
-        ..Default::default()
-    });
-    for r in &w.robots {
-        for b in &r.desc.bodies {
-            let mut e = SceneEntity {
-                frame_id: format!("{}/{}", r.name, b.name),
-                id: format!("{}/{}", r.name, b.name),
-                frame_locked: true,
-                ..Default::default()
-            };
-            let wheel_links: Vec<&str> = r.desc.wheels.iter().map(|x| x.link.as_str()).collect();
-            for s in b
-                .visuals
-                .iter()
-                .filter(|s| !wheel_links.contains(&s.link.as_str()))
-            {
-                primitive(&mut e, &s.frame, &s.geometry, colour(0.85, 0.45, 0.1));
-            }
-            entities.push(e);
-        }
-        for wd in &r.desc.wheels {
-            let mut e = SceneEntity {
-                frame_id: format!("{}/{}", r.name, wd.link),
-                id: format!("{}/{}", r.name, wd.link),
-                frame_locked: true,
-                ..Default::default()
-            };
-            // Cylinder along the axle, with a stripe so spin is visible.
-            let rot = DQuat::from_rotation_arc(DVec3::Z, wd.axis);
-            let f = Frame {
-                rot,
-                pos: DVec3::ZERO,
-            };
-            primitive(
-                &mut e,
-                &f,
-                &Geometry::Cylinder {
-                    radius: wd.radius,
-                    length: wd.width,
-                },
-                colour(0.1, 0.1, 0.1),
-            );
-            let stripe = Frame {
-                rot: DQuat::IDENTITY,
-                pos: DVec3::new(0.0, 0.0, wd.radius * 0.6),
-            };
-            primitive(
-                &mut e,
-                &stripe,
-                &Geometry::Box([0.02, wd.width * 1.02, wd.radius * 0.8]),
-                colour(0.9, 0.9, 0.2),
-            );
-            entities.push(e);
-        }
-    }
-    SceneUpdate {
-        deletions: vec![],
-        entities,
-    }
-}
-
-/// Vertices per side of the scene's terrain mesh at most: enough to see,
-/// small enough to open fast (formation_bumps' 481 x 481 grid was a 21 MB
-/// scene message; at 128 it is ~1.5 MB, a coloured vertex costing ~90 B).
-pub const MESH_SIDE: usize = 128;
-/// Vertices per side a coarse grid is resampled to when it carries several
-/// surfaces, so that their regions show (a flat grid has 2 x 2 nodes).
-pub const SURFACE_MESH_SIDE: usize = 128;
-
-/// Coordinates (m) of the mesh vertices along one axis of a grid of `n`
-/// nodes from `x0` at spacing `dx`: the nodes themselves when there are at
-/// most [`MESH_SIDE`] (and no surfaces to show between them), else evenly
-/// spaced points over the same extent, both ends included.
-fn mesh_axis(x0: f64, dx: f64, n: usize, surfaces: bool) -> Vec<f64> {
-    let m = if n > MESH_SIDE {
-        MESH_SIDE
-    } else if surfaces && n < SURFACE_MESH_SIDE {
-        SURFACE_MESH_SIDE
-    } else {
-        n
-    };
-    if m == n {
-        return (0..n).map(|j| x0 + j as f64 * dx).collect();
-    }
-    let span = (n.max(2) - 1) as f64 * dx;
-    (0..m)
-        .map(|j| x0 + span * j as f64 / (m - 1) as f64)
-        .collect()
 }
 
 #[cfg(test)]

@@ -1,0 +1,224 @@
+//! The static scene of a run (`/scene`, `foxglove.SceneUpdate`): the
+//! terrain mesh coloured by surface and every robot's visual shapes, each
+//! in its own frame of the `/tf` tree.
+
+use foxglove::messages::{
+    Color, CubePrimitive, CylinderPrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate,
+    SpherePrimitive, Timestamp, TriangleListPrimitive, Vector3,
+};
+use rapier3d::glamx::{DQuat, DVec3};
+
+use crate::robot::Frame;
+use crate::robot::urdf::Geometry;
+use crate::sim::World;
+
+/// The scene's topic.
+pub const TOPIC: &str = "/scene";
+
+pub(super) fn v3(v: DVec3) -> Vector3 {
+    Vector3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+pub(super) fn quat(q: DQuat) -> Quaternion {
+    Quaternion {
+        x: q.x,
+        y: q.y,
+        z: q.z,
+        w: q.w,
+    }
+}
+
+pub(super) fn pose(f: &Frame) -> Pose {
+    Pose {
+        position: Some(v3(f.pos)),
+        orientation: Some(quat(f.rot)),
+    }
+}
+
+pub(super) fn stamp(ns: u64) -> Timestamp {
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+pub(super) fn colour(r: f64, g: f64, b: f64) -> Color {
+    Color { r, g, b, a: 1.0 }
+}
+
+fn primitive(e: &mut SceneEntity, f: &Frame, g: &Geometry, c: Color) {
+    match g {
+        Geometry::Box(s) => e.cubes.push(CubePrimitive {
+            pose: Some(pose(f)),
+            size: Some(Vector3 {
+                x: s[0],
+                y: s[1],
+                z: s[2],
+            }),
+            color: Some(c),
+        }),
+        Geometry::Cylinder { radius, length } => e.cylinders.push(CylinderPrimitive {
+            pose: Some(pose(f)),
+            size: Some(Vector3 {
+                x: 2.0 * radius,
+                y: 2.0 * radius,
+                z: *length,
+            }),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: Some(c),
+        }),
+        Geometry::Sphere(r) => e.spheres.push(SpherePrimitive {
+            pose: Some(pose(f)),
+            size: Some(Vector3 {
+                x: 2.0 * r,
+                y: 2.0 * r,
+                z: 2.0 * r,
+            }),
+            color: Some(c),
+        }),
+        Geometry::Mesh { .. } => {}
+    }
+}
+
+/// The static scene: terrain mesh (coloured by surface) and every robot's shapes.
+pub(super) fn scene_update(w: &World) -> SceneUpdate {
+    let mut entities = Vec::new();
+    let g = &w.terrain.grid;
+    let palette = [
+        colour(0.55, 0.55, 0.55),
+        colour(0.35, 0.45, 0.75),
+        colour(0.55, 0.40, 0.25),
+        colour(0.85, 0.75, 0.45),
+        colour(0.40, 0.60, 0.35),
+        colour(0.90, 0.90, 0.95),
+    ];
+    let several = w.terrain.surfaces.names.len() > 1;
+    let (xs, ys) = (
+        mesh_axis(g.x0, g.dx, g.cols, several),
+        mesh_axis(g.y0, g.dy, g.rows, several),
+    );
+    let mut points = Vec::with_capacity(xs.len() * ys.len());
+    let mut colors = Vec::new();
+    for &y in &ys {
+        for &x in &xs {
+            points.push(Point3 {
+                x,
+                y,
+                z: g.height(x, y),
+            });
+            if several {
+                colors.push(palette[w.terrain.surfaces.surface_at(x, y) as usize % palette.len()]);
+            }
+        }
+    }
+    let (rows, cols) = (ys, xs);
+    let nc = cols.len() as u32;
+    let mut indices = Vec::new();
+    for i in 0..rows.len() as u32 - 1 {
+        for j in 0..nc - 1 {
+            let a = i * nc + j;
+            indices.extend_from_slice(&[a, a + 1, a + nc, a + 1, a + nc + 1, a + nc]);
+        }
+    }
+    entities.push(SceneEntity {
+        frame_id: "world".into(),
+        id: "terrain".into(),
+        frame_locked: true,
+        triangles: vec![TriangleListPrimitive {
+            pose: Some(pose(&Frame::IDENTITY)),
+            points,
+            color: (!several).then_some(palette[0]),
+            colors,
+            indices,
+        }],
+        ..Default::default()
+    });
+    for r in &w.robots {
+        for b in &r.desc.bodies {
+            let mut e = SceneEntity {
+                frame_id: format!("{}/{}", r.name, b.name),
+                id: format!("{}/{}", r.name, b.name),
+                frame_locked: true,
+                ..Default::default()
+            };
+            let wheel_links: Vec<&str> = r.desc.wheels.iter().map(|x| x.link.as_str()).collect();
+            for s in b
+                .visuals
+                .iter()
+                .filter(|s| !wheel_links.contains(&s.link.as_str()))
+            {
+                primitive(&mut e, &s.frame, &s.geometry, colour(0.85, 0.45, 0.1));
+            }
+            entities.push(e);
+        }
+        for wd in &r.desc.wheels {
+            let mut e = SceneEntity {
+                frame_id: format!("{}/{}", r.name, wd.link),
+                id: format!("{}/{}", r.name, wd.link),
+                frame_locked: true,
+                ..Default::default()
+            };
+            // Cylinder along the axle, with a stripe so spin is visible.
+            let rot = DQuat::from_rotation_arc(DVec3::Z, wd.axis);
+            let f = Frame {
+                rot,
+                pos: DVec3::ZERO,
+            };
+            primitive(
+                &mut e,
+                &f,
+                &Geometry::Cylinder {
+                    radius: wd.radius,
+                    length: wd.width,
+                },
+                colour(0.1, 0.1, 0.1),
+            );
+            let stripe = Frame {
+                rot: DQuat::IDENTITY,
+                pos: DVec3::new(0.0, 0.0, wd.radius * 0.6),
+            };
+            primitive(
+                &mut e,
+                &stripe,
+                &Geometry::Box([0.02, wd.width * 1.02, wd.radius * 0.8]),
+                colour(0.9, 0.9, 0.2),
+            );
+            entities.push(e);
+        }
+    }
+    SceneUpdate {
+        deletions: vec![],
+        entities,
+    }
+}
+
+/// Vertices per side of the scene's terrain mesh at most: enough to see,
+/// small enough to open fast (formation_bumps' 481 x 481 grid was a 21 MB
+/// scene message; at 128 it is ~1.5 MB, a coloured vertex costing ~90 B).
+pub const MESH_SIDE: usize = 128;
+/// Vertices per side a coarse grid is resampled to when it carries several
+/// surfaces, so that their regions show (a flat grid has 2 x 2 nodes).
+pub const SURFACE_MESH_SIDE: usize = 128;
+
+/// Coordinates (m) of the mesh vertices along one axis of a grid of `n`
+/// nodes from `x0` at spacing `dx`: the nodes themselves when there are at
+/// most [`MESH_SIDE`] (and no surfaces to show between them), else evenly
+/// spaced points over the same extent, both ends included.
+fn mesh_axis(x0: f64, dx: f64, n: usize, surfaces: bool) -> Vec<f64> {
+    let m = if n > MESH_SIDE {
+        MESH_SIDE
+    } else if surfaces && n < SURFACE_MESH_SIDE {
+        SURFACE_MESH_SIDE
+    } else {
+        n
+    };
+    if m == n {
+        return (0..n).map(|j| x0 + j as f64 * dx).collect();
+    }
+    let span = (n.max(2) - 1) as f64 * dx;
+    (0..m)
+        .map(|j| x0 + span * j as f64 / (m - 1) as f64)
+        .collect()
+}
