@@ -110,8 +110,8 @@ pub fn publish(path: &Path) -> std::io::Result<()> {
     std::fs::rename(partial(path), path)
 }
 
-/// Remove what an earlier run left in `out` (its MCAP, CSV, summary and
-/// plots, and any partial file), so the folder holds this run's outputs
+/// Remove what an earlier run left in `out` (its MCAP, layout, CSV,
+/// summary and plots, and any partial file), so the folder holds this run's outputs
 /// only. Other files are left alone.
 pub fn clear_outputs(out: &Path) -> std::io::Result<()> {
     let Ok(entries) = std::fs::read_dir(out) else {
@@ -127,7 +127,7 @@ pub fn clear_outputs(out: &Path) -> std::io::Result<()> {
             .trim_end_matches(".svg");
         let ours = matches!(
             name.strip_suffix(".part").unwrap_or(&name),
-            "run.mcap" | "timeseries.csv" | "wheels.csv" | "summary.json"
+            "run.mcap" | "timeseries.csv" | "wheels.csv" | "summary.json" | "layout.json"
         ) || ((name.ends_with(".png") || name.ends_with(".svg"))
             && (matches!(
                 stem,

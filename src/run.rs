@@ -85,8 +85,9 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
     }
 }
 
-/// Run a scenario to its end, writing `run.mcap`, `summary.json` and
-/// optionally `timeseries.csv` and `wheels.csv` into `opts.out`.
+/// Run a scenario to its end, writing `run.mcap` (and `layout.json`, a
+/// Foxglove layout for it), `summary.json` and optionally `timeseries.csv`
+/// and `wheels.csv` into `opts.out`.
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let (summary, _, diverged) = run_with_history(scenario, opts)?;
     match diverged {
@@ -127,6 +128,13 @@ pub fn run_with_history(
     } else {
         None
     };
+    if rec.is_some() {
+        let lp = opts.out.join("layout.json");
+        let text =
+            serde_json::to_string_pretty(&crate::record::layout::layout(&world)).expect("json");
+        std::fs::write(partial(&lp), text).map_err(io(&lp))?;
+        crate::out_dir::publish(&lp).map_err(io(&lp))?;
+    }
     let stopped = || {
         opts.interrupt
             .as_ref()

@@ -410,3 +410,104 @@ fn a_mixed_variant_run_writes_csv_with_fixed_columns() {
         "{at0:?}"
     );
 }
+
+/// Every panel of `out/layout.json` names what `out/run.mcap` has: each
+/// plot path (`/topic.field[index]`) resolves to a number in a message of
+/// its topic, the 3D panel follows a frame of `/tf` and shows topics that
+/// exist, and the layout tree holds each configured panel once. Returns
+/// the plot paths.
+fn check_layout(out: &std::path::Path) -> Vec<String> {
+    use foxglove::Decode as _;
+    let layout: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("layout.json")).unwrap()).unwrap();
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let mut last: BTreeMap<String, Vec<u8>> = BTreeMap::new();
+    let mut frames = std::collections::BTreeSet::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/tf" {
+            let tf = foxglove::messages::FrameTransforms::decode(&m.data[..]).unwrap();
+            frames.extend(tf.transforms.into_iter().map(|t| t.child_frame_id));
+        }
+        last.insert(m.channel.topic.clone(), m.data.into_owned());
+    }
+    fn leaves(v: &serde_json::Value, into: &mut Vec<String>) {
+        match v {
+            serde_json::Value::String(s) => into.push(s.clone()),
+            serde_json::Value::Object(o) => {
+                leaves(&o["first"], into);
+                leaves(&o["second"], into);
+            }
+            other => panic!("bad layout node {other}"),
+        }
+    }
+    let mut in_tree = Vec::new();
+    leaves(&layout["layout"], &mut in_tree);
+    let config = layout["configById"].as_object().unwrap();
+    let mut ids: Vec<&String> = config.keys().collect();
+    in_tree.sort();
+    ids.sort();
+    assert_eq!(in_tree.iter().collect::<Vec<_>>(), ids);
+    let mut paths = Vec::new();
+    for (id, c) in config {
+        if id.starts_with("3D!") {
+            let follow = c["followTf"].as_str().unwrap();
+            assert!(frames.contains(follow), "{follow} not in /tf: {frames:?}");
+            for topic in c["topics"].as_object().unwrap().keys() {
+                assert!(last.contains_key(topic), "{topic} not recorded");
+            }
+            continue;
+        }
+        assert!(id.starts_with("Plot!"), "{id}");
+        for p in c["paths"].as_array().unwrap() {
+            let path = p["value"].as_str().unwrap();
+            let (topic, field) = path.split_once('.').unwrap();
+            let msg: serde_json::Value =
+                serde_json::from_slice(last.get(topic).unwrap_or_else(|| panic!("{path}")))
+                    .unwrap();
+            let (name, index) = match field.split_once('[') {
+                Some((n, i)) => (n, Some(i.trim_end_matches(']').parse::<usize>().unwrap())),
+                None => (field, None),
+            };
+            let v = &msg[name];
+            let v = index.map_or(v, |i| &v[i]);
+            assert!(v.is_number(), "{path}: {v} in {msg}");
+            paths.push(path.to_string());
+        }
+    }
+    paths
+}
+
+#[test]
+fn the_layout_shows_what_the_recording_has() {
+    // The 2WD robot first (no pivot, two wheels), then a 4WD one with an
+    // estimator.
+    let out = run_bundled(
+        "fig9_on",
+        &["duration=0.05", "robot[0].urdf=\"../robot_2wd.urdf\""],
+        "terrasim_layout_mixed",
+        true,
+        false,
+    );
+    let paths = check_layout(&out);
+    for want in [
+        "/left/state.speed",
+        "/centre/state.speed",
+        "/right/state.speed",
+        "/left/wheel/front_right_wheel.fx",
+    ] {
+        assert!(paths.iter().any(|p| p == want), "{want} not in {paths:?}");
+    }
+    assert!(!paths.iter().any(|p| p.contains("pivot")), "{paths:?}");
+    let out = run_bundled(
+        "fig8_clay",
+        &["duration=0.05"],
+        "terrasim_layout_est",
+        true,
+        false,
+    );
+    let paths = check_layout(&out);
+    for want in ["/r0/estimate_truth.u", "/r0/state.pivot[0]"] {
+        assert!(paths.iter().any(|p| p == want), "{want} not in {paths:?}");
+    }
+}

@@ -5,6 +5,7 @@
 //! measured lives in [`crate::metrics`]; this module only writes it.
 
 mod csv;
+pub mod layout;
 pub mod live;
 pub mod provenance;
 mod recorder;

@@ -1,0 +1,150 @@
+//! A Foxglove layout for a run (`layout.json` beside `run.mcap`): the 3D
+//! view following the first robot, with plots of every robot's speed and
+//! of the first robot's wheels, pivot and estimator. Generated from the
+//! run's own robots and wheels, so every panel names topics and fields the
+//! recording has (Foxglove: "Layouts", "Import from file").
+
+use serde_json::{Value, json};
+
+use crate::sim::World;
+
+/// Robots whose speed the speed plot shows (more would be unreadable).
+pub const SPEED_PLOT_ROBOTS: usize = 8;
+
+/// One plot line: a message path (`/topic.field[index]`) and its legend.
+fn line(path: String, label: &str) -> Value {
+    json!({
+        "value": path,
+        "enabled": true,
+        "timestampMethod": "receiveTime",
+        "label": label,
+    })
+}
+
+fn plot(title: &str, lines: Vec<Value>) -> Value {
+    json!({
+        "foxglovePanelTitle": title,
+        "paths": lines,
+        "showXAxisLabels": true,
+        "showYAxisLabels": true,
+        "showLegend": true,
+        "legendDisplay": "top",
+        "isSynced": true,
+        "xAxisVal": "timestamp",
+    })
+}
+
+/// Panels `ids` stacked top to bottom, in equal shares.
+fn column(ids: &[String]) -> Value {
+    match ids {
+        [] => Value::Null,
+        [one] => json!(one),
+        [first, rest @ ..] => json!({
+            "direction": "column",
+            "first": first,
+            "second": column(rest),
+            "splitPercentage": 100.0 / ids.len() as f64,
+        }),
+    }
+}
+
+/// The layout, as Foxglove imports it.
+pub fn layout(w: &World) -> Value {
+    let mut config = serde_json::Map::new();
+    let mut plots = Vec::new();
+    let mut add = |id: &str, title: &str, lines: Vec<Value>| {
+        if !lines.is_empty() {
+            config.insert(id.into(), plot(title, lines));
+            plots.push(id.to_string());
+        }
+    };
+    add(
+        "Plot!speed",
+        "Ground speed, m/s",
+        w.robots
+            .iter()
+            .take(SPEED_PLOT_ROBOTS)
+            .map(|r| line(format!("/{}/state.speed", r.name), &r.name))
+            .collect(),
+    );
+    if let Some(r) = w.robots.first() {
+        let wheels = |field: &str| -> Vec<Value> {
+            r.desc
+                .wheels
+                .iter()
+                .map(|wd| line(format!("/{}/wheel/{}.{field}", r.name, wd.link), &wd.link))
+                .collect()
+        };
+        add(
+            "Plot!slip",
+            &format!("{}: slip ratio", r.name),
+            wheels("slip"),
+        );
+        add(
+            "Plot!fx",
+            &format!("{}: longitudinal force, N", r.name),
+            wheels("fx"),
+        );
+        add(
+            "Plot!pivot",
+            &format!("{}: pivot angle, rad", r.name),
+            r.desc
+                .pivots
+                .iter()
+                .enumerate()
+                .map(|(k, p)| line(format!("/{}/state.pivot[{k}]", r.name), &p.name))
+                .collect(),
+        );
+        if r.estimator.is_some() {
+            add(
+                "Plot!estimate",
+                &format!("{}: forward speed, estimate and truth, m/s", r.name),
+                vec![
+                    line(format!("/{}/estimate.u", r.name), "estimate"),
+                    line(format!("/{}/estimate_truth.u", r.name), "truth"),
+                ],
+            );
+        }
+    }
+    let follow = w
+        .robots
+        .first()
+        .map(|r| format!("{}/{}", r.name, r.desc.bodies[0].name))
+        .unwrap_or_else(|| "world".into());
+    config.insert(
+        "3D!world".into(),
+        json!({
+            "foxglovePanelTitle": "terrain and robots",
+            "followMode": "follow-position",
+            "followTf": follow,
+            "cameraState": {
+                "perspective": true,
+                "distance": 12.0,
+                "phi": 60.0,
+                "thetaOffset": 45.0,
+                "target": [0.0, 0.0, 0.0],
+                "targetOffset": [0.0, 0.0, 0.0],
+                "targetOrientation": [0.0, 0.0, 0.0, 1.0],
+                "fovy": 45.0,
+                "near": 0.05,
+                "far": 5000.0,
+            },
+            "scene": { "transforms": { "showLabel": false, "axisScale": 0.3 } },
+            "topics": { super::scene::TOPIC: { "visible": true } },
+            "transforms": {},
+            "layers": {},
+        }),
+    );
+    json!({
+        "configById": config,
+        "globalVariables": {},
+        "userNodes": {},
+        "playbackConfig": { "speed": 1.0 },
+        "layout": {
+            "direction": "row",
+            "first": "3D!world",
+            "second": column(&plots),
+            "splitPercentage": 55.0,
+        },
+    })
+}
