@@ -122,6 +122,7 @@ pub fn run_with_history(
             opts.mcap.then_some(mcap_part.as_path()),
             opts.live.as_ref(),
             &world,
+            &s,
         )?;
         r.describe_run(&s)?;
         Some(r)

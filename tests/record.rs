@@ -511,3 +511,224 @@ fn the_layout_shows_what_the_recording_has() {
         assert!(paths.iter().any(|p| p == want), "{want} not in {paths:?}");
     }
 }
+
+/// Every `/tf` message of a recording, decoded, with its log time.
+fn transforms(out: &std::path::Path) -> Vec<(u64, foxglove::messages::FrameTransforms)> {
+    use foxglove::Decode as _;
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == "/tf")
+        .map(|m| {
+            let tf = foxglove::messages::FrameTransforms::decode(&m.data[..]).unwrap();
+            (m.log_time, tf)
+        })
+        .collect()
+}
+
+#[test]
+fn the_tf_tree_follows_the_urdf_joints() {
+    // rear_unit hangs off base_link through rear_pivot (robot.urdf: origin
+    // -0.175 0 0, axis x): relative to base_link its frame sits at the
+    // joint origin and turns about x by the pivot angle /NAME/state
+    // reports. Tolerances: the joint constraint holds the origin to well
+    // under a millimetre in f32 physics; the angle is the same number
+    // through two routes.
+    // A roll torque on the rear unit (the pivot's axis) turns it ~30 deg,
+    // far past the tolerances.
+    let out = run_bundled(
+        "bumps_4wd",
+        &[
+            "duration=1.0",
+            "disturbance=[{ robot = \"r0\", link = \"rear_unit\", torque = [15.0, 0.0, 0.0], window = [0.1, 0.4] }]",
+        ],
+        "terrasim_tf_tree",
+        true,
+        false,
+    );
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let mut pivot = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/r0/state" {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            pivot.insert(m.log_time, v["pivot"][0].as_f64().unwrap());
+        }
+    }
+    let mut largest: f64 = 0.0;
+    for (t, tf) in transforms(&out) {
+        let rear = tf
+            .transforms
+            .iter()
+            .find(|x| x.child_frame_id == "r0/rear_unit")
+            .unwrap();
+        assert_eq!(rear.parent_frame_id, "r0/base_link");
+        let p = rear.translation.unwrap();
+        assert!(
+            (p.x + 0.175).abs() < 1e-3 && p.y.abs() < 1e-3 && p.z.abs() < 1e-3,
+            "{p:?}"
+        );
+        let q = rear.rotation.unwrap();
+        let angle = 2.0 * q.x.atan2(q.w);
+        let angle =
+            (angle + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        assert!(q.y.abs() < 1e-3 && q.z.abs() < 1e-3, "not about x: {q:?}");
+        assert!((angle - pivot[&t]).abs() < 1e-3, "{angle} vs {}", pivot[&t]);
+        largest = largest.max(angle.abs());
+        let base = tf
+            .transforms
+            .iter()
+            .find(|x| x.child_frame_id == "r0/base_link")
+            .unwrap();
+        assert_eq!(base.parent_frame_id, "world");
+    }
+    // The check saw a real angle.
+    assert!(largest > 0.1, "{largest}");
+}
+
+#[test]
+fn obstacles_and_leaders_are_in_the_scene_where_the_run_has_them() {
+    let s = terrasim::scenario::Scenario::load(&common::repo("scenarios/formation_obstacles.toml"))
+        .unwrap();
+    let (_, scene) = scene_of("formation_obstacles");
+    for (k, o) in s.obstacle.iter().enumerate() {
+        let e = scene
+            .entities
+            .iter()
+            .find(|e| e.id == format!("obstacle{k}"))
+            .unwrap_or_else(|| panic!("obstacle{k} missing"));
+        assert_eq!(e.frame_id, "world");
+        let (pose, size) = match o {
+            terrasim::scenario::ObstacleSpec::Box { size, .. } => {
+                let c = &e.cubes[0];
+                let sz = c.size.unwrap();
+                assert_eq!([sz.x, sz.y, sz.z], *size);
+                (c.pose.unwrap(), size[2])
+            }
+            terrasim::scenario::ObstacleSpec::Cylinder { radius, height, .. } => {
+                let c = &e.cylinders[0];
+                let sz = c.size.unwrap();
+                assert_eq!([sz.x, sz.y, sz.z], [2.0 * radius, 2.0 * radius, *height]);
+                (c.pose.unwrap(), *height)
+            }
+        };
+        let p = pose.position.unwrap();
+        let want = match o {
+            terrasim::scenario::ObstacleSpec::Box { position, .. }
+            | terrasim::scenario::ObstacleSpec::Cylinder { position, .. } => position,
+        };
+        assert_eq!([p.x, p.y], *want);
+        // Standing on the (flat, z = 0) ground: centre at half its height.
+        assert!((p.z - size / 2.0).abs() < 1e-9, "{p:?}");
+    }
+    // formation_follow's leader moves along [20,0] -> [100,0] -> [100,80]
+    // at 3 m/s: at t its frame is at (20 + 3t, 0) until t = 26.7 s.
+    let out = run_bundled(
+        "formation_follow",
+        &["duration=2.0"],
+        "terrasim_scene_leader",
+        true,
+        false,
+    );
+    let tf = transforms(&out);
+    assert_eq!(tf.len(), 201);
+    for (t, m) in &tf {
+        let l = m
+            .transforms
+            .iter()
+            .find(|x| x.child_frame_id == "formation/leader0")
+            .unwrap();
+        assert_eq!(l.parent_frame_id, "world");
+        let p = l.translation.unwrap();
+        let ts = *t as f64 * 1e-9;
+        assert!(
+            (p.x - (20.0 + 3.0 * ts)).abs() < 1e-9 && p.y == 0.0,
+            "{ts}: {p:?}"
+        );
+    }
+    let (_, scene) = scene_of("formation_follow");
+    let marker = scene
+        .entities
+        .iter()
+        .find(|e| e.id == "formation/leader0")
+        .unwrap();
+    assert_eq!(marker.frame_id, "formation/leader0");
+    assert_eq!(marker.spheres.len(), 1);
+    let path = scene
+        .entities
+        .iter()
+        .find(|e| e.id == "formation/leader0/path")
+        .unwrap();
+    // The rest ring (h0 = the leader well's rest distance) round the
+    // path's end, then the path.
+    let ring = &path.lines[0];
+    let f = terrasim::scenario::Scenario::load(&common::repo("scenarios/formation_follow.toml"))
+        .unwrap()
+        .formation
+        .unwrap();
+    for p in &ring.points {
+        let r = (p.x - 100.0).hypot(p.y - 80.0);
+        assert!((r - f.leader_well.rest).abs() < 1e-9, "{r}");
+    }
+    let line: Vec<[f64; 2]> = path.lines[1].points.iter().map(|p| [p.x, p.y]).collect();
+    assert_eq!(line, f.leader[0].path);
+}
+
+#[test]
+fn urdf_meshes_are_in_the_scene_embedded_or_by_url() {
+    // robot.urdf with its chassis drawn by an STL mesh (embedded, scaled)
+    // and its rear unit by a PLY (a type Foxglove cannot take inline: a
+    // file:// URL instead).
+    use foxglove::Decode as _;
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mesh_urdf");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+    std::fs::write(d.join("chassis.stl"), stl).unwrap();
+    std::fs::write(d.join("rear.ply"), "ply\n").unwrap();
+    let urdf = std::fs::read_to_string(common::repo("robot.urdf")).unwrap();
+    let urdf = urdf
+        .replacen(
+            r#"<geometry><box size="0.5 0.36 0.1"/></geometry>"#,
+            r#"<geometry><mesh filename="chassis.stl" scale="0.5 0.36 0.1"/></geometry>"#,
+            1,
+        )
+        .replacen(
+            r#"<geometry><cylinder radius="0.02" length="0.36"/></geometry>"#,
+            r#"<geometry><mesh filename="rear.ply"/></geometry>"#,
+            1,
+        );
+    std::fs::write(d.join("robot_mesh.urdf"), &urdf).unwrap();
+    let robot = format!(
+        "[[robot]]\nname = \"r0\"\nurdf = \"{}\"\nposition = [0.0, 0.0]\ndrive = {{ mode = \"torque\", torque = [0.0, 0.0, 0.0, 0.0] }}\n",
+        d.join("robot_mesh.urdf").display()
+    );
+    let s = common::scenario(
+        "mesh",
+        &common::flat_text("mesh", "robot_dry", 20.0, 0.02, 1e-3, 4, &robot),
+    );
+    let out = run_scenario(&s, "terrasim_mesh_scene", true, false);
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let m = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .find(|m| m.channel.topic == "/scene")
+        .unwrap();
+    let scene = foxglove::messages::SceneUpdate::decode(m.data.as_ref()).unwrap();
+    let entity = |id: &str| scene.entities.iter().find(|e| e.id == id).unwrap();
+    let chassis = &entity("r0/base_link").models;
+    assert_eq!(chassis.len(), 1);
+    assert_eq!(chassis[0].media_type, "model/stl");
+    assert_eq!(&chassis[0].data[..], stl.as_bytes());
+    let sc = chassis[0].scale.unwrap();
+    assert_eq!([sc.x, sc.y, sc.z], [0.5, 0.36, 0.1]);
+    let rear = &entity("r0/rear_unit").models;
+    assert_eq!(rear.len(), 1);
+    assert!(rear[0].data.is_empty() && rear[0].media_type.is_empty());
+    assert!(
+        rear[0].url.starts_with("file://") && rear[0].url.ends_with("rear.ply"),
+        "{}",
+        rear[0].url
+    );
+}

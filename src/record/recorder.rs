@@ -16,12 +16,14 @@ use std::sync::Arc;
 
 use foxglove::messages::{FrameTransform, FrameTransforms, SceneUpdate};
 use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema};
-use rapier3d::glamx::DQuat;
+use rapier3d::glamx::{DQuat, DVec3};
 use serde::Serialize;
 
 use super::live::{LiveError, LiveOptions, LiveSink};
 use super::scene::{quat, scene_update, stamp, v3};
+use crate::control::Leader;
 use crate::metrics::BodyState;
+use crate::scenario::Scenario;
 use crate::sim::World;
 
 /// A recording failure.
@@ -100,6 +102,10 @@ pub struct Recorder {
     tf: Channel<FrameTransforms>,
     /// The /tf message, built once and updated in place (frame ids are fixed).
     tf_msg: FrameTransforms,
+    /// Per robot and body, the body its frame hangs off (None: the world).
+    parents: Vec<Vec<Option<usize>>>,
+    /// The formation's leaders, each a frame of /tf.
+    leaders: Vec<Leader>,
     scene: Channel<SceneUpdate>,
     /// The static scene, kept for live clients that subscribe after t = 0.
     scene_msg: Option<SceneUpdate>,
@@ -167,12 +173,13 @@ pub fn channel_count(w: &World) -> usize {
 }
 
 impl Recorder {
-    /// Start recording `w`: into `mcap` (a file that must not exist yet)
-    /// and/or served live; the static scene goes out first.
+    /// Start recording `w`, built from `s`: into `mcap` (a file that must
+    /// not exist yet) and/or served live; the static scene goes out first.
     pub fn create(
         mcap: Option<&Path>,
         live: Option<&LiveOptions>,
         w: &World,
+        s: &Scenario,
     ) -> Result<Self, RecordError> {
         let file = mcap.map_or_else(|| PathBuf::from("(live view)"), Path::to_path_buf);
         let err = |message: String| RecordError::Write {
@@ -248,13 +255,33 @@ impl Recorder {
                 estimate,
             });
         }
-        let scene_msg = scene_update(w);
+        let scene_msg = scene_update(w, s);
         scene.log_with_time(&scene_msg, 0u64);
+        // The tree of the URDF: a body hangs off the body its joint (the
+        // pivot) attaches it to, the root off the world.
+        let parents: Vec<Vec<Option<usize>>> = w
+            .robots
+            .iter()
+            .map(|r| {
+                (0..r.desc.bodies.len())
+                    .map(|b| {
+                        r.desc
+                            .pivots
+                            .iter()
+                            .find(|p| p.child == b)
+                            .map(|p| p.parent)
+                    })
+                    .collect()
+            })
+            .collect();
         let mut transforms = Vec::new();
-        for r in &w.robots {
-            for bd in &r.desc.bodies {
+        for (r, parents) in w.robots.iter().zip(&parents) {
+            for (bd, parent) in r.desc.bodies.iter().zip(parents) {
                 transforms.push(FrameTransform {
-                    parent_frame_id: "world".into(),
+                    parent_frame_id: match parent {
+                        Some(p) => format!("{}/{}", r.name, r.desc.bodies[*p].name),
+                        None => "world".into(),
+                    },
                     child_frame_id: format!("{}/{}", r.name, bd.name),
                     ..Default::default()
                 });
@@ -268,6 +295,19 @@ impl Recorder {
                 });
             }
         }
+        let leaders = s
+            .formation
+            .as_ref()
+            .map(|f| f.leaders())
+            .unwrap_or_default();
+        for k in 0..leaders.len() {
+            transforms.push(FrameTransform {
+                parent_frame_id: "world".into(),
+                child_frame_id: super::scene::leader_frame(k),
+                rotation: Some(quat(DQuat::IDENTITY)),
+                ..Default::default()
+            });
+        }
         // Started last, so that no client can miss a channel or the scene.
         let live = live.map(|o| LiveSink::start(&ctx, o)).transpose()?;
         Ok(Self {
@@ -278,6 +318,8 @@ impl Recorder {
             live,
             tf,
             tf_msg: FrameTransforms { transforms },
+            parents,
+            leaders,
             scene,
             robots,
             buf: Vec::with_capacity(512),
@@ -301,8 +343,13 @@ impl Recorder {
         }
         let mut tf = self.tf_msg.transforms.iter_mut();
         for (k, r) in w.robots.iter().enumerate() {
-            for b in 0..r.desc.bodies.len() {
-                let (p, q) = w.body_pose(k, b);
+            for (b, parent) in self.parents[k].iter().enumerate() {
+                let (mut p, mut q) = w.body_pose(k, b);
+                if let Some(pb) = parent {
+                    let (pp, pq) = w.body_pose(k, *pb);
+                    let inv = pq.inverse();
+                    (p, q) = (inv * (p - pp), inv * q);
+                }
                 let t = tf.next().expect("one transform per body");
                 t.timestamp = ts;
                 t.translation = Some(v3(p));
@@ -344,6 +391,12 @@ impl Recorder {
                 serde_json::to_writer(&mut self.buf, &m).map_err(|e| record_err(&self.file, e))?;
                 ch.log_with_meta(&self.buf, meta);
             }
+        }
+        let t = w.time();
+        for (l, tr) in self.leaders.iter().zip(tf) {
+            let [x, y] = l.position(t);
+            tr.timestamp = ts;
+            tr.translation = Some(v3(DVec3::new(x, y, w.terrain.grid.height(x, y))));
         }
         self.tf.log_with_time(&self.tf_msg, ns);
         if let Some(live) = &mut self.live {

@@ -1,15 +1,20 @@
 //! The static scene of a run (`/scene`, `foxglove.SceneUpdate`): the
-//! terrain mesh coloured by surface and every robot's visual shapes, each
-//! in its own frame of the `/tf` tree.
+//! terrain mesh coloured by surface, the obstacles, every robot's visual
+//! shapes (URDF meshes embedded) and the formation's leaders with their
+//! paths and rest rings, each in its own frame of the `/tf` tree.
+
+use std::path::Path;
 
 use foxglove::messages::{
-    Color, CubePrimitive, CylinderPrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate,
-    SpherePrimitive, Timestamp, TriangleListPrimitive, Vector3,
+    Color, CubePrimitive, CylinderPrimitive, LinePrimitive, ModelPrimitive, Point3, Pose,
+    Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, TriangleListPrimitive,
+    Vector3, line_primitive,
 };
 use rapier3d::glamx::{DQuat, DVec3};
 
 use crate::robot::Frame;
 use crate::robot::urdf::Geometry;
+use crate::scenario::{ObstacleSpec, Scenario};
 use crate::sim::World;
 
 /// The scene's topic.
@@ -78,12 +83,166 @@ fn primitive(e: &mut SceneEntity, f: &Frame, g: &Geometry, c: Color) {
             }),
             color: Some(c),
         }),
-        Geometry::Mesh { .. } => {}
+        Geometry::Mesh { path, scale } => e.models.push(model(f, path, *scale, c)),
     }
 }
 
-/// The static scene: terrain mesh (coloured by surface) and every robot's shapes.
-pub(super) fn scene_update(w: &World) -> SceneUpdate {
+/// Mesh files up to this size are embedded in the scene; a larger one is
+/// referenced by its `file://` URL (which Foxglove's desktop app opens).
+pub const MESH_EMBED_BYTES: u64 = 8 << 20;
+
+/// A URDF mesh as a model: the file's bytes with its media type, or its
+/// URL when too large, unreadable or of a type Foxglove cannot embed.
+fn model(f: &Frame, path: &Path, scale: [f64; 3], c: Color) -> ModelPrimitive {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let media_type = match ext.as_str() {
+        "stl" => "model/stl",
+        "dae" => "model/vnd.collada+xml",
+        "glb" => "model/gltf-binary",
+        "gltf" => "model/gltf+json",
+        "obj" => "model/obj",
+        _ => "",
+    };
+    let data = (!media_type.is_empty())
+        .then(|| crate::input::read_bytes(path, "mesh", MESH_EMBED_BYTES).ok())
+        .flatten();
+    let url = if data.is_some() {
+        String::new()
+    } else {
+        let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        format!("file://{}", abs.display())
+    };
+    ModelPrimitive {
+        pose: Some(pose(f)),
+        scale: Some(Vector3 {
+            x: scale[0],
+            y: scale[1],
+            z: scale[2],
+        }),
+        color: Some(c),
+        override_color: false,
+        url,
+        media_type: if data.is_some() {
+            media_type.into()
+        } else {
+            String::new()
+        },
+        data: data.unwrap_or_default().into(),
+    }
+}
+
+/// The frame of leader `k` in `/tf`.
+pub fn leader_frame(k: usize) -> String {
+    format!("formation/leader{k}")
+}
+
+/// Obstacles, in the world frame where the physics places them.
+fn obstacles(w: &World, s: &Scenario) -> Vec<SceneEntity> {
+    let c = colour(0.45, 0.35, 0.3);
+    s.obstacle
+        .iter()
+        .enumerate()
+        .map(|(k, o)| {
+            let (centre, yaw) = o.placement(|x, y| w.terrain.grid.height(x, y));
+            let f = Frame {
+                pos: DVec3::from_array(centre),
+                rot: DQuat::from_rotation_z(yaw),
+            };
+            let g = match o {
+                ObstacleSpec::Box { size, .. } => Geometry::Box(*size),
+                ObstacleSpec::Cylinder { radius, height, .. } => Geometry::Cylinder {
+                    radius: *radius,
+                    length: *height,
+                },
+            };
+            let mut e = SceneEntity {
+                frame_id: "world".into(),
+                id: format!("obstacle{k}"),
+                frame_locked: true,
+                ..Default::default()
+            };
+            primitive(&mut e, &f, &g, c);
+            e
+        })
+        .collect()
+}
+
+/// A line on the ground through `xy` points, lifted `lift` m above it.
+fn ground_line(w: &World, xy: &[[f64; 2]], lift: f64, closed: bool, c: Color) -> LinePrimitive {
+    let kind = if closed {
+        line_primitive::Type::LineLoop
+    } else {
+        line_primitive::Type::LineStrip
+    };
+    LinePrimitive {
+        r#type: kind as i32,
+        pose: Some(pose(&Frame::IDENTITY)),
+        thickness: 2.0,
+        scale_invariant: true,
+        points: xy
+            .iter()
+            .map(|p| Point3 {
+                x: p[0],
+                y: p[1],
+                z: w.terrain.grid.height(p[0], p[1]) + lift,
+            })
+            .collect(),
+        color: Some(c),
+        ..Default::default()
+    }
+}
+
+/// Each leader: a marker in its own frame (moved through `/tf`) and, in the
+/// world frame, its path and the ring at the leader well's rest distance
+/// h0 around the path's last vertex (where the team settles).
+fn leaders(w: &World, s: &Scenario) -> Vec<SceneEntity> {
+    let Some(f) = &s.formation else {
+        return Vec::new();
+    };
+    let red = colour(0.85, 0.15, 0.15);
+    let mut out = Vec::new();
+    for (k, l) in f.leader.iter().enumerate() {
+        let mut marker = SceneEntity {
+            frame_id: leader_frame(k),
+            id: leader_frame(k),
+            frame_locked: true,
+            ..Default::default()
+        };
+        let up = Frame {
+            pos: DVec3::new(0.0, 0.0, 0.25),
+            rot: DQuat::IDENTITY,
+        };
+        primitive(&mut marker, &up, &Geometry::Sphere(0.25), red);
+        out.push(marker);
+        let end = *l.path.last().expect("a leader has a position");
+        let h0 = f.leader_well.rest;
+        let ring: Vec<[f64; 2]> = (0..96)
+            .map(|j| {
+                let a = std::f64::consts::TAU * j as f64 / 96.0;
+                [end[0] + h0 * a.cos(), end[1] + h0 * a.sin()]
+            })
+            .collect();
+        let mut lines = vec![ground_line(w, &ring, 0.05, true, colour(0.9, 0.6, 0.2))];
+        if l.path.len() > 1 {
+            lines.push(ground_line(w, &l.path, 0.05, false, red));
+        }
+        out.push(SceneEntity {
+            frame_id: "world".into(),
+            id: format!("{}/path", leader_frame(k)),
+            frame_locked: true,
+            lines,
+            ..Default::default()
+        });
+    }
+    out
+}
+
+/// The static scene: terrain mesh (coloured by surface), obstacles, every
+/// robot's shapes and the formation's leaders.
+pub(super) fn scene_update(w: &World, s: &Scenario) -> SceneUpdate {
     let mut entities = Vec::new();
     let g = &w.terrain.grid;
     let palette = [
@@ -188,6 +347,8 @@ pub(super) fn scene_update(w: &World) -> SceneUpdate {
             entities.push(e);
         }
     }
+    entities.extend(obstacles(w, s));
+    entities.extend(leaders(w, s));
     SceneUpdate {
         deletions: vec![],
         entities,

@@ -129,6 +129,22 @@ pub enum ObstacleSpec {
 crate::input::deserialize_by_tag!(ObstacleSpec, "shape");
 
 impl ObstacleSpec {
+    /// Where it stands: its centre [x, y, z] (m, world; its base on the
+    /// ground height `ground(x, y)` under the centre) and heading (rad).
+    pub fn placement(&self, ground: impl Fn(f64, f64) -> f64) -> ([f64; 3], f64) {
+        let (p, h, yaw) = match self {
+            Self::Box {
+                position,
+                size,
+                yaw_deg,
+            } => (position, size[2], yaw_deg.to_radians()),
+            Self::Cylinder {
+                position, height, ..
+            } => (position, *height, 0.0),
+        };
+        ([p[0], p[1], ground(p[0], p[1]) + h / 2.0], yaw)
+    }
+
     /// Footprint on the ground plane (for the obstacle potential).
     pub fn footprint(&self) -> crate::control::ObstacleShape {
         match self {

@@ -188,7 +188,7 @@ pub fn run_case(
         let path = scratch.join(format!("bench_{}_{k}.mcap", case.letter()));
         let _ = std::fs::remove_file(&path);
         let mut rec = if recording {
-            Some(Recorder::create(Some(&path), None, &w)?)
+            Some(Recorder::create(Some(&path), None, &w, &s)?)
         } else {
             None
         };

@@ -307,37 +307,21 @@ fn physics(s: &Scenario, terrain: &Terrain) -> (PhysicsWorld, RigidBodyHandle) {
 
 /// A static obstacle standing on the terrain.
 fn insert_obstacle(o: &ObstacleSpec, terrain: &Terrain, physics: &mut PhysicsWorld) {
-    let (shape, pos, yaw, h) =
-        match o {
-            ObstacleSpec::Box {
-                position,
-                size,
-                yaw_deg,
-            } => (
-                ColliderBuilder::cuboid(
-                    size[0] as f32 / 2.0,
-                    size[1] as f32 / 2.0,
-                    size[2] as f32 / 2.0,
-                ),
-                *position,
-                yaw_deg.to_radians(),
-                size[2],
-            ),
-            ObstacleSpec::Cylinder {
-                position,
-                radius,
-                height,
-            } => (
-                ColliderBuilder::cylinder(*height as f32 / 2.0, *radius as f32)
-                    .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
-                *position,
-                0.0,
-                *height,
-            ),
-        };
-    let z = terrain.grid.height(pos[0], pos[1]) + h / 2.0;
+    let shape = match o {
+        ObstacleSpec::Box { size, .. } => ColliderBuilder::cuboid(
+            size[0] as f32 / 2.0,
+            size[1] as f32 / 2.0,
+            size[2] as f32 / 2.0,
+        ),
+        ObstacleSpec::Cylinder { radius, height, .. } => ColliderBuilder::cylinder(
+            *height as f32 / 2.0,
+            *radius as f32,
+        )
+        .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
+    };
+    let (c, yaw) = o.placement(|x, y| terrain.grid.height(x, y));
     let body = physics.insert_body(RigidBodyBuilder::fixed().pose(Pose::from_parts(
-        Vector::new(pos[0] as f32, pos[1] as f32, z as f32),
+        Vector::new(c[0] as f32, c[1] as f32, c[2] as f32),
         DQuat::from_rotation_z(yaw).as_quat(),
     )));
     physics.insert_collider(
