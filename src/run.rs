@@ -132,7 +132,7 @@ pub fn run_with_history(
     if rec.is_some() {
         let lp = opts.out.join("layout.json");
         let text =
-            serde_json::to_string_pretty(&crate::record::layout::layout(&world)).expect("json");
+            serde_json::to_string_pretty(&crate::record::layout::layout(&world, &s)).expect("json");
         std::fs::write(partial(&lp), text).map_err(io(&lp))?;
         crate::out_dir::publish(&lp).map_err(io(&lp))?;
     }

@@ -495,6 +495,8 @@ fn the_layout_shows_what_the_recording_has() {
         "/centre/state.speed",
         "/right/state.speed",
         "/left/wheel/front_right_wheel.fx",
+        "/left/control.sides[1]",
+        "/left/control.set_point[0]",
     ] {
         assert!(paths.iter().any(|p| p == want), "{want} not in {paths:?}");
     }
@@ -731,4 +733,110 @@ fn urdf_meshes_are_in_the_scene_embedded_or_by_url() {
         "{}",
         rear[0].url
     );
+}
+
+#[test]
+fn every_json_message_matches_its_schema_and_the_debug_channels_add_up() {
+    // fig10_on_ekbf: three robots under the formation stack with slip
+    // control and an EKBF, so every JSON channel kind is there.
+    let out = run_bundled(
+        "fig10_on_ekbf",
+        &["duration=2.5"],
+        "terrasim_debug_channels",
+        true,
+        false,
+    );
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let mut by_topic: BTreeMap<String, Vec<(u64, serde_json::Value)>> = BTreeMap::new();
+    let mut checked = std::collections::BTreeSet::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.message_encoding != "json" {
+            continue;
+        }
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "jsonschema");
+        let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+        let props = schema["properties"].as_object().unwrap();
+        let msg: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        let fields = msg.as_object().unwrap();
+        let mut a: Vec<&String> = fields.keys().collect();
+        let mut b: Vec<&String> = props.keys().collect();
+        a.sort();
+        b.sort();
+        assert_eq!(a, b, "{}", m.channel.topic);
+        for (k, v) in fields {
+            let want = props[k]["type"].as_str().unwrap();
+            let ok = match want {
+                "number" => v.is_number(),
+                "boolean" => v.is_boolean(),
+                "string" => v.is_string(),
+                "array" => {
+                    let item = props[k]["items"]["type"].as_str().unwrap();
+                    v.as_array().unwrap().iter().all(|x| match item {
+                        "number" => x.is_number(),
+                        "boolean" => x.is_boolean(),
+                        _ => false,
+                    })
+                }
+                _ => false,
+            };
+            assert!(ok, "{} {k}: {v} is not {want}", m.channel.topic);
+        }
+        checked.insert(schema["title"].as_str().unwrap().to_string());
+        by_topic
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push((m.log_time, msg));
+    }
+    for t in [
+        "terrasim.WheelState",
+        "terrasim.BodyState",
+        "terrasim.PlanarEstimate",
+        "terrasim.ControlTrace",
+        "terrasim.Sensors",
+        "terrasim.GpsFix",
+    ] {
+        assert!(checked.contains(t), "{t} not recorded: {checked:?}");
+    }
+    let s =
+        terrasim::scenario::Scenario::load(&common::repo("scenarios/fig10_on_ekbf.toml")).unwrap();
+    let cap = s.formation.as_ref().unwrap().max_side_torque;
+    let left = [true, false, true, false]; // front_left, front_right, rear_left, rear_right
+    for r in &s.robot {
+        // From the first control tick on (not at t = 0).
+        let control = &by_topic[&format!("/{}/control", r.name)];
+        assert_eq!(control.len(), 250);
+        for (_, c) in control {
+            let sides = [
+                c["sides"][0].as_f64().unwrap(),
+                c["sides"][1].as_f64().unwrap(),
+            ];
+            assert!(sides.iter().all(|t| t.abs() <= cap + 1e-9), "{c}");
+            // A wheel not held by slip control gets its side's torque,
+            // shared among the side's two wheels.
+            for k in 0..4 {
+                let t = c["torque"][k].as_f64().unwrap();
+                if !c["slip_mode"][k].as_bool().unwrap() {
+                    let side = sides[usize::from(!left[k])];
+                    assert!((t - side / 2.0).abs() < 1e-9, "{k}: {c}");
+                }
+            }
+            let p = c["steer"].as_f64().unwrap();
+            assert!((-1.0..=1.0).contains(&p));
+        }
+        // 1 Hz GPS over 2.5 s: fixes near t = 1 and 2 (and perhaps 0),
+        // within a few metres of the robot.
+        let gps = &by_topic[&format!("/{}/gps", r.name)];
+        assert!((2..=3).contains(&gps.len()), "{gps:?}");
+        let state = &by_topic[&format!("/{}/state", r.name)];
+        for (t, g) in gps {
+            let (_, st) = state.iter().find(|(ts, _)| ts == t).unwrap();
+            let d = (g["position"][0].as_f64().unwrap() - st["position"][0].as_f64().unwrap())
+                .hypot(g["position"][1].as_f64().unwrap() - st["position"][1].as_f64().unwrap());
+            assert!(d < 5.0, "{d} m at {t}");
+        }
+        // A sample per record tick from the first sensor sample on.
+        assert_eq!(by_topic[&format!("/{}/sensors", r.name)].len(), 250);
+    }
 }

@@ -12,7 +12,7 @@ pub mod steering;
 pub use pid::Pid;
 pub use potential::{Dissipation, Leader, LogWell, Obstacle, ObstacleShape, PotentialField};
 pub use slip::SlipController;
-pub use steering::{Steering, wrap_angle};
+pub use steering::{SteerTrace, Steering, wrap_angle};
 
 /// What a controller observes of one robot at a control tick.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -50,6 +50,35 @@ pub struct Observation {
 pub trait Controller {
     /// Torques for this control tick of length `dt` (s).
     fn command(&mut self, obs: &Observation, dt: f64) -> Vec<f64>;
+
+    /// What it did at its last tick, if it says (recorded on
+    /// `/NAME/control`).
+    fn trace(&self) -> Option<&ControlTrace> {
+        None
+    }
+}
+
+/// The formation controller's last tick, stage by stage (recorded for
+/// debugging a controller).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ControlTrace {
+    /// The potential field's pull -grad V [x, y] (world), N.
+    pub pull: [f64; 2],
+    /// The dissipation force [x, y] (world), N.
+    pub damping: [f64; 2],
+    /// The steering law's bearing error and share.
+    #[serde(flatten)]
+    pub steering: SteerTrace,
+    /// Whether it drives backwards.
+    pub reversing: bool,
+    /// Side torques [left, right] from steering proportioning, N m.
+    pub sides: [f64; 2],
+    /// Per driven wheel: slip set-point, -.
+    pub set_point: Vec<f64>,
+    /// Per driven wheel: whether slip control holds the wheel.
+    pub slip_mode: Vec<bool>,
+    /// Per driven wheel: the torque asked of the motor, N m.
+    pub torque: Vec<f64>,
 }
 
 /// The paper's controller stack for one robot: potential field -> steering
@@ -62,6 +91,8 @@ pub struct FormationController {
     pub steering: Steering,
     /// One slip controller per driven wheel (empty: slip control off).
     pub slip: Vec<SlipController>,
+    /// Its last tick.
+    pub trace: ControlTrace,
 }
 
 impl Controller for FormationController {
@@ -73,11 +104,26 @@ impl Controller for FormationController {
             .steering
             .sides(pull, damping, obs.heading, obs.yaw_rate, dt);
         let mut t = Steering::wheels(l, r, &obs.left);
+        let tr = &mut self.trace;
+        tr.set_point.clear();
+        tr.slip_mode.clear();
         for (k, c) in self.slip.iter_mut().enumerate().take(t.len()) {
             c.set_point = obs.slip_set_point[k];
             t[k] = c.torque(t[k], obs.slip[k], obs.transmittable[k], dt);
+            tr.set_point.push(c.set_point);
+            tr.slip_mode.push(c.active);
         }
+        tr.pull = pull;
+        tr.damping = damping;
+        tr.steering = self.steering.trace;
+        tr.reversing = self.steering.reversing;
+        tr.sides = [l, r];
+        tr.torque.clone_from(&t);
         t
+    }
+
+    fn trace(&self) -> Option<&ControlTrace> {
+        Some(&self.trace)
     }
 }
 
@@ -115,6 +161,7 @@ mod tests {
                 pid: Pid::new(2.0, 0.0, 0.0, [-1.0, 1.0]),
                 reverse_angle: std::f64::consts::PI,
                 reversing: false,
+                trace: SteerTrace::default(),
             },
             slip: if slip_control {
                 (0..4)
@@ -128,6 +175,7 @@ mod tests {
             } else {
                 vec![]
             },
+            trace: ControlTrace::default(),
         }
     }
 

@@ -39,6 +39,15 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
+/// What the steering law found at its last tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SteerTrace {
+    /// Bearing error of the pull from the driving direction, rad.
+    pub bearing_error: f64,
+    /// Steering share p, -1..1 (> 0 turns left).
+    pub steer: f64,
+}
+
 /// Steering proportioning state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Steering {
@@ -53,6 +62,8 @@ pub struct Steering {
     pub reverse_angle: f64,
     /// Whether it is driving backwards now.
     pub reversing: bool,
+    /// Its last tick, for recording.
+    pub trace: SteerTrace,
 }
 
 impl Steering {
@@ -77,6 +88,7 @@ impl Steering {
     ) -> (f64, f64) {
         let mag = pull[0].hypot(pull[1]);
         if mag < 1e-12 {
+            self.trace = SteerTrace::default();
             return (0.0, 0.0);
         }
         let t = (self.torque_per_force * mag).min(self.max_torque);
@@ -99,6 +111,10 @@ impl Steering {
         };
         // Whether reversing or not, the error closes at minus the yaw rate.
         let p = self.pid.step_with_rate(err, -yaw_rate, dt).clamp(-1.0, 1.0);
+        self.trace = SteerTrace {
+            bearing_error: err,
+            steer: p,
+        };
         let yaw = p * t;
         // Force along the driving direction: |F| cos(err) for the pull alone
         // (the paper's (1 -+ p) T near zero error, a turn on the spot for a
@@ -142,6 +158,7 @@ mod tests {
             pid: Pid::new(1.0, 0.0, 0.0, [-1.0, 1.0]),
             reverse_angle: std::f64::consts::PI,
             reversing: false,
+            trace: SteerTrace::default(),
         };
         // Heading +x, force towards +y: bearing error +90 deg -> p = 1 (saturated).
         // Abeam: no driving part left, a pure turn (right forwards, left back).
@@ -174,6 +191,7 @@ mod tests {
             pid: Pid::new(1.0, 0.0, 0.0, [-1.0, 1.0]),
             reverse_angle: 100.0 * deg,
             reversing: false,
+            trace: SteerTrace::default(),
         };
         let at = |a: f64| [10.0 * (a * deg).cos(), 10.0 * (a * deg).sin()];
         // Straight behind: both sides backwards, no yaw share.
@@ -202,6 +220,7 @@ mod tests {
             pid: Pid::new(1.0, 0.0, kd, [-1.0, 1.0]),
             reverse_angle: 100f64.to_radians(),
             reversing: false,
+            trace: SteerTrace::default(),
         }
     }
 

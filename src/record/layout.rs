@@ -6,6 +6,7 @@
 
 use serde_json::{Value, json};
 
+use crate::scenario::Scenario;
 use crate::sim::World;
 
 /// Robots whose speed the speed plot shows (more would be unreadable).
@@ -48,8 +49,8 @@ fn column(ids: &[String]) -> Value {
     }
 }
 
-/// The layout, as Foxglove imports it.
-pub fn layout(w: &World) -> Value {
+/// The layout of a run of `s` in `w`, as Foxglove imports it.
+pub fn layout(w: &World, s: &Scenario) -> Value {
     let mut config = serde_json::Map::new();
     let mut plots = Vec::new();
     let mut add = |id: &str, title: &str, lines: Vec<Value>| {
@@ -95,6 +96,27 @@ pub fn layout(w: &World) -> Value {
                 .map(|(k, p)| line(format!("/{}/state.pivot[{k}]", r.name), &p.name))
                 .collect(),
         );
+        if r.drive.trace().is_some() {
+            add(
+                "Plot!sides",
+                &format!("{}: side torques from steering, N m", r.name),
+                vec![
+                    line(format!("/{}/control.sides[0]", r.name), "left"),
+                    line(format!("/{}/control.sides[1]", r.name), "right"),
+                ],
+            );
+            let slip_control = s.formation.as_ref().is_some_and(|f| f.slip_control);
+            if let (true, Some(wd)) = (slip_control, r.desc.wheels.first()) {
+                add(
+                    "Plot!set_point",
+                    &format!("{}/{}: slip and its set-point", r.name, wd.link),
+                    vec![
+                        line(format!("/{}/wheel/{}.slip", r.name, wd.link), "slip"),
+                        line(format!("/{}/control.set_point[0]", r.name), "set-point"),
+                    ],
+                );
+            }
+        }
         if r.estimator.is_some() {
             add(
                 "Plot!estimate",

@@ -21,6 +21,7 @@ use serde::Serialize;
 
 use super::live::{LiveError, LiveOptions, LiveSink};
 use super::scene::{quat, scene_update, stamp, v3};
+use super::schemas;
 use crate::control::Leader;
 use crate::metrics::BodyState;
 use crate::scenario::Scenario;
@@ -42,34 +43,6 @@ pub enum RecordError {
     Live(#[from] LiveError),
 }
 
-const ESTIMATE_SCHEMA: &str = r#"{"title":"terrasim.PlanarEstimate","type":"object","properties":{
-"u":{"type":"number","description":"forward speed, heading frame, m/s"},
-"v":{"type":"number","description":"lateral speed, m/s"},
-"r":{"type":"number","description":"yaw rate, rad/s"},
-"slip":{"type":"array","items":{"type":"number"},"description":"slip ratio per driven wheel"},
-"slip_angle":{"type":"array","items":{"type":"number"},"description":"slip angle per driven wheel, rad"},
-"force":{"type":"array","items":{"type":"number"},"description":"per driven wheel: Fx (N, hard formulation) or resistive torque (N m, deformable)"},
-"lateral":{"type":"array","items":{"type":"number"},"description":"lateral force [front axle, rear axle], N"}}}"#;
-
-const WHEEL_SCHEMA: &str = r#"{"title":"terrasim.WheelState","type":"object","properties":{
-"slip":{"type":"number","description":"slip ratio (wR-v)/max(|wR|,|v|)"},
-"slip_angle":{"type":"number","description":"rad"},
-"fx":{"type":"number","description":"longitudinal force, N"},
-"fy":{"type":"number","description":"lateral force, N"},
-"fz":{"type":"number","description":"normal load, N"},
-"sinkage":{"type":"number","description":"sinkage or tyre penetration, m"},
-"torque":{"type":"number","description":"motor torque, N m"},
-"omega":{"type":"number","description":"wheel speed, rad/s"},
-"surface":{"type":"string","description":"surface under the wheel"}}}"#;
-
-const STATE_SCHEMA: &str = r#"{"title":"terrasim.BodyState","type":"object","properties":{
-"position":{"type":"array","items":{"type":"number"},"description":"root position, m"},
-"rpy":{"type":"array","items":{"type":"number"},"description":"roll, pitch, yaw, rad"},
-"velocity_body":{"type":"array","items":{"type":"number"},"description":"CoM velocity in body axes, m/s"},
-"speed":{"type":"number","description":"ground speed, m/s"},
-"yaw_rate":{"type":"number","description":"rad/s"},
-"pivot":{"type":"array","items":{"type":"number"},"description":"pivot angles, rad"}}}"#;
-
 /// Per-wheel message. f32 keeps 7 significant digits, plenty for plots, and
 /// halves the JSON (and compression) work against f64's 17.
 #[derive(Serialize)]
@@ -90,6 +63,28 @@ struct RobotChannels {
     wheels: Vec<Arc<RawChannel>>,
     /// (estimate, truth) of the filtered quantities, robots with an estimator.
     estimate: Option<(Arc<RawChannel>, Arc<RawChannel>)>,
+    /// The controller's trace, robots whose controller gives one.
+    control: Option<Arc<RawChannel>>,
+    /// (sensor samples, GPS fixes), robots with an estimator (and so sensors).
+    sensors: Option<(Arc<RawChannel>, Arc<RawChannel>)>,
+    /// Time of the last GPS fix recorded, s.
+    last_fix: f64,
+}
+
+/// `/NAME/sensors`: the last sample.
+#[derive(Serialize)]
+struct SensorsMsg<'a> {
+    yaw_rate: f64,
+    wheel_speed: &'a [f64],
+    accel: [f64; 2],
+}
+
+/// `/NAME/gps`: a fix.
+#[derive(Serialize)]
+struct GpsMsg {
+    position: [f64; 2],
+    speed: f64,
+    course: f64,
 }
 
 /// Records one run: into its MCAP file, to live clients, or both.
@@ -163,12 +158,17 @@ pub fn chunk_size(channels: usize) -> u64 {
 }
 
 /// Channels a world's recording has: /tf, /scene, and per robot its state,
-/// one per wheel and two with an estimator.
+/// one per wheel, four with an estimator (estimate, truth, sensors, GPS)
+/// and one for a controller's trace.
 pub fn channel_count(w: &World) -> usize {
     2 + w
         .robots
         .iter()
-        .map(|r| 1 + r.desc.wheels.len() + 2 * usize::from(r.estimator.is_some()))
+        .map(|r| {
+            1 + r.desc.wheels.len()
+                + 4 * usize::from(r.estimator.is_some())
+                + usize::from(r.drive.trace().is_some())
+        })
         .sum::<usize>()
 }
 
@@ -207,52 +207,51 @@ impl Recorder {
         let scene = ctx
             .channel_builder(super::scene::TOPIC)
             .build::<SceneUpdate>();
-        let raw = |topic: String, name: &str, schema: &'static str| {
+        let raw = |topic: String, m: &schemas::Message| {
             ctx.channel_builder(topic)
                 .message_encoding("json")
-                .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+                .schema(Schema::new(m.name, "jsonschema", m.schema().into_bytes()))
                 .build_raw()
                 .map_err(|e| err(e.to_string()))
         };
         let mut robots = Vec::new();
         for (k, r) in w.robots.iter().enumerate() {
-            let estimate = if w.robots[k].estimator.is_some() {
+            let n = &r.name;
+            let estimated = w.robots[k].estimator.is_some();
+            let estimate = if estimated {
                 Some((
-                    raw(
-                        format!("/{}/estimate", r.name),
-                        "terrasim.PlanarEstimate",
-                        ESTIMATE_SCHEMA,
-                    )?,
-                    raw(
-                        format!("/{}/estimate_truth", r.name),
-                        "terrasim.PlanarEstimate",
-                        ESTIMATE_SCHEMA,
-                    )?,
+                    raw(format!("/{n}/estimate"), &schemas::ESTIMATE)?,
+                    raw(format!("/{n}/estimate_truth"), &schemas::ESTIMATE)?,
                 ))
             } else {
                 None
             };
-            let state = raw(
-                format!("/{}/state", r.name),
-                "terrasim.BodyState",
-                STATE_SCHEMA,
-            )?;
+            let state = raw(format!("/{n}/state"), &schemas::STATE)?;
             let wheels = r
                 .desc
                 .wheels
                 .iter()
-                .map(|wd| {
-                    raw(
-                        format!("/{}/wheel/{}", r.name, wd.link),
-                        "terrasim.WheelState",
-                        WHEEL_SCHEMA,
-                    )
-                })
+                .map(|wd| raw(format!("/{n}/wheel/{}", wd.link), &schemas::WHEEL))
                 .collect::<Result<Vec<_>, _>>()?;
+            let control = match r.drive.trace() {
+                Some(_) => Some(raw(format!("/{n}/control"), &schemas::CONTROL)?),
+                None => None,
+            };
+            let sensors = if estimated {
+                Some((
+                    raw(format!("/{n}/sensors"), &schemas::SENSORS)?,
+                    raw(format!("/{n}/gps"), &schemas::GPS)?,
+                ))
+            } else {
+                None
+            };
             robots.push(RobotChannels {
                 state,
                 wheels,
                 estimate,
+                control,
+                sensors,
+                last_fix: f64::NEG_INFINITY,
             });
         }
         let scene_msg = scene_update(w, s);
@@ -390,6 +389,39 @@ impl Recorder {
                 self.buf.clear();
                 serde_json::to_writer(&mut self.buf, &m).map_err(|e| record_err(&self.file, e))?;
                 ch.log_with_meta(&self.buf, meta);
+            }
+            let rc = &mut self.robots[k];
+            // Nothing before the controller's first tick.
+            let trace = r.drive.trace().filter(|t| !t.torque.is_empty());
+            if let (Some(ch), Some(trace)) = (&rc.control, trace) {
+                self.buf.clear();
+                serde_json::to_writer(&mut self.buf, trace)
+                    .map_err(|e| record_err(&self.file, e))?;
+                ch.log_with_meta(&self.buf, meta);
+            }
+            let last = r.estimator.as_ref().and_then(|e| e.last.as_ref());
+            if let (Some((sensors, gps)), Some(m)) = (&rc.sensors, last) {
+                let msg = SensorsMsg {
+                    yaw_rate: m.yaw_rate,
+                    wheel_speed: &m.wheel_speed,
+                    accel: m.accel,
+                };
+                self.buf.clear();
+                serde_json::to_writer(&mut self.buf, &msg)
+                    .map_err(|e| record_err(&self.file, e))?;
+                sensors.log_with_meta(&self.buf, meta);
+                if let Some(fix) = m.gps.filter(|_| m.time > rc.last_fix) {
+                    rc.last_fix = m.time;
+                    let msg = GpsMsg {
+                        position: fix.position,
+                        speed: fix.speed,
+                        course: fix.course,
+                    };
+                    self.buf.clear();
+                    serde_json::to_writer(&mut self.buf, &msg)
+                        .map_err(|e| record_err(&self.file, e))?;
+                    gps.log_with_meta(&self.buf, meta);
+                }
             }
         }
         let t = w.time();

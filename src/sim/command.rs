@@ -62,6 +62,14 @@ impl std::fmt::Debug for Drive {
 }
 
 impl Drive {
+    /// The controller's last tick, when a controller drives and says.
+    pub fn trace(&self) -> Option<&crate::control::ControlTrace> {
+        match self {
+            Self::Controller { controller, .. } => controller.trace(),
+            _ => None,
+        }
+    }
+
     /// The open-loop drives as written in a scenario; `None` for
     /// `mode = "formation"`, whose controller the world builds.
     pub fn open_loop(spec: &DriveSpec) -> Option<Self> {

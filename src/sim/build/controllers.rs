@@ -42,12 +42,14 @@ fn formation_controller(
             pid: Pid::new(f.steering.kp, f.steering.ki, f.steering.kd, [-1.0, 1.0]),
             reverse_angle: f.reverse_angle_deg.to_radians(),
             reversing: false,
+            trace: Default::default(),
         },
         slip: if f.slip_control {
             (0..n_driven).map(|_| slip_controller(f)).collect()
         } else {
             vec![]
         },
+        trace: Default::default(),
     }
 }
 
