@@ -42,7 +42,9 @@ pub mod scenario;
 pub mod sim;
 
 // A run and what comes out of it: the runner, what it measured, the files it
-// writes, its plots, and the cache of built model tables.
+// writes, its plots, the cache of built model tables and the bundled data
+// built into the binary.
+pub mod bundled;
 pub mod metrics;
 pub mod out_dir;
 pub mod plot;

@@ -10,7 +10,8 @@
 
 use std::path::PathBuf;
 
-fn cache_dir() -> Option<PathBuf> {
+/// The cache folder (None with `TERRASIM_CACHE=off`).
+pub fn cache_dir() -> Option<PathBuf> {
     match std::env::var_os("TERRASIM_CACHE") {
         Some(v) if v == "off" => None,
         Some(v) => Some(v.into()),

@@ -35,6 +35,7 @@ mod compare;
 mod curves;
 mod diff;
 mod gain;
+mod init;
 mod regress;
 mod rig;
 mod run;
@@ -94,6 +95,10 @@ enum Cmd {
     /// Run a suite of scenarios against golden results stored in the
     /// repository (default regress/bundled.toml); --bless rewrites them.
     Regress(regress::Args),
+    /// Write the bundled robots, terrain, scenarios and regression suite
+    /// into a folder to run and edit (a binary installed with `cargo
+    /// install` carries them inside).
+    Init(init::Args),
 }
 
 /// Parse the command line and run the subcommand.
@@ -112,26 +117,27 @@ pub fn main() -> anyhow::Result<()> {
         Cmd::Merge(a) => a.exec(),
         Cmd::Diff(a) => a.exec(),
         Cmd::Regress(a) => a.exec(),
+        Cmd::Init(a) => a.exec(),
     }
 }
 
-/// The repository root: the working folder if it holds robot.urdf, else the
-/// folder the binary was built from (so `cargo run` works from anywhere).
+/// The bundled data's root: the working folder if it holds robot.urdf, else
+/// the source tree the binary was built from, else the copy built into the
+/// binary ([`terrasim::bundled::root`]).
 fn repo_root() -> PathBuf {
-    if Path::new("robot.urdf").exists() {
-        PathBuf::from(".")
-    } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-    }
+    terrasim::bundled::root().unwrap_or_else(|e| {
+        eprintln!("error: the bundled data: {e}");
+        std::process::exit(1)
+    })
 }
 
 /// A bundled file: relative to the working folder if it is there, else in
-/// the folder the binary was built from.
+/// the bundled data ([`terrasim::bundled::root`]).
 fn in_repo(file: &str) -> PathBuf {
     if Path::new(file).exists() {
         PathBuf::from(file)
     } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(file)
+        repo_root().join(file)
     }
 }
 
