@@ -80,7 +80,7 @@ fn ring(c: [f64; 2], radius: f64) -> impl Iterator<Item = (f64, f64)> {
 fn trajectories<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     h: &History,
-    title: &str,
+    caption: &str,
     overlay: &Overlay,
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
@@ -108,7 +108,7 @@ fn trajectories<DB: DrawingBackend>(
         cy + span / aspect / 2.0,
     );
     let mut chart = ChartBuilder::on(root)
-        .caption(format!("{title}: trajectories"), ("sans-serif", 22))
+        .caption(caption, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(50)
@@ -165,7 +165,6 @@ fn time_histories<DB: DrawingBackend>(
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let root = root.titled(&format!("{title}: time histories"), ("sans-serif", 22))?;
-    let panels = root.split_evenly((4, 1));
     let many = h.robots.len() > 1;
     let per_robot =
         |f: &dyn Fn(&crate::metrics::RobotHistory) -> Vec<f64>| -> Vec<(String, Vec<f64>)> {
@@ -204,10 +203,21 @@ fn time_histories<DB: DrawingBackend>(
             })
             .collect()
     };
+    // 2WD robots have no pivot: no panel for it when none has one.
+    let pivot: Vec<_> = pivot
+        .into_iter()
+        .zip(&h.robots)
+        .filter(|(_, r)| r.has_pivot)
+        .map(|(p, _)| p)
+        .collect();
+    let panels = root.split_evenly((if pivot.is_empty() { 3 } else { 4 }, 1));
     curve_panel(&panels[0], "", "", "speed (m/s)", &curves(&speed))?;
     curve_panel(&panels[1], "", "", "yaw rate (rad/s)", &curves(&yaw))?;
-    curve_panel(&panels[2], "", "", "pivot (deg)", &curves(&pivot))?;
-    curve_panel(&panels[3], "", "t (s)", "wheel slip (-)", &curves(&slip))?;
+    if !pivot.is_empty() {
+        curve_panel(&panels[2], "", "", "pivot (deg)", &curves(&pivot))?;
+    }
+    let last = panels.last().expect("three panels at least");
+    curve_panel(last, "", "t (s)", "wheel slip (-)", &curves(&slip))?;
     root.present()
 }
 
@@ -275,7 +285,7 @@ pub fn run_plots_named(
     let mut out = Vec::new();
     let none = Overlay::default();
     png_and_svg!(dir, format!("{prefix}trajectory"), (900, 800), out, |r| {
-        trajectories(r, h, title, &none)
+        trajectories(r, h, &format!("{title}: trajectories"), &none)
     });
     png_and_svg!(dir, format!("{prefix}timeseries"), (1000, 1100), out, |r| {
         time_histories(r, h, title)
@@ -342,7 +352,10 @@ pub fn formation_plots(
     }
     let mut out = Vec::new();
     png_and_svg!(dir, "formation", (900, 800), out, |r| trajectories(
-        r, h, title, &overlay
+        r,
+        h,
+        &format!("{title}: formation (leader ring h0, rest rings d0/2)"),
+        &overlay
     ));
     let series =
         |v: &[f64]| -> Vec<(f64, f64)> { h.t.iter().copied().zip(v.iter().copied()).collect() };
@@ -410,17 +423,22 @@ pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<Path
         let p = |a: &str, b: &str, c: Vec<Curve>| {
             (a.to_string(), "t (s)".to_string(), b.to_string(), c)
         };
+        let w0 = r.wheels.first().map_or("wheel 0", |w| w.name.as_str());
         let panels = vec![
             p("forward speed", "u (m/s)", pair("u", &|s| s.u)),
             p("yaw rate", "r (rad/s)", pair("r", &|s| s.r)),
-            p("wheel 0 slip", "slip (-)", pair("slip", &|s| s.slip[0])),
             p(
-                "wheel 0 slip angle",
-                "slip angle (rad)",
-                pair("alpha", &|s| s.slip_angle[0]),
+                &format!("{w0} slip"),
+                "slip (-)",
+                pair("slip", &|s| s.slip[0]),
             ),
             p(
-                "wheel 0 force",
+                &format!("{w0} slip angle"),
+                "slip angle (deg)",
+                pair("alpha", &|s| s.slip_angle[0].to_degrees()),
+            ),
+            p(
+                &format!("{w0} force"),
                 "Fx (N) / Tr (N m)",
                 pair("force", &|s| s.force[0]),
             ),
@@ -501,10 +519,21 @@ fn curve_panel<DB: DrawingBackend>(
         .draw()?;
     for (k, (name, pts)) in curves.iter().enumerate() {
         let c = colour(k);
+        // A non-finite point (an estimate before its filter has data, say)
+        // is a gap. Lines are one pixel wide: plotters joins wider ones
+        // with unlimited miters, and a noisy trace that turns sharply
+        // throws spikes across the panel and out of it.
+        let mut runs = pts
+            .split(|p| !(p.0.is_finite() && p.1.is_finite()))
+            .filter(|r| !r.is_empty());
+        let first = runs.next().unwrap_or(&[]);
         chart
-            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
+            .draw_series(LineSeries::new(first.iter().copied(), c.stroke_width(1)))?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+        for run in runs {
+            chart.draw_series(LineSeries::new(run.iter().copied(), c.stroke_width(1)))?;
+        }
     }
     // A legend for more than a handful of curves only hides the plot.
     if curves.len() <= 8 {

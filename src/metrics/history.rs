@@ -51,6 +51,8 @@ pub struct RobotHistory {
     pub yaw_rate: Vec<f64>,
     /// First pivot angle (0 without a pivot), rad.
     pub pivot: Vec<f64>,
+    /// Whether the robot has a pivot (a 2WD robot has none).
+    pub has_pivot: bool,
     /// Wheels.
     pub wheels: Vec<WheelHistory>,
     /// With an estimator: (truth, estimate) of the filtered quantities per
@@ -96,6 +98,7 @@ impl History {
                 .iter()
                 .map(|r| RobotHistory {
                     name: r.name.clone(),
+                    has_pivot: !r.desc.pivots.is_empty(),
                     wheels: r
                         .desc
                         .wheels
