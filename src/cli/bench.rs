@@ -185,17 +185,24 @@ fn soil(repo: &std::path::Path) -> anyhow::Result<()> {
         "split us",
         "direct us"
     );
-    for name in lib.names() {
+    let names: Vec<&str> = lib.names().collect();
+    let bar = terrasim::run::progress_bar(names.len() as u64, "soil tables", "{pos}/{len}");
+    for name in names {
+        bar.set_message(format!("building {name}"));
         let f = bench::soil_figures(lib.get(name)?, r, b, load);
-        outln!(
-            "{:<26} {:>9.2} {:>10.4} {:>10.3} {:>10.3} {:>11.2}",
-            f.soil,
-            f.build_s,
-            f.cached_s,
-            f.eval_us,
-            f.split_us,
-            f.direct_us
-        );
+        bar.inc(1);
+        bar.suspend(|| {
+            outln!(
+                "{:<26} {:>9.2} {:>10.4} {:>10.3} {:>10.3} {:>11.2}",
+                f.soil,
+                f.build_s,
+                f.cached_s,
+                f.eval_us,
+                f.split_us,
+                f.direct_us
+            )
+        });
     }
+    bar.finish_and_clear();
     Ok(())
 }

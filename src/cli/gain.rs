@@ -16,8 +16,18 @@ impl Args {
     /// Run it.
     pub fn exec(self) -> anyhow::Result<()> {
         let s = Scenario::load(&self.scenario)?;
-        let (g, path) = terrasim::tools::gain::calibrate(&s)
-            .with_context(|| format!("calibrating {}", self.scenario.display()))?;
+        // The maneuver and the gain's convergence take tens of seconds.
+        let spinner = indicatif::ProgressBar::new_spinner();
+        spinner.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed_precise}")
+                .expect("a valid template"),
+        );
+        spinner.set_message(format!("calibrating {}", s.name));
+        spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+        let result = terrasim::tools::gain::calibrate(&s);
+        spinner.finish_and_clear();
+        let (g, path) =
+            result.with_context(|| format!("calibrating {}", self.scenario.display()))?;
         outln!(
             "{}: {:?} formulation, order {}, {} states, {} samples, last change {:.2e} ({}), gain written to {}",
             s.name,
