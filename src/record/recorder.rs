@@ -189,10 +189,16 @@ impl Recorder {
         let ctx = Context::new();
         let handle = match mcap {
             Some(path) => {
-                // zstd level 1: ~2x faster than the default level for a few % more bytes.
+                // zstd level 1: ~2x faster than the default level for a few %
+                // more bytes. Compressed on this thread: the writer's default
+                // (a zstd worker per physical CPU) added a thread per run
+                // (a study already runs one per core) and ~1 MB, for no
+                // gain measurable on bench case b (rec 109 vs 109x real
+                // time, +-15 % noise).
                 let channels = channel_count(w);
                 let options = foxglove::McapWriteOptions::new()
                     .compression_level(1)
+                    .compression_threads(0)
                     .chunk_size(Some(chunk_size(channels)))
                     .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS);
                 Some(
