@@ -539,11 +539,59 @@ fn curve_panel<DB: DrawingBackend>(
     if curves.len() <= 8 {
         chart
             .configure_series_labels()
+            .position(emptiest_corner(curves, (x0, x1), (y0, y1)))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()?;
     }
     Ok(())
+}
+
+/// Where the legend hides least: of the plot's corners and edge middles
+/// (boxes a third of its width and a quarter of its height), the one
+/// holding the fewest points; ties keep the first of upper right, upper
+/// left, lower right, lower left, middle right, middle left, upper middle,
+/// lower middle.
+fn emptiest_corner(curves: &[Curve], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    use SeriesLabelPosition as P;
+    let (wx, wy) = ((x.1 - x.0) / 3.0, (y.1 - y.0) / 4.0);
+    let (xl, xm, xr) = (x.0, x.0 + wx, x.1 - wx);
+    let (yb, ym, yt) = (y.0, 0.5 * (y.0 + y.1) - 0.5 * wy, y.1 - wy);
+    let boxes = [
+        (P::UpperRight, xr, yt),
+        (P::UpperLeft, xl, yt),
+        (P::LowerRight, xr, yb),
+        (P::LowerLeft, xl, yb),
+        (P::MiddleRight, xr, ym),
+        (P::MiddleLeft, xl, ym),
+        (P::UpperMiddle, xm, yt),
+        (P::LowerMiddle, xm, yb),
+    ];
+    let count = |xa: f64, ya: f64| {
+        curves
+            .iter()
+            .flat_map(|c| c.1.iter())
+            .filter(|p| (xa..=xa + wx).contains(&p.0) && (ya..=ya + wy).contains(&p.1))
+            .count()
+    };
+    let mut best = (usize::MAX, P::UpperRight);
+    for (pos, xa, ya) in boxes {
+        let n = count(xa, ya);
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
+/// Rows and columns for `n` panels: two columns, but three panels side by
+/// side (a 2 x 2 grid would leave one empty).
+fn grid(n: usize) -> (usize, usize) {
+    match n {
+        0 | 1 => (1, 1),
+        3 => (1, 3),
+        _ => (n.div_ceil(2), 2),
+    }
 }
 
 /// A figure of several curve panels side by side or stacked: (title, x label, y label, curves).
@@ -556,8 +604,7 @@ fn curve_figure<DB: DrawingBackend>(
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let root = root.titled(title, ("sans-serif", 22))?;
-    let cols = if panels.len() > 1 { 2 } else { 1 };
-    let rows = panels.len().div_ceil(cols);
+    let (rows, cols) = grid(panels.len());
     let areas = root.split_evenly((rows, cols));
     for (a, (t, xd, yd, c)) in areas.iter().zip(panels) {
         curve_panel(a, t, xd, yd, c)?;
@@ -573,10 +620,54 @@ pub fn curve_plots(
     panels: &Panels,
 ) -> Result<Vec<PathBuf>, PlotError> {
     font();
-    let rows = panels.len().div_ceil(2).max(1) as u32;
+    let (rows, cols) = grid(panels.len());
+    let width = if cols == 3 { 1500 } else { 1200 };
     let mut out = Vec::new();
-    png_and_svg!(dir, stem, (1200, 480 * rows), out, |r| curve_figure(
-        r, title, panels
-    ));
+    png_and_svg!(
+        dir,
+        stem,
+        (width, 480 * rows as u32),
+        out,
+        |r| curve_figure(r, title, panels)
+    );
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn panels_fill_their_grid() {
+        assert_eq!(grid(1), (1, 1));
+        assert_eq!(grid(2), (1, 2));
+        // Three side by side, not a 2 x 2 with one empty.
+        assert_eq!(grid(3), (1, 3));
+        assert_eq!(grid(4), (2, 2));
+        assert_eq!(grid(5), (3, 2));
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_data_is_not() {
+        let line = |y: f64| -> Curve {
+            (
+                "c".into(),
+                (0..=100).map(|i| (i as f64 / 100.0, y)).collect(),
+            )
+        };
+        // Flat lines along the top and bottom: only the middle is free.
+        let c = [line(0.95), line(0.05)];
+        let p = emptiest_corner(&c, (0.0, 1.0), (0.0, 1.0));
+        assert!(matches!(p, SeriesLabelPosition::MiddleRight), "{p:?}");
+        // A rising line leaves the upper left and lower right empty; the
+        // upper left is checked first.
+        let rising: Curve = (
+            "r".into(),
+            (0..=100)
+                .map(|i| (i as f64 / 100.0, i as f64 / 100.0))
+                .collect(),
+        );
+        let p = emptiest_corner(&[rising], (0.0, 1.0), (0.0, 1.0));
+        assert!(matches!(p, SeriesLabelPosition::UpperLeft), "{p:?}");
+    }
 }
