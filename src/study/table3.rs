@@ -201,11 +201,52 @@ pub fn markdown(rows: &[Row]) -> String {
     s + "\n" + CAVEAT + "\n"
 }
 
-/// CSV (no caveat line, so it loads as a plain table).
+/// Header of `table3.csv`: a tidy table, one row per robot, quantity and
+/// slip-control setting (the Markdown table's repeated "paper" columns and
+/// words among numbers do not load as data).
+pub const CSV_HEADER: &str =
+    "adhesion,robot,role,quantity,unit,slip_control,terrasim,terrasim_note,paper,paper_note";
+
+/// The tidy CSV: numbers in `terrasim` and `paper`, empty where there is
+/// none, with the reason in the note ("never settles"; the paper's
+/// "fails" or an empty cell).
 pub fn csv(rows: &[Row]) -> String {
-    let mut s = HEADER.join(",") + "\n";
-    for c in cells(rows) {
-        s += &(c.join(",") + "\n");
+    let mut s = String::from(CSV_HEADER) + "\n";
+    let quantities = [
+        ("settling_time", "s"),
+        ("peak_speed", "m/s"),
+        ("overshoot", "m"),
+    ];
+    for r in rows {
+        let paper = PAPER
+            .iter()
+            .find(|p| p.0 == r.adhesion && p.1 == r.role)
+            .map(|p| p.2)
+            .unwrap_or([None; 6]);
+        for (i, (q, unit)) in quantities.iter().enumerate() {
+            for (j, (control, m)) in [("off", &r.off), ("on", &r.on)].into_iter().enumerate() {
+                let ours = match i {
+                    0 => m.settling_s,
+                    1 => Some(m.peak_speed_mps),
+                    _ => Some(m.overshoot_m),
+                };
+                let (t, t_note) = match ours {
+                    Some(v) => (v.to_string(), ""),
+                    None => (String::new(), "never settles"),
+                };
+                let (p, p_note) = match paper[2 * i + j] {
+                    Some(v) if v.is_infinite() => (String::new(), "fails"),
+                    Some(v) => (v.to_string(), ""),
+                    None => (String::new(), "no value"),
+                };
+                s += &format!(
+                    "{},{},{},{q},{unit},{control},{t},{t_note},{p},{p_note}\n",
+                    crate::record::csv_field(&r.adhesion),
+                    crate::record::csv_field(&r.robot),
+                    crate::record::csv_field(&r.role),
+                );
+            }
+        }
     }
     s
 }
@@ -221,4 +262,60 @@ pub fn write(rows: &[Row], out: &Path) -> Result<[PathBuf; 2], RunError> {
         })?;
     }
     Ok([md, cv])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_csv_is_tidy_numbers_with_notes() {
+        let m = |settle: Option<f64>| RobotMetrics {
+            settling_s: settle,
+            peak_speed_mps: 10.5,
+            overshoot_m: 1.25,
+            ..Default::default()
+        };
+        let rows = vec![
+            Row {
+                adhesion: "low".into(),
+                robot: "left".into(),
+                role: "flanking".into(),
+                off: m(None),
+                on: m(Some(28.5)),
+            },
+            Row {
+                adhesion: "high".into(),
+                robot: "centre".into(),
+                role: "centre".into(),
+                off: m(Some(49.9)),
+                on: m(Some(49.8)),
+            },
+        ];
+        let text = csv(&rows);
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some(CSV_HEADER));
+        let body: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        // Two robots x three quantities x slip control off and on.
+        assert_eq!(body.len(), 12);
+        for f in &body {
+            assert_eq!(f.len(), 10, "{f:?}");
+            for col in [6, 8] {
+                assert!(f[col].is_empty() || f[col].parse::<f64>().is_ok(), "{f:?}");
+            }
+        }
+        let find = |robot: &str, q: &str, c: &str| {
+            body.iter()
+                .find(|f| f[1] == robot && f[3] == q && f[5] == c)
+                .unwrap()
+                .clone()
+        };
+        // Ours never settled; the paper's flanking robots fail there too.
+        let f = find("left", "settling_time", "off");
+        assert_eq!((f[6], f[7], f[8], f[9]), ("", "never settles", "", "fails"));
+        let f = find("left", "settling_time", "on");
+        assert_eq!((f[6], f[8]), ("28.5", "22"));
+        let f = find("centre", "overshoot", "on");
+        assert_eq!((f[4], f[6], f[8]), ("m", "1.25", "5"));
+    }
 }

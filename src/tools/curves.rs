@@ -52,6 +52,7 @@ fn write_csv(path: &Path, header: &str, curves: &[Curve]) -> Result<(), CurvesEr
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
     writeln!(f, "{header}").map_err(io)?;
     for (name, pts) in curves {
+        let name = crate::record::csv_field(name);
         for (x, y) in pts {
             writeln!(f, "{name},{x},{y}").map_err(io)?;
         }
