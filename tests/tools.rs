@@ -90,7 +90,10 @@ fn table3_runs_the_four_scenarios_and_tabulates_them_beside_the_paper() {
     let csv = std::fs::read_to_string(csvp).unwrap();
     // Tidy: the header, then six robots x three quantities x off/on.
     assert_eq!(csv.lines().count(), 1 + 36, "{csv}");
-    assert_eq!(csv.lines().next(), Some(terrasim::study::table3::CSV_HEADER));
+    assert_eq!(
+        csv.lines().next(),
+        Some(terrasim::study::table3::CSV_HEADER)
+    );
 }
 
 #[test]
