@@ -131,7 +131,7 @@ pub fn clear_outputs(out: &Path) -> std::io::Result<()> {
         ) || ((name.ends_with(".png") || name.ends_with(".svg"))
             && (matches!(
                 stem,
-                "trajectory" | "timeseries" | "formation" | "formation_time"
+                "trajectory" | "timeseries" | "formation" | "formation_time" | "terrain"
             ) || stem.starts_with("estimation_")
                 || stem.starts_with("force_slip_")));
         if ours && e.file_type()?.is_file() {

@@ -21,7 +21,7 @@ pub struct PlotError {
 
 static FONT: Once = Once::new();
 
-fn font() {
+pub(crate) fn font() {
     FONT.call_once(|| {
         let _ = plotters::style::register_font(
             "sans-serif",
@@ -42,7 +42,7 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-fn colour(k: usize) -> RGBColor {
+pub(crate) fn colour(k: usize) -> RGBColor {
     PALETTE[k % PALETTE.len()]
 }
 
@@ -221,7 +221,7 @@ fn time_histories<DB: DrawingBackend>(
     root.present()
 }
 
-fn write_png(
+pub(crate) fn write_png(
     path: &Path,
     size: (u32, u32),
     draw: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Result<(), String>,

@@ -229,6 +229,7 @@ pub fn run_with_history(
     let history = &metrics.history;
     if opts.plots {
         crate::plot::run_plots(history, &s.name, &opts.out)?;
+        crate::plot_terrain::terrain_plot(&world.terrain, history, &s.name, &opts.out)?;
         crate::plot::estimation_plots(history, &s.name, &opts.out)?;
         if let (Some(f), Some(m)) = (&s.formation, &formation) {
             let obstacles: Vec<_> = s.obstacle.iter().map(|o| o.footprint()).collect();

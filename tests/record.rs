@@ -840,3 +840,43 @@ fn every_json_message_matches_its_schema_and_the_debug_channels_add_up() {
         assert_eq!(by_topic[&format!("/{}/sensors", r.name)].len(), 250);
     }
 }
+
+#[test]
+fn the_terrain_figure_shows_the_surfaces() {
+    // sand_patch_4wd: robot_dry ground with a dry_sand_robot patch. The
+    // right panel holds the patch's colour (surface index 1), the left
+    // (height) panel none of it.
+    let s = terrasim::scenario::Scenario::load_with(
+        &common::repo("scenarios/sand_patch_4wd.toml"),
+        &[terrasim::scenario::Override::parse("duration=0.05").unwrap()],
+    )
+    .unwrap();
+    let out = std::env::temp_dir().join("terrasim_terrain_png");
+    let _ = std::fs::remove_dir_all(&out);
+    terrasim::run::run(
+        &s,
+        &RunOptions {
+            out: out.clone(),
+            plots: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let dec = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(out.join("terrain.png")).unwrap(),
+    ));
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (1400, 700));
+    let blue = |x0: usize, x1: usize| {
+        (0..700usize).any(|y| {
+            (x0..x1).any(|x| {
+                let i = 3 * (y * 1400 + x);
+                buf[i..i + 3] == [89, 115, 191]
+            })
+        })
+    };
+    assert!(blue(700, 1400), "no sand patch in the surfaces panel");
+    assert!(!blue(0, 700), "surface colour in the height panel");
+}

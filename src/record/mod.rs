@@ -10,6 +10,7 @@ pub mod live;
 pub mod provenance;
 mod recorder;
 mod scene;
+pub use scene::{SURFACE_COLOUR_NAMES, SURFACE_PALETTE};
 pub mod schemas;
 
 pub use csv::{BODY_COLUMNS, CsvWriter, WHEEL_COLUMNS, field as csv_field, wheels_path};

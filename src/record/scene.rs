@@ -20,6 +20,20 @@ use crate::sim::World;
 /// The scene's topic.
 pub const TOPIC: &str = "/scene";
 
+/// Surface colours (RGB, 0..1) by surface index, cycled: grey, blue,
+/// brown, sand, green, white. The terrain figure uses them too.
+pub const SURFACE_PALETTE: [[f64; 3]; 6] = [
+    [0.55, 0.55, 0.55],
+    [0.35, 0.45, 0.75],
+    [0.55, 0.40, 0.25],
+    [0.85, 0.75, 0.45],
+    [0.40, 0.60, 0.35],
+    [0.90, 0.90, 0.95],
+];
+
+/// Names of the [`SURFACE_PALETTE`] colours, for captions.
+pub const SURFACE_COLOUR_NAMES: [&str; 6] = ["grey", "blue", "brown", "sand", "green", "white"];
+
 pub(super) fn v3(v: DVec3) -> Vector3 {
     Vector3 {
         x: v.x,
@@ -245,14 +259,7 @@ fn leaders(w: &World, s: &Scenario) -> Vec<SceneEntity> {
 pub(super) fn scene_update(w: &World, s: &Scenario) -> SceneUpdate {
     let mut entities = Vec::new();
     let g = &w.terrain.grid;
-    let palette = [
-        colour(0.55, 0.55, 0.55),
-        colour(0.35, 0.45, 0.75),
-        colour(0.55, 0.40, 0.25),
-        colour(0.85, 0.75, 0.45),
-        colour(0.40, 0.60, 0.35),
-        colour(0.90, 0.90, 0.95),
-    ];
+    let palette = SURFACE_PALETTE.map(|[r, g, b]| colour(r, g, b));
     let several = w.terrain.surfaces.names.len() > 1;
     let (xs, ys) = (
         mesh_axis(g.x0, g.dx, g.cols, several),
