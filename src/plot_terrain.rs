@@ -27,6 +27,25 @@ fn shade(f: f64) -> RGBColor {
     RGBColor(v, v, v)
 }
 
+/// The grid's extent (x0, x1, y0, y1), m.
+fn extent(g: &crate::terrain::HeightGrid) -> (f64, f64, f64, f64) {
+    (
+        g.x0,
+        g.x0 + (g.cols.max(2) - 1) as f64 * g.dx,
+        g.y0,
+        g.y0 + (g.rows.max(2) - 1) as f64 * g.dy,
+    )
+}
+
+/// Centres of the drawn cells, row by row from y0.
+fn cell_centres(g: &crate::terrain::HeightGrid) -> impl Iterator<Item = (f64, f64)> {
+    let (x0, x1, y0, y1) = extent(g);
+    let (cx, cy) = ((x1 - x0) / CELLS as f64, (y1 - y0) / CELLS as f64);
+    (0..CELLS).flat_map(move |j| {
+        (0..CELLS).map(move |i| (x0 + (i as f64 + 0.5) * cx, y0 + (j as f64 + 0.5) * cy))
+    })
+}
+
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     t: &Terrain,
@@ -34,12 +53,7 @@ fn panel<DB: DrawingBackend>(
     caption: &str,
     fill: &dyn Fn(f64, f64) -> RGBColor,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let g = &t.grid;
-    let (x0, y0) = (g.x0, g.y0);
-    let (x1, y1) = (
-        g.x0 + (g.cols.max(2) - 1) as f64 * g.dx,
-        g.y0 + (g.rows.max(2) - 1) as f64 * g.dy,
-    );
+    let (x0, x1, y0, y1) = extent(&t.grid);
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 18))
         .margin(10)
@@ -52,15 +66,15 @@ fn panel<DB: DrawingBackend>(
         .x_desc("x (m)")
         .y_desc("y (m)")
         .draw()?;
-    let (nx, ny) = (CELLS, CELLS);
-    let (cx, cy) = ((x1 - x0) / nx as f64, (y1 - y0) / ny as f64);
-    chart.draw_series((0..ny).flat_map(|j| {
-        (0..nx).map(move |i| {
-            let (xa, ya) = (x0 + i as f64 * cx, y0 + j as f64 * cy);
-            let c = fill(xa + 0.5 * cx, ya + 0.5 * cy);
-            Rectangle::new([(xa, ya), (xa + cx, ya + cy)], c.filled())
-        })
-    }))?;
+    let (hx, hy) = (
+        0.5 * (x1 - x0) / CELLS as f64,
+        0.5 * (y1 - y0) / CELLS as f64,
+    );
+    chart.draw_series(
+        cell_centres(&t.grid).map(|(x, y)| {
+            Rectangle::new([(x - hx, y - hy), (x + hx, y + hy)], fill(x, y).filled())
+        }),
+    )?;
     for (k, r) in h.robots.iter().enumerate() {
         let c = colour(k);
         chart.draw_series(LineSeries::new(
@@ -85,16 +99,11 @@ pub fn terrain_plot(
 ) -> Result<Vec<PathBuf>, PlotError> {
     crate::plot::font();
     let g = &t.grid;
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for j in 0..CELLS {
-        for i in 0..CELLS {
-            let x = g.x0 + (i as f64 + 0.5) / CELLS as f64 * (g.cols.max(2) - 1) as f64 * g.dx;
-            let y = g.y0 + (j as f64 + 0.5) / CELLS as f64 * (g.rows.max(2) - 1) as f64 * g.dy;
-            let z = g.height(x, y);
-            lo = lo.min(z);
-            hi = hi.max(z);
-        }
-    }
+    let (lo, hi) = cell_centres(g)
+        .map(|(x, y)| g.height(x, y))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
+            (a.min(z), b.max(z))
+        });
     // Flat ground: one mid grey rather than black.
     let flat = hi - lo < 1e-9;
     let span = (hi - lo).max(1e-9);

@@ -132,11 +132,6 @@ impl LiveSink {
         &self.url
     }
 
-    /// The TCP port served.
-    pub fn port(&self) -> u16 {
-        self.handle.as_ref().map_or(0, |h| h.port())
-    }
-
     /// Block until a client subscribes, or `stop()` says so. Returns false
     /// if stopped.
     pub fn wait_for_client(&self, stop: &dyn Fn() -> bool) -> bool {

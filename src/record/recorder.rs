@@ -221,9 +221,9 @@ impl Recorder {
                 .map_err(|e| err(e.to_string()))
         };
         let mut robots = Vec::new();
-        for (k, r) in w.robots.iter().enumerate() {
+        for r in &w.robots {
             let n = &r.name;
-            let estimated = w.robots[k].estimator.is_some();
+            let estimated = r.estimator.is_some();
             let estimate = if estimated {
                 Some((
                     raw(format!("/{n}/estimate"), &schemas::ESTIMATE)?,
