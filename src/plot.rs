@@ -173,34 +173,26 @@ fn time_histories<DB: DrawingBackend>(
     let speed = per_robot(&|r| r.speed.clone());
     let yaw = per_robot(&|r| r.yaw_rate.clone());
     let pivot = per_robot(&|r| r.pivot.iter().map(|a| a.to_degrees()).collect());
-    // Per-wheel slip of the first robot (all robots would be unreadable).
-    let slip: Vec<(String, Vec<f64>)> = h
-        .robots
-        .first()
-        .map(|r| {
-            r.wheels
-                .iter()
-                .map(|w| {
-                    (
-                        if many {
-                            format!("{} {}", r.name, w.name)
-                        } else {
-                            w.name.clone()
-                        },
-                        w.slip.clone(),
-                    )
-                })
-                .collect()
-        })
-        .unwrap_or_default();
+    // One robot: each of its wheels. Several (a team, the variants of a
+    // comparison): each robot's first wheel, the same link in every
+    // variant; all their wheels would be unreadable.
+    let slip: Vec<(String, Vec<f64>)> = if many {
+        h.robots
+            .iter()
+            .filter_map(|r| {
+                let w = r.wheels.first()?;
+                Some((format!("{} {}", r.name, w.name), w.slip.clone()))
+            })
+            .collect()
+    } else {
+        h.robots
+            .iter()
+            .flat_map(|r| r.wheels.iter().map(|w| (w.name.clone(), w.slip.clone())))
+            .collect()
+    };
     let curves = |v: &[(String, Vec<f64>)]| -> Vec<Curve> {
         v.iter()
-            .map(|(n, s)| {
-                (
-                    n.clone(),
-                    h.t.iter().copied().zip(s.iter().copied()).collect(),
-                )
-            })
+            .map(|(n, s)| Curve::new(n, h.t.iter().copied().zip(s.iter().copied()).collect()))
             .collect()
     };
     // 2WD robots have no pivot: no panel for it when none has one.
@@ -363,18 +355,18 @@ pub fn formation_plots(
         .iter()
         .map(|&k| {
             let d = crate::metrics::leader_distances(h, f, k);
-            (h.robots[k].name.clone(), series(&d))
+            Curve::new(&h.robots[k].name, series(&d))
         })
         .collect();
     for (name, v) in [
         ("h0 - band", m.h0_m - m.settle_band_m),
         ("h0 + band", m.h0_m + m.settle_band_m),
     ] {
-        dist.push((name.to_string(), vec![(0.0, v), (t_end, v)]));
+        dist.push(Curve::reference(name, vec![(0.0, v), (t_end, v)]));
     }
     let speed: Vec<Curve> = team
         .iter()
-        .map(|&k| (h.robots[k].name.clone(), series(&h.robots[k].speed)))
+        .map(|&k| Curve::new(&h.robots[k].name, series(&h.robots[k].speed)))
         .collect();
     let panels = [
         (
@@ -404,14 +396,14 @@ pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<Path
         let t = &r.estimate_t;
         let pair = |name: &str, f: &dyn Fn(&crate::estimate::PlanarSample) -> f64| -> Vec<Curve> {
             vec![
-                (
+                Curve::new(
                     format!("{name} true"),
                     t.iter()
                         .zip(&r.estimate)
                         .map(|(&t, s)| (t, f(&s.0)))
                         .collect(),
                 ),
-                (
+                Curve::new(
                     format!("{name} estimated"),
                     t.iter()
                         .zip(&r.estimate)
@@ -475,8 +467,8 @@ pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<Path
                     "slip (-)".to_string(),
                     "Fx (N) / Tr (N m)".to_string(),
                     vec![
-                        ("true".to_string(), trace(false)),
-                        ("estimated".to_string(), trace(true)),
+                        Curve::new("true", trace(false)),
+                        Curve::new("estimated", trace(true)),
                     ],
                 )
             })
@@ -491,8 +483,39 @@ pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<Path
     Ok(out)
 }
 
-/// One curve: name and (x, y) points.
-pub type Curve = (String, Vec<(f64, f64)>);
+/// One line of a panel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// Legend name.
+    pub name: String,
+    /// (x, y) points, in the panel's units; a non-finite point is a gap.
+    pub points: Vec<(f64, f64)>,
+    /// A reference level (a band edge, a target) rather than data: drawn
+    /// grey and dashed, and takes no colour from the series beside it.
+    pub reference: bool,
+}
+
+impl Curve {
+    /// A data series.
+    pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            name: name.into(),
+            points,
+            reference: false,
+        }
+    }
+
+    /// A reference level.
+    pub fn reference(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            reference: true,
+            ..Self::new(name, points)
+        }
+    }
+}
+
+/// Grey of reference lines.
+const REFERENCE_GREY: RGBColor = RGBColor(110, 110, 110);
 
 fn curve_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -501,8 +524,8 @@ fn curve_panel<DB: DrawingBackend>(
     y_desc: &str,
     curves: &[Curve],
 ) -> DrawResult<DB> {
-    let (x0, x1) = bounds(curves.iter().flat_map(|c| c.1.iter().map(|p| &p.0)));
-    let (y0, y1) = bounds(curves.iter().flat_map(|c| c.1.iter().map(|p| &p.1)));
+    let (x0, x1) = bounds(curves.iter().flat_map(|c| c.points.iter().map(|p| &p.0)));
+    let (y0, y1) = bounds(curves.iter().flat_map(|c| c.points.iter().map(|p| &p.1)));
     let mut builder = ChartBuilder::on(area);
     if !title.is_empty() {
         builder.caption(title, ("sans-serif", 18));
@@ -517,19 +540,41 @@ fn curve_panel<DB: DrawingBackend>(
         .x_desc(x_desc)
         .y_desc(y_desc)
         .draw()?;
-    for (k, (name, pts)) in curves.iter().enumerate() {
-        let c = colour(k);
+    let mut series = 0;
+    for curve in curves {
         // A non-finite point (an estimate before its filter has data, say)
         // is a gap. Lines are one pixel wide: plotters joins wider ones
         // with unlimited miters, and a noisy trace that turns sharply
         // throws spikes across the panel and out of it.
-        let mut runs = pts
+        let mut runs = curve
+            .points
             .split(|p| !(p.0.is_finite() && p.1.is_finite()))
             .filter(|r| !r.is_empty());
         let first = runs.next().unwrap_or(&[]);
+        if curve.reference {
+            let c = REFERENCE_GREY;
+            fn dashed(
+                run: &[(f64, f64)],
+            ) -> DashedLineSeries<std::iter::Copied<std::slice::Iter<'_, (f64, f64)>>, i32>
+            {
+                DashedLineSeries::new(run.iter().copied(), 8, 5, REFERENCE_GREY.stroke_width(1))
+            }
+            chart
+                .draw_series(dashed(first))?
+                .label(curve.name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(1))
+                });
+            for run in runs {
+                chart.draw_series(dashed(run))?;
+            }
+            continue;
+        }
+        let c = colour(series);
+        series += 1;
         chart
             .draw_series(LineSeries::new(first.iter().copied(), c.stroke_width(1)))?
-            .label(name.clone())
+            .label(curve.name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
         for run in runs {
             chart.draw_series(LineSeries::new(run.iter().copied(), c.stroke_width(1)))?;
@@ -570,7 +615,7 @@ fn emptiest_corner(curves: &[Curve], x: (f64, f64), y: (f64, f64)) -> SeriesLabe
     let count = |xa: f64, ya: f64| {
         curves
             .iter()
-            .flat_map(|c| c.1.iter())
+            .flat_map(|c| c.points.iter())
             .filter(|p| (xa..=xa + wx).contains(&p.0) && (ya..=ya + wy).contains(&p.1))
             .count()
     };
@@ -649,25 +694,46 @@ mod tests {
 
     #[test]
     fn the_legend_goes_where_the_data_is_not() {
-        let line = |y: f64| -> Curve {
-            (
-                "c".into(),
-                (0..=100).map(|i| (i as f64 / 100.0, y)).collect(),
-            )
-        };
+        let line = |y: f64| Curve::new("c", (0..=100).map(|i| (i as f64 / 100.0, y)).collect());
         // Flat lines along the top and bottom: only the middle is free.
         let c = [line(0.95), line(0.05)];
         let p = emptiest_corner(&c, (0.0, 1.0), (0.0, 1.0));
         assert!(matches!(p, SeriesLabelPosition::MiddleRight), "{p:?}");
         // A rising line leaves the upper left and lower right empty; the
         // upper left is checked first.
-        let rising: Curve = (
-            "r".into(),
+        let rising = Curve::new(
+            "r",
             (0..=100)
                 .map(|i| (i as f64 / 100.0, i as f64 / 100.0))
                 .collect(),
         );
         let p = emptiest_corner(&[rising], (0.0, 1.0), (0.0, 1.0));
         assert!(matches!(p, SeriesLabelPosition::UpperLeft), "{p:?}");
+    }
+
+    #[test]
+    fn reference_lines_are_grey_and_take_no_series_colour() {
+        font();
+        let (w, h) = (400u32, 300u32);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            let curves = [
+                Curve::reference("h0 - band", vec![(0.0, 1.0), (10.0, 1.0)]),
+                Curve::new("robot", (0..=10).map(|i| (i as f64, i as f64)).collect()),
+                Curve::reference("h0 + band", vec![(0.0, 9.0), (10.0, 9.0)]),
+            ];
+            curve_panel(&root, "", "t", "h", &curves).unwrap();
+            root.present().unwrap();
+        }
+        let has = |c: RGBColor| buf.chunks(3).any(|p| p == [c.0, c.1, c.2]);
+        // The one series is drawn in the first colour, as if alone ...
+        assert!(has(colour(0)), "the series lost its colour");
+        // ... and no line takes the second or third series colour.
+        assert!(
+            !has(colour(1)) && !has(colour(2)),
+            "a reference took a colour"
+        );
+        assert!(has(REFERENCE_GREY), "no grey reference line");
     }
 }

@@ -62,6 +62,10 @@ fn mcap_channels_schemas_and_counts_match_the_run() {
     let mut want: BTreeMap<String, (String, usize)> = BTreeMap::new();
     want.insert("/tf".into(), ("foxglove.FrameTransforms".into(), 201));
     want.insert("/scene".into(), ("foxglove.SceneUpdate".into(), 1));
+    want.insert(
+        "/r0/robot_description".into(),
+        ("std_msgs/msg/String".into(), 1),
+    );
     want.insert("/r0/state".into(), ("terrasim.BodyState".into(), 201));
     for w in wheels {
         want.insert(
@@ -212,14 +216,16 @@ fn the_mcap_reads_back_through_its_summary_footer_and_crcs() {
 
 #[test]
 fn a_many_channel_recording_reads_back_without_message_indexes() {
-    // 13 robots: 67 channels, past terrasim::record::MESSAGE_INDEX_CHANNELS.
-    // Written without per-chunk message indexes (whose per-channel entries
-    // made memory grow with the run), it must read back the same way.
+    // 13 robots: 67 channels written at every record, past
+    // terrasim::record::MESSAGE_INDEX_CHANNELS (and a robot_description
+    // each, once). Written without per-chunk message indexes (whose
+    // per-channel entries made memory grow with the run), it must read
+    // back the same way.
     let s = terrasim::tools::memory::scenario(13, 0.5, &common::repo(".")).unwrap();
     let out = run_scenario(&s, "terrasim_record_many", true, false);
     let bytes = std::fs::read(out.join("run.mcap")).unwrap();
     let summary = read_back(&bytes);
-    assert_eq!(summary.channels.len(), 2 + 13 * 5);
+    assert_eq!(summary.channels.len(), 2 + 13 * 5 + 13);
     assert!(
         summary
             .chunk_indexes
@@ -675,6 +681,27 @@ fn obstacles_and_leaders_are_in_the_scene_where_the_run_has_them() {
     }
     let line: Vec<[f64; 2]> = path.lines[1].points.iter().map(|p| [p.x, p.y]).collect();
     assert_eq!(line, f.leader[0].path);
+    // Every robot of the team carries its pair-well ring (radius d0 / 2)
+    // in its root frame, so it moves with it.
+    let robots =
+        terrasim::scenario::Scenario::load(&common::repo("scenarios/formation_follow.toml"))
+            .unwrap()
+            .robot;
+    assert!(robots.len() >= 2);
+    for r in &robots {
+        let e = scene
+            .entities
+            .iter()
+            .find(|e| e.id == format!("{}/pair_well", r.name))
+            .unwrap_or_else(|| panic!("{}: no pair-well ring", r.name));
+        assert_eq!(e.frame_id, format!("{}/base_link", r.name));
+        let pts = &e.lines[0].points;
+        assert!(pts.len() > 16);
+        for p in pts {
+            let rr = p.x.hypot(p.y);
+            assert!((rr - 0.5 * f.pair_well.rest).abs() < 1e-9, "{rr}");
+        }
+    }
 }
 
 #[test]
@@ -796,11 +823,20 @@ fn every_json_message_matches_its_schema_and_the_debug_channels_add_up() {
         "terrasim.ControlTrace",
         "terrasim.Sensors",
         "terrasim.GpsFix",
+        "std_msgs/msg/String",
     ] {
         assert!(checked.contains(t), "{t} not recorded: {checked:?}");
     }
     let s =
         terrasim::scenario::Scenario::load(&common::repo("scenarios/fig10_on_ekbf.toml")).unwrap();
+    // Each robot's URDF, once, at t = 0, as the file has it.
+    for r in &s.robot {
+        let d = &by_topic[&format!("/{}/robot_description", r.name)];
+        assert_eq!(d.len(), 1);
+        assert_eq!(d[0].0, 0);
+        let urdf = std::fs::read_to_string(s.resolve(&r.urdf)).unwrap();
+        assert_eq!(d[0].1["data"].as_str().unwrap(), urdf);
+    }
     let cap = s.formation.as_ref().unwrap().max_side_torque;
     let left = [true, false, true, false]; // front_left, front_right, rear_left, rear_right
     for r in &s.robot {

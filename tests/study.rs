@@ -134,7 +134,7 @@ fn shards_merge_to_the_local_result_byte_for_byte() {
     assert_eq!(whole.figures.len(), 3);
     for (_, panels) in &whole.figures {
         for (_, _, _, curves) in panels {
-            let [mean, min, max] = [&curves[0].1, &curves[1].1, &curves[2].1];
+            let [mean, min, max] = [&curves[0].points, &curves[1].points, &curves[2].points];
             for i in 0..mean.len() {
                 assert!(min[i].1 <= mean[i].1 && mean[i].1 <= max[i].1);
             }

@@ -7,6 +7,7 @@
 mod csv;
 pub mod layout;
 pub mod live;
+mod mcap_file;
 pub mod provenance;
 mod recorder;
 mod scene;

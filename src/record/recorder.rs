@@ -9,17 +9,16 @@
 //! `Context`, and nothing wall-clock goes in: the same scenario and seed give
 //! a byte-identical file, served live or not.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use foxglove::messages::{FrameTransform, FrameTransforms, SceneUpdate};
-use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema};
+use foxglove::{Channel, Context, PartialMetadata, RawChannel, Schema};
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::Serialize;
 
 use super::live::{LiveError, LiveOptions, LiveSink};
+use super::mcap_file::McapFile;
 use super::scene::{quat, scene_update, stamp, v3};
 use super::schemas;
 use crate::control::Leader;
@@ -91,8 +90,9 @@ struct GpsMsg {
 pub struct Recorder {
     /// The MCAP file, or what errors name when there is none.
     file: PathBuf,
-    _ctx: Arc<Context>,
-    handle: Option<McapWriterHandle<BufWriter<File>>>,
+    ctx: Arc<Context>,
+    /// The MCAP file's sink; None without a file, or once finished.
+    mcap: Option<Arc<McapFile>>,
     live: Option<LiveSink>,
     tf: Channel<FrameTransforms>,
     /// The /tf message, built once and updated in place (frame ids are fixed).
@@ -117,7 +117,7 @@ fn record_err<E: std::error::Error + 'static>(file: &Path, e: E) -> RecordError 
 
 /// An error with its causes; a full disk said in words (the MCAP writer's
 /// own message is only "I/O error from writing").
-fn describe(e: &(dyn std::error::Error + 'static)) -> String {
+pub(super) fn describe(e: &(dyn std::error::Error + 'static)) -> String {
     let mut message = e.to_string();
     let mut full = false;
     let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(e);
@@ -157,9 +157,11 @@ pub fn chunk_size(channels: usize) -> u64 {
     (1 << 20) * (channels / MESSAGE_INDEX_CHANNELS).clamp(1, 16) as u64
 }
 
-/// Channels a world's recording has: /tf, /scene, and per robot its state,
-/// one per wheel, four with an estimator (estimate, truth, sensors, GPS)
-/// and one for a controller's trace.
+/// Channels a world's recording writes at every record: /tf, and per
+/// robot its state, one per wheel, four with an estimator (estimate,
+/// truth, sensors, GPS) and one for a controller's trace; plus /scene.
+/// The once-only `/NAME/robot_description` channels are not counted: they
+/// appear in one chunk only, so they cost the chunk indexes nothing.
 pub fn channel_count(w: &World) -> usize {
     2 + w
         .robots
@@ -187,7 +189,7 @@ impl Recorder {
             message,
         };
         let ctx = Context::new();
-        let handle = match mcap {
+        let mcap = match mcap {
             Some(path) => {
                 // zstd level 1: ~2x faster than the default level for a few %
                 // more bytes. Compressed on this thread: the writer's default
@@ -200,12 +202,15 @@ impl Recorder {
                     .compression_level(1)
                     .compression_threads(0)
                     .chunk_size(Some(chunk_size(channels)))
-                    .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS);
-                Some(
-                    ctx.mcap_writer_with_options(options)
-                        .create_new_buffered_file(path)
-                        .map_err(|e| err(e.to_string()))?,
-                )
+                    .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS)
+                    .library(format!(
+                        "terrasim/{} {}",
+                        env!("CARGO_PKG_VERSION"),
+                        mcap::LIBRARY_IDENTIFIER
+                    ));
+                let sink = McapFile::create(path, options).map_err(err)?;
+                ctx.add_sink(sink.clone());
+                Some(sink)
             }
             None => None,
         };
@@ -262,6 +267,24 @@ impl Recorder {
         }
         let scene_msg = scene_update(w, s);
         scene.log_with_time(&scene_msg, 0u64);
+        for r in &w.robots {
+            let Some(spec) = s.robot.iter().find(|x| x.name == r.name) else {
+                continue;
+            };
+            let path = s.resolve(&spec.urdf);
+            let urdf = std::fs::read_to_string(&path).map_err(|e| {
+                err(format!(
+                    "{}: cannot read the URDF for /robot_description: {e}",
+                    path.display()
+                ))
+            })?;
+            let ch = raw(
+                format!("/{}/robot_description", r.name),
+                &schemas::ROBOT_DESCRIPTION,
+            )?;
+            let msg = serde_json::json!({ "data": urdf }).to_string();
+            ch.log_with_meta(msg.as_bytes(), PartialMetadata { log_time: Some(0) });
+        }
         // The tree of the URDF: a body hangs off the body its joint (the
         // pivot) attaches it to, the root off the world.
         let parents: Vec<Vec<Option<usize>>> = w
@@ -317,8 +340,8 @@ impl Recorder {
         let live = live.map(|o| LiveSink::start(&ctx, o)).transpose()?;
         Ok(Self {
             file,
-            _ctx: ctx,
-            handle,
+            ctx,
+            mcap,
             scene_msg: live.is_some().then_some(scene_msg),
             live,
             tf,
@@ -338,6 +361,9 @@ impl Recorder {
 
     /// Record the world's current state.
     pub fn record(&mut self, w: &World) -> Result<(), RecordError> {
+        if self.mcap.as_ref().is_some_and(|m| m.failure()) {
+            return self.close();
+        }
         let ns = w.tick * (w.dt * 1e9).round() as u64;
         let ts = Some(stamp(ns));
         if let (Some(live), Some(scene)) = (&self.live, &self.scene_msg) {
@@ -451,21 +477,13 @@ impl Recorder {
     /// record and the scenario and its inputs as attachments
     /// ([`super::provenance`]). Nothing without a file.
     pub fn describe_run(&self, s: &crate::scenario::Scenario) -> Result<(), RecordError> {
-        let Some(h) = self.handle.as_ref() else {
+        let Some(m) = self.mcap.as_ref() else {
             return Ok(());
         };
         let (meta, inputs) = super::provenance::describe(s).map_err(|e| self.err(e))?;
-        h.write_metadata(super::provenance::METADATA, meta)
-            .map_err(|e| self.err(e))?;
+        m.write_metadata(super::provenance::METADATA, meta);
         for i in inputs {
-            h.attach(&foxglove::McapAttachment {
-                log_time: 0,
-                create_time: 0,
-                name: i.name,
-                media_type: i.media_type.into(),
-                data: std::borrow::Cow::Owned(i.data),
-            })
-            .map_err(|e| self.err(e))?;
+            m.attach(i.name, i.media_type.into(), i.data);
         }
         Ok(())
     }
@@ -476,22 +494,33 @@ impl Recorder {
         if let Some(mut live) = self.live.take() {
             live.stop();
         }
-        let Some(h) = self.handle.take() else {
+        if self.mcap.is_none() {
             return Ok(0);
-        };
-        h.close().map_err(|e| self.err(e))?;
+        }
+        self.close()?;
         std::fs::metadata(&self.file)
             .map(|m| m.len())
             .map_err(|e| self.err(e))
+    }
+
+    /// Detach the file from the context and close it; Ok(()) or its first
+    /// failure.
+    fn close(&mut self) -> Result<(), RecordError> {
+        let Some(m) = self.mcap.take() else {
+            return Ok(());
+        };
+        self.ctx.remove_sink(foxglove::Sink::id(&*m));
+        m.finish().map_err(|message| RecordError::Write {
+            file: self.file.clone(),
+            message,
+        })
     }
 }
 
 impl Drop for Recorder {
     fn drop(&mut self) {
         // A run that stops on an error still leaves a readable file.
-        if let Some(h) = self.handle.take() {
-            let _ = h.close();
-        }
+        let _ = self.close();
     }
 }
 

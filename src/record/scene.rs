@@ -211,7 +211,8 @@ fn ground_line(w: &World, xy: &[[f64; 2]], lift: f64, closed: bool, c: Color) ->
 
 /// Each leader: a marker in its own frame (moved through `/tf`) and, in the
 /// world frame, its path and the ring at the leader well's rest distance
-/// h0 around the path's last vertex (where the team settles).
+/// h0 around the path's last vertex (where the team settles); each team
+/// robot's pair-well ring.
 fn leaders(w: &World, s: &Scenario) -> Vec<SceneEntity> {
     let Some(f) = &s.formation else {
         return Vec::new();
@@ -248,6 +249,39 @@ fn leaders(w: &World, s: &Scenario) -> Vec<SceneEntity> {
             id: format!("{}/path", leader_frame(k)),
             frame_locked: true,
             lines,
+            ..Default::default()
+        });
+    }
+    // Each robot of the team (those the formation stack drives) carries
+    // the inter-robot well's rest ring, radius d0 / 2 in its root frame:
+    // two neighbours at the rest distance have touching rings, as in
+    // formation.png.
+    let r0 = 0.5 * f.pair_well.rest;
+    let ring: Vec<Point3> = (0..=64)
+        .map(|j| {
+            let a = std::f64::consts::TAU * j as f64 / 64.0;
+            Point3 {
+                x: r0 * a.cos(),
+                y: r0 * a.sin(),
+                z: 0.0,
+            }
+        })
+        .collect();
+    for r in w.robots.iter().filter(|r| r.drive.trace().is_some()) {
+        let root = format!("{}/{}", r.name, r.desc.bodies[0].name);
+        out.push(SceneEntity {
+            id: format!("{}/pair_well", r.name),
+            frame_id: root,
+            frame_locked: true,
+            lines: vec![LinePrimitive {
+                r#type: line_primitive::Type::LineStrip as i32,
+                pose: Some(pose(&Frame::IDENTITY)),
+                thickness: 2.0,
+                scale_invariant: true,
+                points: ring.clone(),
+                color: Some(colour(0.2, 0.5, 0.9)),
+                ..Default::default()
+            }],
             ..Default::default()
         });
     }

@@ -167,13 +167,33 @@ pub const GPS: Message = Message {
     ],
 };
 
+/// `/NAME/robot_description`: the robot's URDF, once at t = 0. Named as
+/// ROS's `std_msgs/msg/String`, the type a URDF topic has there (Foxglove's
+/// 3D panel can take a robot model from such a topic).
+pub const ROBOT_DESCRIPTION: Message = Message {
+    name: "std_msgs/msg/String",
+    fields: &[(
+        "data",
+        Text,
+        "the robot's URDF as loaded; its links are the frames NAME/LINK of /tf",
+    )],
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn schemas_are_json_schemas_of_their_fields() {
-        for m in [&WHEEL, &STATE, &ESTIMATE, &CONTROL, &SENSORS, &GPS] {
+        for m in [
+            &WHEEL,
+            &STATE,
+            &ESTIMATE,
+            &CONTROL,
+            &SENSORS,
+            &GPS,
+            &ROBOT_DESCRIPTION,
+        ] {
             let v: serde_json::Value = serde_json::from_str(&m.schema()).unwrap();
             assert_eq!(v["title"], m.name);
             let props = v["properties"].as_object().unwrap();

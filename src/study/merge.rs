@@ -184,11 +184,8 @@ fn figures(
             }
             let mut pts: Vec<(f64, Vec<f64>)> = by_x.into_values().collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let curve = |name: &str, f: &dyn Fn(&[f64]) -> f64| -> crate::plot::Curve {
-                (
-                    name.to_string(),
-                    pts.iter().map(|(x, ys)| (*x, f(ys))).collect(),
-                )
+            let curve = |name: &str, f: &dyn Fn(&[f64]) -> f64| {
+                crate::plot::Curve::new(name, pts.iter().map(|(x, ys)| (*x, f(ys))).collect())
             };
             panels.push((
                 c.clone(),

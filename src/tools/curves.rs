@@ -51,9 +51,9 @@ fn write_csv(path: &Path, header: &str, curves: &[Curve]) -> Result<(), CurvesEr
     };
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
     writeln!(f, "{header}").map_err(io)?;
-    for (name, pts) in curves {
-        let name = crate::record::csv_field(name);
-        for (x, y) in pts {
+    for c in curves {
+        let name = crate::record::csv_field(&c.name);
+        for (x, y) in &c.points {
             writeln!(f, "{name},{x},{y}").map_err(io)?;
         }
     }
@@ -87,14 +87,14 @@ pub fn curves(
                     ..Default::default()
                 })
             };
-            fx.push((
+            fx.push(Curve::new(
                 n.clone(),
                 (0..=200)
                     .map(|k| -1.0 + k as f64 / 100.0)
                     .map(|s| (s, c(s, 0.0).fx))
                     .collect(),
             ));
-            fy.push((
+            fy.push(Curve::new(
                 n.clone(),
                 (0..=120)
                     .map(|k| -30.0 + k as f64 / 2.0)
@@ -149,9 +149,9 @@ pub fn curves(
                 p.1.push((s, f.torque));
                 p.2.push((s, z * 1e3));
             }
-            dp.push((n.clone(), p.0));
-            tq.push((n.clone(), p.1));
-            zs.push((n.clone(), p.2));
+            dp.push(Curve::new(n.clone(), p.0));
+            tq.push(Curve::new(n.clone(), p.1));
+            zs.push(Curve::new(n.clone(), p.2));
         }
         write_csv(
             &req.out.join("soil_dp_vs_slip.csv"),
