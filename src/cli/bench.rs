@@ -121,22 +121,20 @@ impl Args {
         for c in self.cases.chars() {
             let case = Case::parse(&c.to_string())
                 .with_context(|| format!("--cases: unknown case {c}"))?;
-            let mut res = Vec::new();
-            for rec in [false, true] {
-                let (line, r) =
-                    bench::run_in_child(&exe, case, &self.robot, self.runs, self.seconds, rec)?;
-                if let Some(j) = &self.json {
-                    use std::io::Write;
-                    let mut f = std::fs::OpenOptions::new()
-                        .create(true)
-                        .append(true)
-                        .open(j)
-                        .with_context(|| format!("--json {}", j.display()))?;
+            let (lines, off, on) =
+                bench::run_alternating(&exe, case, &self.robot, self.runs, self.seconds)?;
+            if let Some(j) = &self.json {
+                use std::io::Write;
+                let mut f = std::fs::OpenOptions::new()
+                    .create(true)
+                    .append(true)
+                    .open(j)
+                    .with_context(|| format!("--json {}", j.display()))?;
+                for line in lines {
                     write!(f, "{line}")?;
                 }
-                res.push(r);
             }
-            outln!("{}", bench::table_row(&res[0], &res[1]));
+            outln!("{}", bench::table_row(&off, &on));
         }
         Ok(())
     }

@@ -221,15 +221,13 @@ pub fn run_case(
         ));
     }
     let (profile, dist, wheels, robots, ticks) = last.expect("one run");
-    let mut sorted = rtfs.clone();
-    sorted.sort_by(f64::total_cmp);
     let step = profile.terrasim_s + profile.rapier_s;
     Ok(CaseResult {
         case: case.letter().into(),
         robot: if four_wd { "4wd".into() } else { "2wd".into() },
         robots,
         recording,
-        rtf: sorted[sorted.len() / 2],
+        rtf: median(&rtfs),
         rtf_runs: rtfs,
         terrasim_share: profile.terrasim_s / step,
         terrasim_us_per_wheel: profile.terrasim_s / (ticks as f64 * wheels as f64) * 1e6,
@@ -369,6 +367,58 @@ pub fn run_in_child(
     child_json(exe, &args, case.letter())
 }
 
+/// Run a case `runs` times with recording off and `runs` times with it
+/// on, alternating (off, on, off, on, ...), each run in a child process
+/// of its own, so that the machine's drift (+-25 % over minutes) falls on
+/// both alike; returns the JSON lines the children printed and the two
+/// results (rtf the median of each one's runs; `rtf_runs` paired by index).
+pub fn run_alternating(
+    exe: &Path,
+    case: Case,
+    robot: &str,
+    runs: usize,
+    seconds: f64,
+) -> Result<(Vec<String>, CaseResult, CaseResult), BenchError> {
+    let mut lines = Vec::new();
+    let mut sets: [Vec<CaseResult>; 2] = [Vec::new(), Vec::new()];
+    for _ in 0..runs.max(1) {
+        for (rec, set) in [false, true].into_iter().zip(sets.iter_mut()) {
+            let (line, r) = run_in_child(exe, case, robot, 1, seconds, rec)?;
+            lines.push(line);
+            set.push(r);
+        }
+    }
+    let [off, on] = sets.map(|set| {
+        let rtf_runs: Vec<f64> = set.iter().map(|r| r.rtf).collect();
+        let mut last = set.into_iter().last().expect("one run at least");
+        last.rtf = median(&rtf_runs);
+        last.rtf_runs = rtf_runs;
+        last
+    });
+    Ok((lines, off, on))
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[s.len() / 2]
+}
+
+/// What recording costs: the median over paired runs of the wall time
+/// with recording against without, minus one (0.08: 8 % longer).
+pub fn recording_cost(off: &CaseResult, on: &CaseResult) -> f64 {
+    let pairs: Vec<f64> = off
+        .rtf_runs
+        .iter()
+        .zip(&on.rtf_runs)
+        .map(|(a, b)| a / b - 1.0)
+        .collect();
+    if pairs.is_empty() {
+        return f64::NAN;
+    }
+    median(&pairs)
+}
+
 /// Run `exe ARGS` and read the one JSON line it prints; `case` names the
 /// case in errors.
 pub fn child_json<T: serde::de::DeserializeOwned>(
@@ -405,12 +455,14 @@ pub fn child_json<T: serde::de::DeserializeOwned>(
 /// The header of the bench table.
 pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
     format!(
-        "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs}, one thread\n\
-         {:<5} {:>6} {:>10} {:>10} {:>9} {:>13} {:>13} {:>9} {:>8}",
+        "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs} \
+         (off and on alternated, a process each), one simulation thread\n\
+         {:<5} {:>6} {:>10} {:>10} {:>8} {:>9} {:>13} {:>13} {:>9} {:>8}",
         "case",
         "robots",
         "rtf (off)",
         "rtf (rec)",
+        "rec cost",
         "terrasim",
         "us/wheel",
         "rapier us/rb",
@@ -419,18 +471,53 @@ pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
     )
 }
 
-/// One row of the bench table: a case with recording off and on.
+/// One row of the bench table: a case with recording off and on; "rec
+/// cost" is [`recording_cost`].
 pub fn table_row(off: &CaseResult, on: &CaseResult) -> String {
     format!(
-        "{:<5} {:>6} {:>10.2} {:>10.2} {:>8.0}% {:>13.2} {:>13.2} {:>9.2} {:>8.1}",
+        "{:<5} {:>6} {:>10.2} {:>10.2} {:>7.1}% {:>8.0}% {:>13.2} {:>13.2} {:>9.2} {:>8.1}",
         off.case,
         off.robots,
         off.rtf,
         on.rtf,
+        100.0 * recording_cost(off, on),
         100.0 * off.terrasim_share,
         off.terrasim_us_per_wheel,
         off.rapier_us_per_robot,
         off.distance_mean_m,
         on.peak_rss_mb,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(rtf_runs: Vec<f64>) -> CaseResult {
+        CaseResult {
+            case: "b".into(),
+            robot: "4wd".into(),
+            robots: 1,
+            recording: false,
+            rtf: median(&rtf_runs),
+            rtf_runs,
+            terrasim_share: 0.3,
+            terrasim_us_per_wheel: 1.0,
+            rapier_us_per_robot: 5.0,
+            distance_mean_m: 14.8,
+            peak_rss_mb: 10.0,
+        }
+    }
+
+    #[test]
+    fn recording_cost_pairs_runs_so_that_drift_cancels() {
+        // The machine slows by half in the middle run: each recorded run
+        // takes 10 % longer than the run beside it all the same.
+        let off = result(vec![100.0, 50.0, 100.0]);
+        let on = result(vec![100.0 / 1.1, 50.0 / 1.1, 100.0 / 1.1]);
+        assert!((recording_cost(&off, &on) - 0.1).abs() < 1e-12);
+        // Medians of each set alone would mix the slow run in.
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert!(recording_cost(&result(vec![]), &result(vec![])).is_nan());
+    }
 }
