@@ -398,10 +398,11 @@ pub fn run_alternating(
     Ok((lines, off, on))
 }
 
+/// The median (the upper one of an even count); NaN for none.
 fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
-    s[s.len() / 2]
+    s.get(s.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// What recording costs: the median over paired runs of the wall time
@@ -413,9 +414,6 @@ pub fn recording_cost(off: &CaseResult, on: &CaseResult) -> f64 {
         .zip(&on.rtf_runs)
         .map(|(a, b)| a / b - 1.0)
         .collect();
-    if pairs.is_empty() {
-        return f64::NAN;
-    }
     median(&pairs)
 }
 
