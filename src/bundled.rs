@@ -101,6 +101,10 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../regress/golden/pivot_twist.json"),
     ),
     (
+        "regress/golden/ruts_4wd.json",
+        include_bytes!("../regress/golden/ruts_4wd.json"),
+    ),
+    (
         "regress/golden/sand_patch_2wd.json",
         include_bytes!("../regress/golden/sand_patch_2wd.json"),
     ),
@@ -227,6 +231,10 @@ pub const FILES: &[(&str, &[u8])] = &[
     (
         "scenarios/pivot_twist.toml",
         include_bytes!("../scenarios/pivot_twist.toml"),
+    ),
+    (
+        "scenarios/ruts_4wd.toml",
+        include_bytes!("../scenarios/ruts_4wd.toml"),
     ),
     (
         "scenarios/sand_patch_2wd.toml",

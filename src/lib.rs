@@ -16,7 +16,7 @@ pub const GRAVITY: f64 = 9.81;
 /// rapier re-exports them (so the models and rapier share one glam), named
 /// here so that no pure model imports rapier itself.
 pub mod math {
-    pub use rapier3d::glamx::{DMat3, DQuat, DVec3};
+    pub use rapier3d::glamx::{DMat3, DQuat, DVec2, DVec3};
 }
 
 // The models: pure maths on f64 (terrain also builds its rapier

@@ -254,6 +254,7 @@ pub fn run_with_history(
         stable_step_element: world.stable_step.element.clone(),
         warnings: world.monitor.warnings.clone(),
         interrupted,
+        ruts: world.terrain.ruts.as_ref().map(|m| m.stats()),
     };
     let sp = opts.out.join("summary.json");
     std::fs::write(
@@ -351,6 +352,16 @@ pub fn describe(s: &RunSummary) -> String {
             r.max_abs_pivot_deg,
             r.wheel_unloaded_s,
             r.energy_j
+        );
+    }
+    if let Some(r) = &s.ruts {
+        out += &format!(
+            "  ruts: deepest {:.2} mm, deformed area {:.2} m^2, {} nodes touched ({} tiles, {:.1} kB)\n",
+            r.max_depth_m * 1e3,
+            r.deformed_area_m2,
+            r.touched_nodes,
+            r.tiles,
+            r.bytes as f64 / 1e3
         );
     }
     if let Some(m) = &s.formation {

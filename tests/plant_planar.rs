@@ -136,6 +136,7 @@ impl Planar {
                     width: 0.076,
                     sinkage: 0.0,
                     travel: (0.5 * (u + wr) / self.rr_speed).tanh(),
+                    ..Default::default()
                 });
                 let speed = u.abs().max(wr.abs());
                 if speed < self.v_low {

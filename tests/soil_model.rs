@@ -39,6 +39,7 @@ fn n1_soil() -> Soil {
         k_lateral: 0.01,
         c1: 0.0,
         c2: 0.0,
+        rebound: None,
     }
 }
 

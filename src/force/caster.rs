@@ -41,7 +41,7 @@ pub fn step(
     // resistance.
     let soil = soil[terrain.surfaces.surface_at(centre.x, centre.y) as usize].as_ref();
     let sinkage = match soil {
-        Some(m) if depth > 0.0 => m.sinkage(depth, tyre.radial_stiffness, 0.0),
+        Some(m) if depth > 0.0 => m.sinkage(depth, tyre.radial_stiffness, 0.0, Default::default()),
         _ => 0.0,
     };
     let load = if depth > 0.0 {

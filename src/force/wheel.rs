@@ -11,6 +11,8 @@ use super::contact::{self, RadialTyre, WheelPose};
 use crate::drive::{DriveCommand, Motor, Spin};
 use crate::robot::{TyreData, WheelDesc};
 use crate::terrain::Terrain;
+use crate::terrain::ruts::{Imprint, RutMap};
+use crate::tyre::memory::Rut;
 use crate::tyre::slip::SlipParams;
 use crate::tyre::{SlipState, TyreContact, TyreModel};
 
@@ -51,6 +53,33 @@ pub struct WheelSim {
     pub slip: SlipState,
     /// Last tick's output.
     pub out: WheelOutput,
+    /// What this tick pressed into deformable soil, for the world to
+    /// apply once every wheel has read the soil as the tick found it.
+    pub imprint: Option<Imprint>,
+    /// Where the wheel's lowest point was on soil last tick [x, y], m.
+    last_bottom: Option<[f64; 2]>,
+}
+
+/// A wheel looks for the soil's memory this far ahead of its lowest point
+/// at least, m: where its front arc meets the ground, clear of the strip
+/// it pressed itself in the last tick (which reaches half a node past it).
+const LEAD_MIN: f64 = 0.02;
+
+/// What the soil ahead of the wheel (along `dir`, where its front arc
+/// meets the ground for a penetration `d`) remembers, averaged across
+/// the wheel's width.
+fn rut_ahead(ruts: &RutMap, cp: &contact::ContactPatch, dir: f64, d: f64, r: f64, b: f64) -> Rut {
+    let z = d.clamp(0.0, 0.5 * r);
+    let ahead = (r * (1.0 - (1.0 - z / r).powi(2)).sqrt()).max(LEAD_MIN.max(ruts.spacing() * 2.0));
+    let lead = cp.point + cp.forward * (dir * ahead);
+    let mut acc = Rut::default();
+    for k in [-1.0, 0.0, 1.0] {
+        let p = lead + cp.lateral * (k * b / 3.0);
+        let m = ruts.at(p.x, p.y);
+        acc.reached += m.reached / 3.0;
+        acc.plastic += m.plastic / 3.0;
+    }
+    acc
 }
 
 /// What a wheel is made of: its description, tyre, drivetrain and the
@@ -118,10 +147,52 @@ pub fn step(
         radius: wd.radius,
         width: wd.width,
         travel,
+        rut: Rut::default(),
     };
+    let ruts = terrain.ruts.as_ref().filter(|_| model.deformable());
+    if let Some(m) = ruts {
+        input.rut = rut_ahead(
+            m,
+            &cp,
+            input.direction(),
+            cp.penetration,
+            wd.radius,
+            wd.width,
+        );
+    }
     // On soil the penetration splits into tyre deflection and sinkage;
     // the tyre spring then carries k (d - z) = W_soil(z).
-    input.sinkage = model.sinkage(cp.penetration, tyre.radial_stiffness, input.travel_slip());
+    input.sinkage = model.sinkage(
+        cp.penetration,
+        tyre.radial_stiffness,
+        input.travel_slip(),
+        input.rut,
+    );
+    // The strip the lowest point swept since the last tick, pressed to
+    // this tick's sinkage (below the pristine surface).
+    state.imprint = None;
+    let pressed = ruts
+        .filter(|_| cp.in_contact && input.sinkage > 0.0)
+        .and_then(|_| model.rut(input.sinkage, wd.width));
+    match pressed {
+        Some(rut) => {
+            let to = [cp.point.x, cp.point.y];
+            let from = state
+                .last_bottom
+                .filter(|f| (f[0] - to[0]).hypot(f[1] - to[1]) < 0.25)
+                .unwrap_or(to);
+            let l = cp.lateral.truncate().normalize_or(crate::math::DVec2::Y);
+            state.imprint = Some(Imprint {
+                from,
+                to,
+                half_width: 0.5 * wd.width,
+                lateral: [l.x, l.y],
+                rut,
+            });
+            state.last_bottom = Some(to);
+        }
+        None => state.last_bottom = None,
+    }
     let normal_load = (cp.normal_load - tyre.radial_stiffness * input.sinkage).max(0.0);
     input.normal_load = normal_load;
     let mut tf = model.forces(&input);

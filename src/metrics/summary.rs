@@ -68,6 +68,10 @@ pub struct RunSummary {
     /// outputs cover the run up to then (absent from the file otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub interrupted: Option<Interrupted>,
+    /// The deformation layer's figures at the end (runs with
+    /// `[deformation] enabled = true`; absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ruts: Option<crate::terrain::ruts::RutStats>,
 }
 
 /// When and by what a run was interrupted.

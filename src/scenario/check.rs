@@ -59,6 +59,7 @@ impl Scenario {
         let dt = c.finite("dt", self.dt)?;
         c.in_range("dt", dt, 1e-5..=0.01, "a physics step in [1e-5, 0.01] s")?;
         self.monitor.check(c)?;
+        self.deformation.check(c)?;
         let n = self.solver_iterations;
         c.ensure((1..=64).contains(&n), "solver_iterations", || {
             format!("1..=64, got {n}")

@@ -26,7 +26,7 @@ pub use formation::{
 };
 pub use overrides::{Override, OverrideError};
 pub use robot::{DriveSpec, RobotSpec};
-pub use world::{DisturbanceSpec, MonitorSpec, ObstacleSpec, OnEvent, RecordSpec};
+pub use world::{DeformationSpec, DisturbanceSpec, MonitorSpec, ObstacleSpec, OnEvent, RecordSpec};
 
 /// A scenario that cannot be run, with where and why.
 #[derive(Debug, thiserror::Error)]
@@ -114,6 +114,9 @@ pub struct Scenario {
     /// What the run watches for and what it does then (`[monitor]`).
     #[serde(default)]
     pub monitor: MonitorSpec,
+    /// Soil that keeps its ruts (`[deformation]`; default off).
+    #[serde(default)]
+    pub deformation: DeformationSpec,
     /// File this was read from (not part of the TOML).
     #[serde(skip)]
     pub file: PathBuf,
@@ -174,6 +177,7 @@ impl Scenario {
             sensors: Default::default(),
             estimator: None,
             monitor: Default::default(),
+            deformation: Default::default(),
             file,
             overrides: vec![],
         }

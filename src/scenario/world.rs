@@ -27,6 +27,47 @@ impl Default for RecordSpec {
     }
 }
 
+/// The `[deformation]` table: soil that keeps its ruts.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DeformationSpec {
+    /// Whether soil surfaces remember what wheels did to them (default
+    /// false: every tick the soil is as new, the paper's model).
+    #[serde(default)]
+    pub enabled: bool,
+    /// Node spacing of the deformation layer, m (default 0.01: a 76 mm
+    /// wheel spans 7-8 nodes).
+    #[serde(default = "default_spacing")]
+    pub spacing: f64,
+}
+
+fn default_spacing() -> f64 {
+    0.01
+}
+
+impl Default for DeformationSpec {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            spacing: default_spacing(),
+        }
+    }
+}
+
+impl DeformationSpec {
+    /// Check the fields, naming them `deformation.*`.
+    pub fn check(&self, c: &Check) -> Result<(), FieldError> {
+        let h = c.finite("deformation.spacing", self.spacing)?;
+        c.in_range(
+            "deformation.spacing",
+            h,
+            0.001..=0.1,
+            "a node spacing in [0.001, 0.1] m",
+        )?;
+        Ok(())
+    }
+}
+
 /// What a run does when a robot leaves the terrain.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]

@@ -342,6 +342,15 @@ impl World {
                     h,
                 );
             }
+            // Every wheel read the soil as the tick found it; now what
+            // they pressed, in a fixed order.
+            if let Some(ruts) = &mut self.terrain.ruts {
+                for w in self.robots.iter_mut().flat_map(|r| r.wheels.iter_mut()) {
+                    if let Some(m) = w.imprint.take() {
+                        ruts.press(&m);
+                    }
+                }
+            }
             for d in &self.disturbances {
                 if (d.on..d.off).contains(&self.tick) {
                     let rb = &mut self.physics.bodies[self.robots[d.robot].bodies[d.body]];

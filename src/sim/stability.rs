@@ -57,7 +57,7 @@ fn damper_limit(rate: f64) -> f64 {
 /// Longitudinal slip stiffness of a ground law at `load`, (dFx/ds) / Fz at
 /// zero slip in forward travel, by a central difference.
 fn slip_stiffness(m: &dyn TyreModel, load: f64, radius: f64, width: f64, k_tyre: f64) -> f64 {
-    let sinkage = m.sinkage(2.0 * load / k_tyre, k_tyre, 0.0);
+    let sinkage = m.sinkage(2.0 * load / k_tyre, k_tyre, 0.0, Default::default());
     let at = |s: f64| {
         m.forces(&TyreContact {
             slip: s,

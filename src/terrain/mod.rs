@@ -6,6 +6,7 @@ mod collider;
 mod error;
 mod grid;
 mod load;
+pub mod ruts;
 mod source;
 mod surface_map;
 
@@ -16,11 +17,14 @@ pub use load::HeightFormat;
 pub use source::HeightSource;
 pub use surface_map::{LabelImageSpec, RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
 
-/// A built terrain: heights plus which surface lies where.
+/// A built terrain: heights plus which surface lies where, and, where the
+/// scenario makes the soil deformable, what it remembers.
 #[derive(Clone, Debug)]
 pub struct Terrain {
     /// Height grid.
     pub grid: HeightGrid,
     /// Surface map.
     pub surfaces: SurfaceMap,
+    /// The deformation layer (`[deformation] enabled = true`), else None.
+    pub ruts: Option<ruts::RutMap>,
 }

@@ -285,6 +285,7 @@ pub fn soil_figures(soil: &crate::tyre::Soil, radius: f64, width: f64, load: f64
             z0 * (1.0 + (k % 11) as f64 / 11.0) + 1e-3,
             30_000.0,
             (k % 97) as f64 / 97.0,
+            Default::default(),
         );
     }
     let split_us = t0.elapsed().as_secs_f64() / n as f64 * 1e6;

@@ -6,6 +6,7 @@
 
 pub mod hard;
 pub mod library;
+pub mod memory;
 pub mod slip;
 pub mod soil;
 pub mod soil_library;
@@ -41,6 +42,9 @@ pub struct TyreContact {
     /// oppose. The force element sets it from the mean of the hub and rim
     /// speeds; the default is +1, the state tyre laws are published for.
     pub travel: f64,
+    /// What the soil ahead of the wheel remembers (virgin by default; hard
+    /// ground ignores it).
+    pub rut: memory::Rut,
 }
 
 impl Default for TyreContact {
@@ -54,6 +58,7 @@ impl Default for TyreContact {
             radius: 0.0,
             width: 0.0,
             travel: 1.0,
+            rut: memory::Rut::default(),
         }
     }
 }
@@ -109,12 +114,26 @@ pub trait TyreModel: std::fmt::Debug + Send + Sync {
         None
     }
 
-    /// Deformable ground only: how a rim penetration `penetration` (m) splits
-    /// between tyre deflection and soil sinkage, for a tyre of radial
-    /// stiffness `tyre_stiffness` (N/m) at slip `slip`: returns the sinkage z
+    /// Deformable ground only: how a rim penetration `penetration` (m,
+    /// into the pristine ground) splits between tyre deflection and soil
+    /// sinkage, for a tyre of radial stiffness `tyre_stiffness` (N/m) at
+    /// slip `slip` over ground with history `rut`: returns the sinkage z
     /// with k (penetration - z) = W_soil(z). Hard ground does not sink: 0.
-    fn sinkage(&self, _penetration: f64, _tyre_stiffness: f64, _slip: f64) -> f64 {
+    fn sinkage(
+        &self,
+        _penetration: f64,
+        _tyre_stiffness: f64,
+        _slip: f64,
+        _rut: memory::Rut,
+    ) -> f64 {
         0.0
+    }
+
+    /// Deformable ground that remembers: what a wheel of `width` (m) that
+    /// pressed it to `reached` (m) leaves behind. None: the ground springs
+    /// back fully (hard ground, soils without rebound parameters).
+    fn rut(&self, _reached: f64, _width: f64) -> Option<memory::Rut> {
+        None
     }
 
     /// Whether this is deformable ground (its compaction resistance replaces

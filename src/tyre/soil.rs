@@ -20,6 +20,7 @@
 //! travel while rolling and as a static resistance to rolling at rest, so a
 //! wheel at rest is held by the soil and never driven by it.
 
+use super::memory::{self, Rut};
 use super::{TyreContact, TyreForces, TyreModel};
 
 /// Soil parameters in SI units.
@@ -45,6 +46,10 @@ pub struct Soil {
     pub c1: f64,
     /// See `c1`.
     pub c2: f64,
+    /// Unloading-reloading stiffness (Wong's repetitive loading), where
+    /// the library gives one: the soil then keeps ruts in scenarios with
+    /// `[deformation] enabled = true`; None: it springs back fully.
+    pub rebound: Option<super::memory::Rebound>,
 }
 
 /// Gauss-Legendre nodes and weights on [0, 1].
@@ -562,7 +567,16 @@ fn travelling(c: &TyreContact, at: impl Fn(f64, f64, f64) -> SoilForces) -> Tyre
 
 impl TyreModel for SoilWheel {
     fn forces(&self, c: &TyreContact) -> TyreForces {
-        travelling(c, |z, s, b| self.forces_at(z, s, b))
+        let at = |z, s, b| self.forces_at(z, s, b);
+        let virgin = travelling(c, at);
+        if c.rut.reached <= 0.0 {
+            return virgin;
+        }
+        let history = TyreContact {
+            sinkage: c.rut.reached,
+            ..*c
+        };
+        memory::remembered(virgin, travelling(&history, at), c.sinkage, c.rut)
     }
 
     fn peak_slip(&self, _normal_load: f64) -> Option<f64> {
@@ -592,43 +606,16 @@ impl TyreModel for SoilWheel {
         best.map(|(_, s, t)| (s, t))
     }
 
-    fn sinkage(&self, penetration: f64, tyre_stiffness: f64, slip: f64) -> f64 {
-        if penetration <= 0.0 {
-            return 0.0;
-        }
-        // f(z) = k (d - z) - W(z) falls monotonically on [0, d] from k d > 0:
-        // Illinois regula falsi (bracketed, superlinear; ~6-10 evaluations).
-        let f = |z: f64| tyre_stiffness * (penetration - z) - self.load_at(z, slip);
-        let (mut a, mut fa) = (0.0, tyre_stiffness * penetration);
-        let (mut b, mut fb) = (penetration, f(penetration));
-        if fb >= 0.0 {
-            return penetration;
-        }
-        let tol = 1e-9 * tyre_stiffness * penetration;
-        let mut side = 0;
-        for _ in 0..60 {
-            let c = (a * fb - b * fa) / (fb - fa);
-            let fc = f(c);
-            if fc.abs() <= tol || (b - a).abs() < 1e-13 {
-                return c;
-            }
-            if fc > 0.0 {
-                a = c;
-                fa = fc;
-                if side == 1 {
-                    fb *= 0.5;
-                }
-                side = 1;
-            } else {
-                b = c;
-                fb = fc;
-                if side == -1 {
-                    fa *= 0.5;
-                }
-                side = -1;
-            }
-        }
-        0.5 * (a + b)
+    fn sinkage(&self, penetration: f64, tyre_stiffness: f64, slip: f64, rut: Rut) -> f64 {
+        memory::series_split(penetration, tyre_stiffness, |z| {
+            memory::support(|z| self.load_at(z, slip), z, rut)
+        })
+    }
+
+    fn rut(&self, reached: f64, width: f64) -> Option<Rut> {
+        let s = &self.model.soil;
+        let pressure = (s.kc / width + s.kphi) * reached.max(0.0).powf(s.n);
+        s.rebound.map(|r| r.rut(reached, pressure))
     }
 
     fn deformable(&self) -> bool {

@@ -22,6 +22,12 @@ struct SoilSpec {
     Ky_m: f64,
     c1: f64,
     c2: f64,
+    /// Unloading-reloading stiffness k_u = k0 + A_u z_u: k0 in kN/m^3 ...
+    #[serde(default)]
+    k0_kN: Option<f64>,
+    /// ... and A_u in kN/m^4 (Wong's units).
+    #[serde(default)]
+    Au_kN: Option<f64>,
     #[allow(dead_code)]
     source: String,
 }
@@ -96,6 +102,24 @@ impl SoilLibrary {
                 (0.0..=1.0).contains(&s.c2),
                 "a coefficient in 0-1",
             )?;
+            let rebound = match (s.k0_kN, s.Au_kN) {
+                (None, None) => None,
+                (k0, au) => {
+                    let (k0, au) = (k0.unwrap_or(0.0), au.unwrap_or(0.0));
+                    check("k0_kN", k0, k0 >= 0.0, "a stiffness >= 0 in kN/m^3")?;
+                    check("Au_kN", au, au >= 0.0, "a stiffness rate >= 0 in kN/m^4")?;
+                    check(
+                        "k0_kN",
+                        k0 + au,
+                        k0 + au > 0.0,
+                        "k0_kN or Au_kN > 0 (both 0: the soil never unloads)",
+                    )?;
+                    Some(crate::tyre::memory::Rebound {
+                        k0: k0 * 1e3,
+                        a_u: au * 1e3,
+                    })
+                }
+            };
             soils.insert(
                 name.clone(),
                 Soil {
@@ -109,6 +133,7 @@ impl SoilLibrary {
                     k_lateral: s.Ky_m,
                     c1: s.c1,
                     c2: s.c2,
+                    rebound,
                 },
             );
         }

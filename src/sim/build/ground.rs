@@ -47,7 +47,18 @@ pub(super) fn ground(s: &Scenario) -> Result<(Terrain, Vec<SurfaceKind>), SimErr
             ))),
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok((Terrain { grid, surfaces }, kinds))
+    let ruts = s
+        .deformation
+        .enabled
+        .then(|| crate::terrain::ruts::RutMap::new(s.deformation.spacing));
+    Ok((
+        Terrain {
+            grid,
+            surfaces,
+            ruts,
+        },
+        kinds,
+    ))
 }
 
 /// A soil model built for one wheel size: (soil name, radius, width, model).

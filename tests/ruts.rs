@@ -1,0 +1,215 @@
+//! Soil that keeps its ruts (`[deformation] enabled = true`): the rut a
+//! straight pass leaves against Bekker's closed-form static sinkage, the
+//! rut's width against the wheel's, a second pass in a rut against the
+//! analytic multi-pass compaction resistance, and what deformation must
+//! not change (soils without rebound parameters, determinism).
+
+mod common;
+
+use terrasim::scenario::{Override, Scenario};
+use terrasim::sim::World;
+use terrasim::tyre::memory::Rut;
+use terrasim::tyre::{SoilLibrary, SoilWheel, TyreContact, TyreModel};
+
+const R: f64 = 0.075;
+const B: f64 = 0.076;
+
+fn ruts_4wd(sets: &[&str]) -> Scenario {
+    let sets: Vec<_> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    Scenario::load_with(&common::repo("scenarios/ruts_4wd.toml"), &sets).unwrap()
+}
+
+fn sand() -> terrasim::tyre::Soil {
+    SoilLibrary::load(&common::repo("terrain/soils.toml"))
+        .unwrap()
+        .get("dry_sand_robot")
+        .unwrap()
+        .clone()
+}
+
+/// Run `s`, returning the world and, per wheel, its mean normal load and
+/// resistive torque over the second half of the run.
+fn drive(s: &Scenario) -> (World, Vec<(String, f64, f64)>) {
+    let mut w = World::build(s).unwrap();
+    let n = s.ticks();
+    let wheels = w.robots[0].wheels.len();
+    let mut acc = vec![(0.0, 0.0); wheels];
+    let mut count = 0;
+    for k in 0..n {
+        w.step().unwrap();
+        if k >= n / 2 {
+            for (a, ws) in acc.iter_mut().zip(&w.robots[0].wheels) {
+                a.0 += ws.out.fz;
+                a.1 += ws.out.resistive_torque;
+            }
+            count += 1;
+        }
+    }
+    let names: Vec<String> = w.robots[0]
+        .desc
+        .wheels
+        .iter()
+        .map(|d| d.link.clone())
+        .collect();
+    let means = names
+        .into_iter()
+        .zip(acc)
+        .map(|(n, (fz, t))| (n, fz / count as f64, t / count as f64))
+        .collect();
+    (w, means)
+}
+
+#[test]
+fn a_straight_pass_leaves_ruts_the_wheels_wide_and_as_deep_as_bekker_says() {
+    let s = ruts_4wd(&["duration=3.0"]);
+    let (w, means) = drive(&s);
+    let ruts = w.terrain.ruts.as_ref().expect("deformation is on");
+    let h = ruts.spacing();
+    let soil = sand();
+    let k0 = soil.rebound.expect("dry_sand_robot has a rebound").k0;
+    // The robot started at x = -15 and has passed x = -14 well before the
+    // end; each left wheel's track is at its contact's y.
+    let x = -14.0;
+    for (k, wd) in w.robots[0].desc.wheels.iter().enumerate() {
+        let y = w.robots[0].wheels[k].out.point[1];
+        // Across the track: the pressed nodes span the wheel's width, 7
+        // or 8 nodes of 1 cm for 76 mm depending on where the edges fall.
+        let pressed = (-15..=15)
+            .filter(|j| ruts.at(x, y + *j as f64 * h).plastic > 0.0)
+            .count();
+        let nodes = B / h;
+        assert!(
+            pressed as f64 >= nodes.floor() && pressed as f64 <= nodes.ceil() + 1.0,
+            "{}: {pressed} nodes across",
+            wd.link
+        );
+    }
+    // Depth: the rear wheels pass last and sink deepest (they carry more
+    // of the robot); their rut is Bekker's rigid-wheel static sinkage
+    //   z0 = (3 W / ((3 - n)(kc + b kphi) sqrt(D)))^(2 / (2n + 1))
+    // (Wong 2008, eq. 2.56; an independent closed form, not the
+    // Wong-Reece integral the simulation uses) under the rear wheel's
+    // load, less the elastic rebound p_u / k0 of the repetitive-loading
+    // law. Tolerance 10 %: the closed form assumes a Bekker plate pressure
+    // along the arc with its peak at the bottom, where Wong-Reece shifts
+    // the peak forward (c1, c2) and the wheel runs at a small slip.
+    let (n, kc, kphi) = (soil.n, soil.kc, soil.kphi);
+    for (name, fz, _) in means.iter().filter(|m| m.0.starts_with("rear")) {
+        let k = w.robots[0]
+            .desc
+            .wheels
+            .iter()
+            .position(|d| &d.link == name)
+            .unwrap();
+        let y = w.robots[0].wheels[k].out.point[1];
+        let z0 = (3.0 * fz / ((3.0 - n) * (kc + B * kphi) * (2.0 * R).sqrt()))
+            .powf(2.0 / (2.0 * n + 1.0));
+        let rebound = (kc / B + kphi) * z0.powf(n) / k0;
+        let want = z0 - rebound;
+        let got = ruts.at(x, y).plastic;
+        eprintln!(
+            "{name}: rut {:.3} mm, Bekker {:.3} mm less rebound {:.3} mm, load {fz:.2} N",
+            got * 1e3,
+            z0 * 1e3,
+            rebound * 1e3
+        );
+        assert!(
+            (got - want).abs() < 0.1 * want,
+            "{name}: rut {:.3} mm against Bekker {:.3} mm (z0 {:.3}, load {fz:.1} N)",
+            got * 1e3,
+            want * 1e3,
+            z0 * 1e3
+        );
+    }
+    let st = ruts.stats();
+    assert!(st.touched_nodes > 0 && st.max_depth_m > 0.005);
+    // Sparse: a few tens of bytes per touched node, tiles included.
+    assert!(
+        st.bytes as f64 / (st.touched_nodes as f64) < 100.0,
+        "{st:?}"
+    );
+}
+
+#[test]
+fn a_second_pass_in_a_rut_costs_the_analytic_multi_pass_compaction() {
+    let wheel = SoilWheel::new(sand(), R, B);
+    let (n, slip) = (wheel.model.soil.n, 0.05);
+    let contact = |z: f64, rut: Rut| TyreContact {
+        slip,
+        sinkage: z,
+        radius: R,
+        width: B,
+        rut,
+        ..Default::default()
+    };
+    // First pass: a wheel at the robot's static load sinks to z1 and
+    // leaves its rut.
+    let z1 = wheel.sinkage_for_support(24.53, slip).unwrap();
+    let rut = wheel.rut(z1, B).unwrap();
+    assert!(rut.plastic > 0.9 * z1 && rut.plastic < z1, "{rut:?}");
+    let rc1 = wheel.forces(&contact(z1, Rut::default())).compaction;
+    // A heavier second wheel sinks 7 % deeper: only the new sinkage costs
+    // compaction. Bekker's Rc = b k z^(n+1) / (n+1) per pass gives the
+    // ratio (z2^(n+1) - z1^(n+1)) / z1^(n+1) independently of the
+    // constants; 10 % for Wong-Reece's shifted stress peak.
+    let z2 = 1.07 * z1;
+    let rc2 = wheel.forces(&contact(z2, rut)).compaction;
+    let want = (z2.powf(n + 1.0) - z1.powf(n + 1.0)) / z1.powf(n + 1.0);
+    let got = rc2 / rc1;
+    assert!(
+        (got - want).abs() < 0.1 * want,
+        "second pass Rc ratio {got:.4} against {want:.4}"
+    );
+    // The same wheel again at the same load: the reload line carries it
+    // back to exactly the first pass's sinkage (elastic: p_u at z_u), no
+    // new plastic sinkage, and it pays no compaction: it rolls easier.
+    let k = 30e3;
+    let d1 = z1 + wheel.load_at(z1, slip) / k;
+    assert!((wheel.sinkage(d1, k, slip, Rut::default()) - z1).abs() < 1e-6);
+    let z = wheel.sinkage(d1, k, slip, rut);
+    assert!((z - z1).abs() < 1e-9, "{z} against {z1}");
+    assert!(wheel.forces(&contact(z, rut)).compaction < 1e-6 * rc1);
+    // A lighter wheel in the rut stays on the reload line, short of z_u.
+    let light = wheel.sinkage(rut.plastic + 0.5 * (z1 - rut.plastic), k, slip, rut);
+    assert!(light > rut.plastic && light < z1, "{light}");
+    eprintln!(
+        "z1 {:.3} mm, rut {:.3} mm, Rc1 {rc1:.3} N, Rc2 {rc2:.3} N, ratio {got:.4} vs {want:.4}",
+        z1 * 1e3,
+        rut.plastic * 1e3
+    );
+}
+
+#[test]
+fn rear_wheels_in_the_front_ruts_roll_easier_than_on_fresh_soil() {
+    let on = drive(&ruts_4wd(&["duration=3.0"])).1;
+    let off = drive(&ruts_4wd(&["duration=3.0", "deformation.enabled=false"])).1;
+    for ((name, _, t_on), (_, _, t_off)) in on.iter().zip(&off) {
+        if name.starts_with("rear") {
+            assert!(
+                *t_on < 0.8 * t_off,
+                "{name}: resistive torque {t_on:.3} N m in the rut, {t_off:.3} on fresh soil"
+            );
+        }
+    }
+}
+
+#[test]
+fn soils_without_rebound_and_runs_without_deformation_are_unchanged() {
+    // Lean clay has no rebound parameters: deformation on changes nothing.
+    let clay = ["duration=1.0", "surface.default=\"lean_clay_robot\""];
+    let (a, _) = drive(&ruts_4wd(&clay));
+    let mut off = clay.to_vec();
+    off.push("deformation.enabled=false");
+    let (b, _) = drive(&ruts_4wd(&off));
+    assert_eq!(a.root_pose(0).0, b.root_pose(0).0);
+    assert_eq!(a.terrain.ruts.as_ref().unwrap().stats().touched_nodes, 0);
+    assert!(b.terrain.ruts.is_none());
+    // And deformation on is reproducible to the bit.
+    let (c, _) = drive(&ruts_4wd(&["duration=1.0"]));
+    let (d, _) = drive(&ruts_4wd(&["duration=1.0"]));
+    assert_eq!(c.root_pose(0), d.root_pose(0));
+    assert_eq!(
+        c.terrain.ruts.as_ref().unwrap().nodes(),
+        d.terrain.ruts.as_ref().unwrap().nodes()
+    );
+}
