@@ -48,6 +48,7 @@ pub mod bundled;
 pub mod metrics;
 pub mod out_dir;
 pub mod plot;
+pub mod plot_ruts;
 pub mod plot_terrain;
 pub mod record;
 pub mod run;

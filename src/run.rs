@@ -230,6 +230,9 @@ pub fn run_with_history(
     if opts.plots {
         crate::plot::run_plots(history, &s.name, &opts.out)?;
         crate::plot_terrain::terrain_plot(&world.terrain, history, &s.name, &opts.out)?;
+        if let Some(ruts) = &world.terrain.ruts {
+            crate::plot_ruts::ruts_plot(ruts, history, &s.name, &opts.out)?;
+        }
         crate::plot::estimation_plots(history, &s.name, &opts.out)?;
         if let (Some(f), Some(m)) = (&s.formation, &formation) {
             let obstacles: Vec<_> = s.obstacle.iter().map(|o| o.footprint()).collect();

@@ -15,7 +15,18 @@ fn bundled() -> Suite {
 fn every_bundled_scenario_matches_its_golden() {
     let suite = bundled();
     let outcomes = regress::run(&suite, false, 2).unwrap();
-    assert_eq!(outcomes.len(), 27, "one case per bundled scenario");
+    let scenarios = std::fs::read_dir(common::repo("scenarios"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "toml")
+        })
+        .count();
+    assert!(scenarios >= 28);
+    assert_eq!(outcomes.len(), scenarios, "one case per bundled scenario");
     let failed: Vec<String> = outcomes
         .iter()
         .filter(|o| !o.failures.is_empty())

@@ -33,6 +33,10 @@ pub struct Args {
     /// Instead of the robot cases: the soil tables' build time and per-evaluation cost.
     #[arg(long)]
     soil: bool,
+    /// Instead of the robot cases: what soil memory costs (`ruts_4wd`
+    /// with `[deformation]` on and off, alternated; `--runs`, `--seconds`).
+    #[arg(long)]
+    deformation: bool,
     /// Instead of the speed cases: peak memory of whole runs against
     /// simulated time (`--memory-seconds`), robots (`--memory-robots`) and
     /// recording (MCAP and plots off, then on).
@@ -60,6 +64,27 @@ impl Args {
         let repo = super::repo_root();
         if self.soil {
             return soil(&repo);
+        }
+        if self.deformation {
+            eprintln!(
+                "  ruts_4wd, {} s simulated, {} runs each way ...",
+                self.seconds, self.runs
+            );
+            let f = terrasim::tools::deformation_bench::measure(&repo, self.runs, self.seconds)?;
+            outln!(
+                "terrasim bench --deformation: ruts_4wd (4WD on dry sand), {} s simulated, median of {}, one thread, no recording\n\
+                 deformation off {:.1}x real time, on {:.1}x; on / off wall time {:.3} (target <= 1.5)\n\
+                 {} nodes touched at {} m spacing, {:.1} bytes per touched node (tiles included)",
+                f.seconds,
+                f.runs,
+                f.rtf_off,
+                f.rtf_on,
+                f.cost_ratio,
+                f.touched_nodes,
+                f.spacing_m,
+                f.bytes_per_node
+            );
+            return Ok(());
         }
         if let Some(spec) = &self.memory_one {
             let (robots, seconds, rec) = memory::parse_spec(spec).with_context(|| {

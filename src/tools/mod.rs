@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod curves;
+pub mod deformation_bench;
 pub mod gain;
 pub mod memory;
 pub mod rig;
