@@ -213,3 +213,59 @@ fn soils_without_rebound_and_runs_without_deformation_are_unchanged() {
         d.terrain.ruts.as_ref().unwrap().nodes()
     );
 }
+
+#[test]
+fn the_recording_shows_the_ruts_growing_tile_by_tile() {
+    use foxglove::Decode as _;
+    let s = ruts_4wd(&["duration=2.5"]);
+    let out = std::env::temp_dir().join("terrasim_ruts_mcap");
+    let _ = std::fs::remove_dir_all(&out);
+    terrasim::run::run(
+        &s,
+        &terrasim::run::RunOptions {
+            out: out.clone(),
+            mcap: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let mut times = Vec::new();
+    let mut latest = std::collections::BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic != "/ruts" {
+            continue;
+        }
+        times.push(m.log_time);
+        let u = foxglove::messages::SceneUpdate::decode(&m.data[..]).unwrap();
+        for e in u.entities {
+            latest.insert(e.id.clone(), e);
+        }
+    }
+    // Once per simulated second, from t = 1 s (nothing pressed at t = 0).
+    assert_eq!(times, vec![1_000_000_000, 2_000_000_000]);
+    // The latest version of every tile holds exactly the nodes the soil
+    // remembers at t = 2 s (the same run, stepped here).
+    let mut w = World::build(&ruts_4wd(&["duration=2.0"])).unwrap();
+    for _ in 0..2000 {
+        w.step().unwrap();
+    }
+    let nodes = w.terrain.ruts.as_ref().unwrap().nodes();
+    let vertices: usize = latest.values().map(|e| e.triangles[0].points.len()).sum();
+    assert_eq!(vertices, nodes.len());
+    // Deeper is darker: the deepest node's colour against a shallow one's.
+    let all: Vec<_> = latest
+        .values()
+        .flat_map(|e| e.triangles[0].colors.iter().map(|c| c.r))
+        .collect();
+    let (lo, hi) = all
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(*r), b.max(*r))
+        });
+    assert!(lo < hi, "one colour for every depth");
+    // And the layout's 3D panel shows the topic.
+    let layout = std::fs::read_to_string(out.join("layout.json")).unwrap();
+    assert!(layout.contains("\"/ruts\""));
+}

@@ -133,6 +133,11 @@ pub fn layout(w: &World, s: &Scenario) -> Value {
         .first()
         .map(|r| format!("{}/{}", r.name, r.desc.bodies[0].name))
         .unwrap_or_else(|| "world".into());
+    let mut topics = serde_json::Map::new();
+    topics.insert(super::scene::TOPIC.into(), json!({ "visible": true }));
+    if w.terrain.ruts.is_some() {
+        topics.insert(super::ruts::TOPIC.into(), json!({ "visible": true }));
+    }
     config.insert(
         "3D!world".into(),
         json!({
@@ -152,7 +157,7 @@ pub fn layout(w: &World, s: &Scenario) -> Value {
                 "far": 5000.0,
             },
             "scene": { "transforms": { "showLabel": false, "axisScale": 0.3 } },
-            "topics": { super::scene::TOPIC: { "visible": true } },
+            "topics": topics,
             "transforms": {},
             "layers": {},
         }),

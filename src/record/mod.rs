@@ -10,6 +10,7 @@ pub mod live;
 mod mcap_file;
 pub mod provenance;
 mod recorder;
+pub mod ruts;
 mod scene;
 pub use scene::{SURFACE_COLOUR_NAMES, SURFACE_PALETTE};
 pub mod schemas;

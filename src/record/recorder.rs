@@ -104,6 +104,11 @@ pub struct Recorder {
     scene: Channel<SceneUpdate>,
     /// The static scene, kept for live clients that subscribe after t = 0.
     scene_msg: Option<SceneUpdate>,
+    /// `/ruts` with, per tile, the version last sent (deformable runs).
+    ruts: Option<(
+        Channel<SceneUpdate>,
+        std::collections::HashMap<(i32, i32), u64>,
+    )>,
     robots: Vec<RobotChannels>,
     buf: Vec<u8>,
 }
@@ -336,6 +341,13 @@ impl Recorder {
                 ..Default::default()
             });
         }
+        let ruts = w.terrain.ruts.as_ref().map(|_| {
+            (
+                ctx.channel_builder(super::ruts::TOPIC)
+                    .build::<SceneUpdate>(),
+                std::collections::HashMap::new(),
+            )
+        });
         // Started last, so that no client can miss a channel or the scene.
         let live = live.map(|o| LiveSink::start(&ctx, o)).transpose()?;
         Ok(Self {
@@ -349,6 +361,7 @@ impl Recorder {
             parents,
             leaders,
             scene,
+            ruts,
             robots,
             buf: Vec::with_capacity(512),
         })
@@ -463,6 +476,12 @@ impl Recorder {
             tr.translation = Some(v3(DVec3::new(x, y, w.terrain.grid.height(x, y))));
         }
         self.tf.log_with_time(&self.tf_msg, ns);
+        if let Some((ch, seen)) = &mut self.ruts
+            && ns.is_multiple_of(super::ruts::PERIOD_NS)
+            && let Some(u) = super::ruts::update(&w.terrain, seen)
+        {
+            ch.log_with_time(&u, ns);
+        }
         if let Some(live) = &mut self.live {
             live.tick(ns);
         }

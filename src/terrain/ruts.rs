@@ -39,7 +39,13 @@ type Tile = Box<[[f32; 2]; TILE * TILE]>;
 pub struct RutMap {
     spacing: f64,
     tiles: HashMap<(i32, i32), Tile>,
+    /// Per tile, how many presses changed it (for recorders that send only
+    /// what changed).
+    versions: HashMap<(i32, i32), u64>,
 }
+
+/// A tile's index (column, row of tiles).
+pub type TileKey = (i32, i32);
 
 /// Figures of a rut map.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -62,6 +68,7 @@ impl RutMap {
         Self {
             spacing,
             tiles: HashMap::new(),
+            versions: HashMap::new(),
         }
     }
 
@@ -155,6 +162,7 @@ impl RutMap {
                 let n = &mut tile[jj * TILE + ii];
                 if value[0] > n[0] {
                     *n = value;
+                    *self.versions.entry((ti, tj)).or_insert(0) += 1;
                 }
             }
         }
@@ -187,20 +195,41 @@ impl RutMap {
     pub fn nodes(&self) -> Vec<[f64; 3]> {
         let mut keys: Vec<_> = self.tiles.keys().copied().collect();
         keys.sort_unstable();
+        keys.into_iter().flat_map(|k| self.tile_nodes(k)).collect()
+    }
+
+    /// A tile's touched nodes as (x, y, plastic depth), m, row by row.
+    pub fn tile_nodes(&self, (ti, tj): TileKey) -> Vec<[f64; 3]> {
+        let Some(t) = self.tiles.get(&(ti, tj)) else {
+            return Vec::new();
+        };
         let h = self.spacing;
         let mut out = Vec::new();
-        for (ti, tj) in keys {
-            let t = &self.tiles[&(ti, tj)];
-            for jj in 0..TILE {
-                for ii in 0..TILE {
-                    let n = t[jj * TILE + ii];
-                    if n[0] > 0.0 {
-                        let i = ti as i64 * TILE as i64 + ii as i64;
-                        let j = tj as i64 * TILE as i64 + jj as i64;
-                        out.push([i as f64 * h, j as f64 * h, n[1] as f64]);
-                    }
+        for jj in 0..TILE {
+            for ii in 0..TILE {
+                let n = t[jj * TILE + ii];
+                if n[0] > 0.0 {
+                    let i = ti as i64 * TILE as i64 + ii as i64;
+                    let j = tj as i64 * TILE as i64 + jj as i64;
+                    out.push([i as f64 * h, j as f64 * h, n[1] as f64]);
                 }
             }
+        }
+        out
+    }
+
+    /// The tiles changed since `seen` (each tile's version when last
+    /// sent), in index order; `seen` is brought up to date.
+    pub fn changed(&self, seen: &mut HashMap<TileKey, u64>) -> Vec<TileKey> {
+        let mut out: Vec<TileKey> = self
+            .versions
+            .iter()
+            .filter(|(k, v)| seen.get(k) != Some(v))
+            .map(|(k, _)| *k)
+            .collect();
+        out.sort_unstable();
+        for k in &out {
+            seen.insert(*k, self.versions[k]);
         }
         out
     }
@@ -276,5 +305,17 @@ mod tests {
         });
         assert!(m.at(-1.0, -1.0).plastic > 0.0);
         assert_eq!(m.at(-1.0, -1.05).plastic, 0.0);
+        // What changed since a recorder last looked: every tile once,
+        // then only tiles a later press deepened.
+        let mut seen = HashMap::new();
+        assert_eq!(m.changed(&mut seen).len(), m.stats().tiles);
+        assert!(m.changed(&mut seen).is_empty());
+        m.press(&strip(rut(0.01, 0.01)));
+        assert!(
+            m.changed(&mut seen).is_empty(),
+            "a shallower press changes nothing"
+        );
+        m.press(&strip(rut(0.05, 0.04)));
+        assert_eq!(m.changed(&mut seen), vec![(0, -1), (0, 0)]);
     }
 }
