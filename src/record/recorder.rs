@@ -105,10 +105,7 @@ pub struct Recorder {
     /// The static scene, kept for live clients that subscribe after t = 0.
     scene_msg: Option<SceneUpdate>,
     /// `/ruts` with, per tile, the version last sent (deformable runs).
-    ruts: Option<(
-        Channel<SceneUpdate>,
-        std::collections::HashMap<(i32, i32), u64>,
-    )>,
+    ruts: Option<(Channel<SceneUpdate>, super::ruts::Sent)>,
     robots: Vec<RobotChannels>,
     buf: Vec<u8>,
 }

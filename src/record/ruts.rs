@@ -15,6 +15,9 @@ use crate::robot::Frame;
 use crate::terrain::Terrain;
 use crate::terrain::ruts::{RutMap, TILE, TileKey};
 
+/// Per tile, the version last sent.
+pub type Sent = HashMap<TileKey, u64>;
+
 /// The topic.
 pub const TOPIC: &str = "/ruts";
 
@@ -81,7 +84,7 @@ fn tile_entity(t: &Terrain, ruts: &RutMap, key: TileKey) -> SceneEntity {
 }
 
 /// The update of the tiles changed since `seen`; None when none did.
-pub fn update(t: &Terrain, seen: &mut HashMap<TileKey, u64>) -> Option<SceneUpdate> {
+pub fn update(t: &Terrain, seen: &mut Sent) -> Option<SceneUpdate> {
     let ruts = t.ruts.as_ref()?;
     let changed = ruts.changed(seen);
     if changed.is_empty() {
