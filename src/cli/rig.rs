@@ -17,6 +17,10 @@ pub struct Args {
     /// Carriage speed, m/s.
     #[arg(long, default_value_t = 0.5)]
     speed: f64,
+    /// Passes along the same lane; more than one makes the soil keep its
+    /// ruts (`[deformation]` on), each later pass running in them.
+    #[arg(long, default_value_t = 1)]
+    passes: usize,
 }
 
 impl Args {
@@ -33,8 +37,14 @@ impl Args {
             wheel.0,
             wheel.1
         );
+        anyhow::ensure!(
+            (1..=100).contains(&self.passes),
+            "--passes: expected 1 to 100, got {}",
+            self.passes
+        );
         outln!(
-            "{:>6} {:>9} {:>9} {:>10} {:>11} | {:>10} {:>10} {:>11}",
+            "{:>4} {:>6} {:>9} {:>9} {:>10} {:>11} | {:>10} {:>10} {:>11}",
+            "pass",
             "slip",
             "load N",
             "DP N",
@@ -49,30 +59,47 @@ impl Args {
                 (0.0..0.95).contains(&s),
                 "--slip: expected a slip in [0, 0.95), got {s}"
             );
-            let r = rig::run_rig(&RigRequest {
+            let (passes, rtf) = rig::run_passes(&RigRequest {
                 ground: self.ground.clone(),
                 load,
                 slip: s,
                 speed,
                 wheel,
                 duration: 4.0,
+                passes: self.passes,
                 repo: repo.clone(),
                 scratch: std::env::temp_dir().join("terrasim-rig"),
             })?;
-            let d = soil.and_then(|soil| rig::direct(soil, wheel, &r));
-            let (dd, dt, dz) = d.map_or((f64::NAN, f64::NAN, f64::NAN), |d| {
-                (d.drawbar_pull, d.torque, d.sinkage * 1e3)
-            });
+            for (k, r) in passes.iter().enumerate() {
+                // The direct solution is of fresh soil: the first pass.
+                let d = (k == 0)
+                    .then(|| soil.and_then(|soil| rig::direct(soil, wheel, r)))
+                    .flatten();
+                let (dd, dt, dz) = d.map_or((f64::NAN, f64::NAN, f64::NAN), |d| {
+                    (d.drawbar_pull, d.torque, d.sinkage * 1e3)
+                });
+                outln!(
+                    "{:>4} {:>6.3} {:>9.3} {:>9.3} {:>10.4} {:>11.4} | {:>10.3} {:>10.4} {:>11.4}",
+                    k + 1,
+                    r.slip,
+                    r.load,
+                    r.drawbar_pull,
+                    r.torque,
+                    r.sinkage * 1e3,
+                    dd,
+                    dt,
+                    dz
+                );
+            }
             outln!(
-                "{:>6.3} {:>9.3} {:>9.3} {:>10.4} {:>11.4} | {:>10.3} {:>10.4} {:>11.4}",
-                r.slip,
-                r.load,
-                r.drawbar_pull,
-                r.torque,
-                r.sinkage * 1e3,
-                dd,
-                dt,
-                dz
+                "     ({} pass{} of 4 s at slip {s}: {rtf:.1}x real time{})",
+                self.passes,
+                if self.passes == 1 { "" } else { "es" },
+                if self.passes > 1 {
+                    ", deformation on, 1 cm nodes"
+                } else {
+                    ""
+                }
             );
         }
         Ok(())

@@ -27,15 +27,21 @@ pub struct RigRequest {
     pub speed: f64,
     /// Wheel radius and width, m.
     pub wheel: (f64, f64),
-    /// Simulated time, s (the last quarter is averaged).
+    /// Simulated time per pass, s (the last quarter is averaged; the third
+    /// with several passes).
     pub duration: f64,
+    /// Passes along the same lane (more than one: the soil keeps its ruts,
+    /// `[deformation]` on, and each pass after the first runs in the ruts
+    /// of those before).
+    pub passes: usize,
     /// Repository root (libraries) and a folder for the generated rig URDF.
     pub repo: PathBuf,
     /// Folder for the generated rig URDF.
     pub scratch: PathBuf,
 }
 
-/// Steady state of a rig run (means over the last quarter of the run).
+/// Steady state of a rig pass (means over its last quarter; its third
+/// with several passes).
 #[derive(Clone, Debug, Serialize)]
 pub struct RigResult {
     /// Normal load carried, N.
@@ -84,8 +90,13 @@ fn rig_urdf(carriage: f64, radius: f64, width: f64) -> String {
     )
 }
 
-/// Run the rig.
-pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
+/// Run the rig: the steady state of each pass, in order.
+pub fn run_rig(req: &RigRequest) -> Result<Vec<RigResult>, RunError> {
+    Ok(run_passes(req)?.0)
+}
+
+/// [`run_rig`], with the simulated seconds per wall second of the whole run.
+pub fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
     let (r, b) = req.wheel;
     let carriage = req.load / GRAVITY - WHEEL_MASS;
     std::fs::create_dir_all(&req.scratch).map_err(|source| RunError::Io {
@@ -114,6 +125,10 @@ pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
         soil_library: Some(req.repo.join("terrain/soils.toml")),
         control_rate_hz: 1000.0,
         solver_iterations: 4,
+        deformation: crate::scenario::DeformationSpec {
+            enabled: req.passes > 1,
+            ..Default::default()
+        },
         ..Scenario::built(
             "rig",
             Path::new("rig.toml").to_path_buf(),
@@ -137,35 +152,57 @@ pub fn run_rig(req: &RigRequest) -> Result<RigResult, RunError> {
             true,
         );
     }
+    let start = w.physics.bodies[h].translation();
     let ticks = s.ticks();
-    let from = ticks - ticks / 4;
-    let mut acc = [0.0; 5];
-    let mut n = 0.0;
-    for k in 0..ticks {
-        {
+    // Averaged over the last quarter of a pass; with several, over the
+    // third, so that a later pass's wheel (which reads the soil ahead of
+    // it) is still over the ruts the earlier passes left, not past their
+    // end.
+    let (from, to) = if req.passes > 1 {
+        (ticks / 2, ticks - ticks / 4)
+    } else {
+        (ticks - ticks / 4, ticks)
+    };
+    let mut out = Vec::new();
+    let t0 = std::time::Instant::now();
+    for pass in 0..req.passes.max(1) {
+        if pass > 0 {
+            // Back to the start of the lane, at rest in height: the next
+            // pass runs over the ruts of the ones before.
             let rb = &mut w.physics.bodies[h];
-            let v = rb.linvel();
-            rb.set_linvel(Vector::new(req.speed as f32, 0.0, v.z), true);
+            let z = rb.translation().z;
+            rb.set_translation(Vector::new(start.x, start.y, z.max(start.z)), true);
         }
-        w.step()?;
-        if k >= from {
-            let o = &w.robots[0].wheels[0].out;
-            for (a, v) in acc
-                .iter_mut()
-                .zip([o.fz, o.slip, o.fx, o.torque, o.sinkage])
+        let mut acc = [0.0; 5];
+        let mut n = 0.0;
+        for k in 0..ticks {
             {
-                *a += v;
+                let rb = &mut w.physics.bodies[h];
+                let v = rb.linvel();
+                rb.set_linvel(Vector::new(req.speed as f32, 0.0, v.z), true);
             }
-            n += 1.0;
+            w.step()?;
+            if (from..to).contains(&k) {
+                let o = &w.robots[0].wheels[0].out;
+                for (a, v) in acc
+                    .iter_mut()
+                    .zip([o.fz, o.slip, o.fx, o.torque, o.sinkage])
+                {
+                    *a += v;
+                }
+                n += 1.0;
+            }
         }
+        out.push(RigResult {
+            load: acc[0] / n,
+            slip: acc[1] / n,
+            drawbar_pull: acc[2] / n,
+            torque: acc[3] / n,
+            sinkage: acc[4] / n,
+        });
     }
-    Ok(RigResult {
-        load: acc[0] / n,
-        slip: acc[1] / n,
-        drawbar_pull: acc[2] / n,
-        torque: acc[3] / n,
-        sinkage: acc[4] / n,
-    })
+    let rtf = w.time() / t0.elapsed().as_secs_f64().max(1e-9);
+    Ok((out, rtf))
 }
 
 /// The direct Wong-Reece solution for a rig result's load and slip on
