@@ -105,6 +105,10 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../regress/golden/ruts_4wd.json"),
     ),
     (
+        "regress/golden/ruts_formation.json",
+        include_bytes!("../regress/golden/ruts_formation.json"),
+    ),
+    (
         "regress/golden/sand_patch_2wd.json",
         include_bytes!("../regress/golden/sand_patch_2wd.json"),
     ),
@@ -235,6 +239,10 @@ pub const FILES: &[(&str, &[u8])] = &[
     (
         "scenarios/ruts_4wd.toml",
         include_bytes!("../scenarios/ruts_4wd.toml"),
+    ),
+    (
+        "scenarios/ruts_formation.toml",
+        include_bytes!("../scenarios/ruts_formation.toml"),
     ),
     (
         "scenarios/sand_patch_2wd.toml",

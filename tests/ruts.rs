@@ -269,3 +269,93 @@ fn the_recording_shows_the_ruts_growing_tile_by_tile() {
     let layout = std::fs::read_to_string(out.join("layout.json")).unwrap();
     assert!(layout.contains("\"/ruts\""));
 }
+
+/// Robot 0 on flat deformable dry sand with drive `drive`.
+fn sand_run(drive: &str, duration: f64) -> Scenario {
+    common::scenario(
+        "ruts_passivity",
+        &format!(
+            r#"
+name = "ruts_passivity"
+duration = {duration}
+dt = 0.001
+control_rate_hz = 1000
+surface_library = "../terrain/surfaces.toml"
+soil_library = "../terrain/soils.toml"
+[terrain]
+kind = "flat"
+size = [200.0, 20.0]
+[surface]
+default = "dry_sand_robot"
+[deformation]
+enabled = true
+[[robot]]
+name = "r0"
+urdf = "../robot.urdf"
+position = [0.0, 0.0]
+drive = {drive}
+"#
+        ),
+    )
+}
+
+#[test]
+fn ruts_make_no_energy_from_nothing_coasting_or_driving_back_through_them() {
+    // Coasting either way over fresh sand, then at rest in its ruts: the
+    // speed only falls, and the run's own energy monitor (energy above
+    // the initial plus the motors' work, [monitor]) has nothing to say.
+    for v0 in [3.0f64, -3.0] {
+        let s = sand_run("{ mode = \"torque\", torque = [0.0, 0.0, 0.0, 0.0] }", 6.0);
+        let mut w = World::build(&s).unwrap();
+        for &h in &w.robots[0].bodies {
+            w.physics.bodies[h].set_linvel(rapier3d::math::Vector::new(v0 as f32, 0.0, 0.0), true);
+        }
+        let r = &mut w.robots[0];
+        for (ws, wd) in r.wheels.iter_mut().zip(&r.desc.wheels) {
+            ws.spin.omega = v0 / wd.radius;
+        }
+        let (mut v, mut x) = (Vec::new(), Vec::new());
+        for _ in 0..s.ticks() {
+            w.step().unwrap();
+            v.push(w.robot_velocity(0).x);
+            x.push(w.root_pose(0).0.x);
+        }
+        // As tests/passivity.rs asks of fresh soil: until it stops the
+        // speed never grows (1 mm/s for the first ring of the springs);
+        // after, at most the elastic return of the deflections that
+        // braked it (2 mm, 1 cm/s) and then nothing.
+        let stop = v.iter().position(|v| v.abs() < 1e-3).expect("it stops");
+        let mut lowest = v0.abs();
+        for &s in &v[..stop] {
+            assert!(s.abs() <= lowest + 1e-3, "from {v0}: speed grew to {s}");
+            lowest = lowest.min(s.abs());
+        }
+        let back = x[stop..]
+            .iter()
+            .map(|p| (x[stop] - p) * v0.signum())
+            .fold(0.0, f64::max);
+        let n = x.len();
+        assert!(back < 2e-3, "from {v0}: came back {back} m");
+        assert!(
+            (x[n - 1] - x[n - 1001]).abs() < 1e-4,
+            "from {v0}: still moving"
+        );
+        assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
+    }
+    // Forward for 2 s, then full reverse back along its own ruts.
+    let s = sand_run(
+        "{ mode = \"schedule\", points = [[0.0, 0.4, 0.4, 0.4, 0.4], [2.0, 0.4, 0.4, 0.4, 0.4], [2.2, -0.4, -0.4, -0.4, -0.4]] }",
+        6.0,
+    );
+    let mut w = World::build(&s).unwrap();
+    let x0 = w.root_pose(0).0.x;
+    let mut far = 0.0f64;
+    for _ in 0..s.ticks() {
+        w.step().unwrap();
+        far = far.max(w.root_pose(0).0.x - x0);
+    }
+    assert!(far > 0.3, "went only {far} m forward");
+    assert!(w.root_pose(0).0.x - x0 < 0.5 * far, "never came back");
+    assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
+    assert!(w.terrain.ruts.as_ref().unwrap().stats().max_depth_m > 0.005);
+}
