@@ -80,6 +80,20 @@ fn nan_and_out_of_range_values_name_the_field() {
         "duration = 1.0\ndt = 0.5",
         &["`dt`", "[1e-5, 0.01]"],
     );
+    // The deformation layer's spacing: a grid of nothing, of NaN, or so
+    // coarse it could not hold a rut.
+    for bad in ["0.0", "nan", "0.5"] {
+        check(
+            "[[robot]]",
+            &format!("[deformation]\nenabled = true\nspacing = {bad}\n[[robot]]"),
+            &["bad_case.toml", "deformation.spacing"],
+        );
+    }
+    check(
+        "[[robot]]",
+        "[deformation]\nenable = true\n[[robot]]",
+        &["bad_case.toml", "enable"],
+    );
 }
 
 #[test]

@@ -314,6 +314,10 @@ fn bad_soil_values_name_file_entry_and_field() {
         ("phi_deg = 20.0", "phi_deg = -1.0", "`phi_deg`"),
         ("c_kPa = 1.0", "c_kPa = -3.0", "`c_kPa`"),
         ("kphi_kN = 100.0", "kphi_kN = nan", "`kphi_kN`"),
+        // The rebound of soil that keeps its ruts.
+        ("c2 = 0.3", "c2 = 0.3\nk0_kN = -5.0", "`k0_kN`"),
+        ("c2 = 0.3", "c2 = 0.3\nAu_kN = nan", "`Au_kN`"),
+        ("c2 = 0.3", "c2 = 0.3\nk0_kN = 0.0\nAu_kN = 0.0", "`k0_kN`"),
     ] {
         let e = SoilLibrary::parse(&good.replace(from, to), p)
             .unwrap_err()
@@ -323,6 +327,26 @@ fn bad_soil_values_name_file_entry_and_field() {
             "{e}"
         );
     }
+    // A misspelt rebound field is refused, naming what is known.
+    let e = SoilLibrary::parse(&good.replace("c2 = 0.3", "c2 = 0.3\nk0 = 5.0"), p)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad_soils.toml") && e.contains("`k0`") && e.contains("k0_kN"),
+        "{e}"
+    );
+    // A rebound given by either field alone is read, in SI.
+    let one = SoilLibrary::parse(&good.replace("c2 = 0.3", "c2 = 0.3\nAu_kN = 2.0"), p).unwrap();
+    let r = one.get("x").unwrap().rebound.unwrap();
+    assert_eq!((r.k0, r.a_u), (0.0, 2000.0));
+    assert!(
+        SoilLibrary::parse(good, p)
+            .unwrap()
+            .get("x")
+            .unwrap()
+            .rebound
+            .is_none()
+    );
     let e = SoilLibrary::parse(&good.replace("Ky_m = 0.01\n", ""), p)
         .unwrap_err()
         .to_string();
