@@ -359,3 +359,27 @@ fn ruts_make_no_energy_from_nothing_coasting_or_driving_back_through_them() {
     assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
     assert!(w.terrain.ruts.as_ref().unwrap().stats().max_depth_m > 0.005);
 }
+
+#[test]
+fn the_2wd_caster_leaves_its_own_rut_on_the_centre_line() {
+    // robot_2wd.urdf's ball caster runs on the centre line (y = 0), its
+    // wheels at +-0.22 m: three tracks, the caster's as narrow as the
+    // ball's chord at its sinkage (2 sqrt(2 r z), a few cm).
+    let s = ruts_4wd(&[
+        "duration=3.0",
+        "robot[0].urdf=\"../robot_2wd.urdf\"",
+        "robot[0].drive.target=[20.0, 20.0]",
+    ]);
+    let (w, _) = drive(&s);
+    let ruts = w.terrain.ruts.as_ref().unwrap();
+    let y = w.root_pose(0).0.y;
+    let across: Vec<f64> = (-30..=30)
+        .map(|j| ruts.at(-14.0, y + j as f64 * 0.01).plastic)
+        .collect();
+    let centre = across[25..=35].iter().filter(|d| **d > 0.0).count();
+    assert!(
+        (1..=8).contains(&centre),
+        "caster track {centre} nodes wide: {across:?}"
+    );
+    assert!(w.robots[0].caster_sinkage[0] > 0.0);
+}

@@ -18,11 +18,16 @@ pub struct CasterStep {
     pub force: DVec3,
     /// Torque on the carrier body about its centre of mass, N m.
     pub torque: DVec3,
+    /// What the ball pressed into deformable soil this tick.
+    pub imprint: Option<crate::terrain::ruts::Imprint>,
 }
 
 /// The ground's force on caster `c` whose ball centre is at `centre` (m)
 /// moving at `velocity` (m/s), on a carrier with centre of mass `com` (m);
 /// `soil` is the ball's soil law per surface index (`None` on hard ground).
+/// On deformable soil the ball reads the ruts ahead of it and presses its
+/// own (`last`: its lowest point's last position on soil).
+#[allow(clippy::too_many_arguments)]
 pub fn step(
     c: &CasterDesc,
     tyre: &TyreData,
@@ -31,6 +36,7 @@ pub fn step(
     com: DVec3,
     terrain: &Terrain,
     soil: &[Option<std::sync::Arc<dyn TyreModel>>],
+    last: &mut Option<[f64; 2]>,
 ) -> CasterStep {
     let (hgt, gx, gy) = terrain.grid.height_and_gradient(centre.x, centre.y);
     let n = DVec3::new(-gx, -gy, 1.0).normalize();
@@ -40,8 +46,20 @@ pub fn step(
     // zero slip (a swivelling ball rolls free) adds to its rolling
     // resistance.
     let soil = soil[terrain.surfaces.surface_at(centre.x, centre.y) as usize].as_ref();
+    let vt = velocity - n * velocity.dot(n);
+    let vs = vt.length();
+    // The ball's footprint is as wide as its chord at the penetration.
+    let footprint = 2.0 * (2.0 * c.radius * depth.max(0.0)).sqrt();
+    let bottom = centre - n * c.radius;
+    let heading = if vs > 1e-9 { vt / vs } else { DVec3::X };
+    let lateral = n.cross(heading);
+    let ruts = terrain.ruts.as_ref().filter(|_| soil.is_some());
+    let rut = match ruts {
+        Some(m) => super::wheel::rut_ahead(m, bottom, heading, lateral, depth, c.radius, footprint),
+        None => Default::default(),
+    };
     let sinkage = match soil {
-        Some(m) if depth > 0.0 => m.sinkage(depth, tyre.radial_stiffness, 0.0, Default::default()),
+        Some(m) if depth > 0.0 => m.sinkage(depth, tyre.radial_stiffness, 0.0, rut),
         _ => 0.0,
     };
     let load = if depth > 0.0 {
@@ -55,14 +73,24 @@ pub fn step(
                 normal_load: load,
                 sinkage,
                 radius: c.radius,
+                rut,
                 ..Default::default()
             })
             .compaction
         }
         _ => 0.0,
     };
-    let vt = velocity - n * velocity.dot(n);
-    let vs = vt.length();
+    let pressed = match (ruts, soil) {
+        (Some(_), Some(m)) if load > 0.0 && sinkage > 0.0 => m.rut(sinkage, footprint),
+        _ => None,
+    };
+    let imprint = match pressed {
+        Some(r) => Some(super::wheel::sweep(last, bottom, lateral, footprint, r)),
+        None => {
+            *last = None;
+            None
+        }
+    };
     // A freely swivelling ball: its resistance opposes the ground
     // velocity, smoothed below the rolling speed (the driven wheels
     // hold the robot at rest).
@@ -78,5 +106,6 @@ pub fn step(
         sinkage,
         force,
         torque: (p - com).cross(force),
+        imprint,
     }
 }

@@ -65,21 +65,55 @@ pub struct WheelSim {
 /// it pressed itself in the last tick (which reaches half a node past it).
 const LEAD_MIN: f64 = 0.02;
 
-/// What the soil ahead of the wheel (along `dir`, where its front arc
-/// meets the ground for a penetration `d`) remembers, averaged across
-/// the wheel's width.
-fn rut_ahead(ruts: &RutMap, cp: &contact::ContactPatch, dir: f64, d: f64, r: f64, b: f64) -> Rut {
+/// What the soil ahead of a wheel or ball of radius `r` (m) whose lowest
+/// point is `point` (along unit `ahead`, where its front arc meets the
+/// ground for a penetration `d`) remembers, averaged across its width `b`
+/// (along unit `lateral`).
+pub(crate) fn rut_ahead(
+    ruts: &RutMap,
+    point: DVec3,
+    ahead: DVec3,
+    lateral: DVec3,
+    d: f64,
+    r: f64,
+    b: f64,
+) -> Rut {
     let z = d.clamp(0.0, 0.5 * r);
-    let ahead = (r * (1.0 - (1.0 - z / r).powi(2)).sqrt()).max(LEAD_MIN.max(ruts.spacing() * 2.0));
-    let lead = cp.point + cp.forward * (dir * ahead);
+    let reach = (r * (1.0 - (1.0 - z / r).powi(2)).sqrt()).max(LEAD_MIN.max(ruts.spacing() * 2.0));
+    let lead = point + ahead * reach;
     let mut acc = Rut::default();
     for k in [-1.0, 0.0, 1.0] {
-        let p = lead + cp.lateral * (k * b / 3.0);
+        let p = lead + lateral * (k * b / 3.0);
         let m = ruts.at(p.x, p.y);
         acc.reached += m.reached / 3.0;
         acc.plastic += m.plastic / 3.0;
     }
     acc
+}
+
+/// The strip swept since `last` (the lowest point's last position on
+/// soil, [x, y], m; forgotten past 0.25 m, a jump) up to `point`, `width`
+/// wide across `lateral`, pressed to `rut`; `last` moves to `point`.
+pub(crate) fn sweep(
+    last: &mut Option<[f64; 2]>,
+    point: DVec3,
+    lateral: DVec3,
+    width: f64,
+    rut: Rut,
+) -> Imprint {
+    let to = [point.x, point.y];
+    let from = last
+        .filter(|f| (f[0] - to[0]).hypot(f[1] - to[1]) < 0.25)
+        .unwrap_or(to);
+    *last = Some(to);
+    let l = lateral.truncate().normalize_or(crate::math::DVec2::Y);
+    Imprint {
+        from,
+        to,
+        half_width: 0.5 * width,
+        lateral: [l.x, l.y],
+        rut,
+    }
 }
 
 /// What a wheel is made of: its description, tyre, drivetrain and the
@@ -151,14 +185,9 @@ pub fn step(
     };
     let ruts = terrain.ruts.as_ref().filter(|_| model.deformable());
     if let Some(m) = ruts {
-        input.rut = rut_ahead(
-            m,
-            &cp,
-            input.direction(),
-            cp.penetration,
-            wd.radius,
-            wd.width,
-        );
+        let ahead = cp.forward * input.direction();
+        let (d, r, b) = (cp.penetration, wd.radius, wd.width);
+        input.rut = rut_ahead(m, cp.point, ahead, cp.lateral, d, r, b);
     }
     // On soil the penetration splits into tyre deflection and sinkage;
     // the tyre spring then carries k (d - z) = W_soil(z).
@@ -176,20 +205,8 @@ pub fn step(
         .and_then(|_| model.rut(input.sinkage, wd.width));
     match pressed {
         Some(rut) => {
-            let to = [cp.point.x, cp.point.y];
-            let from = state
-                .last_bottom
-                .filter(|f| (f[0] - to[0]).hypot(f[1] - to[1]) < 0.25)
-                .unwrap_or(to);
-            let l = cp.lateral.truncate().normalize_or(crate::math::DVec2::Y);
-            state.imprint = Some(Imprint {
-                from,
-                to,
-                half_width: 0.5 * wd.width,
-                lateral: [l.x, l.y],
-                rut,
-            });
-            state.last_bottom = Some(to);
+            let m = sweep(&mut state.last_bottom, cp.point, cp.lateral, wd.width, rut);
+            state.imprint = Some(m);
         }
         None => state.last_bottom = None,
     }

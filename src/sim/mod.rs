@@ -345,8 +345,12 @@ impl World {
             // Every wheel read the soil as the tick found it; now what
             // they pressed, in a fixed order.
             if let Some(ruts) = &mut self.terrain.ruts {
-                for w in self.robots.iter_mut().flat_map(|r| r.wheels.iter_mut()) {
-                    if let Some(m) = w.imprint.take() {
+                for r in &mut self.robots {
+                    let wheels = r.wheels.iter_mut().filter_map(|w| w.imprint.take());
+                    for m in wheels {
+                        ruts.press(&m);
+                    }
+                    for m in r.caster_imprints.iter_mut().filter_map(Option::take) {
                         ruts.press(&m);
                     }
                 }

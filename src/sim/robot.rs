@@ -37,6 +37,11 @@ pub struct RobotSim {
     pub caster_loads: Vec<f64>,
     /// Caster soil sinkages of the last tick, m (0 on hard ground).
     pub caster_sinkage: Vec<f64>,
+    /// What each caster pressed into deformable soil this tick, for the
+    /// world to apply with the wheels' imprints.
+    pub caster_imprints: Vec<Option<crate::terrain::ruts::Imprint>>,
+    /// Each caster ball's lowest point on soil last tick [x, y], m.
+    caster_last: Vec<Option<[f64; 2]>>,
     /// Per caster, per surface: the soil's law for the caster ball (a
     /// Wong-Reece wheel of the ball's radius and equivalent width), `None`
     /// on hard ground.
@@ -275,6 +280,8 @@ impl RobotSim {
             held: vec![DriveCommand::Torque(0.0); desc.wheels.len()],
             caster_loads: vec![0.0; desc.casters.len()],
             caster_sinkage: vec![0.0; desc.casters.len()],
+            caster_imprints: vec![None; desc.casters.len()],
+            caster_last: vec![None; desc.casters.len()],
             caster_models,
             radial,
             bodies,
@@ -367,9 +374,11 @@ impl RobotSim {
             let com = to_f64(rb.center_of_mass());
             let v = to_f64(rb.linvel()) + to_f64(rb.angvel()).cross(centre - com);
             let model = &self.caster_models[k];
-            let out = caster::step(c, &self.desc.tyre, centre, v, com, terrain, model);
+            let last = &mut self.caster_last[k];
+            let out = caster::step(c, &self.desc.tyre, centre, v, com, terrain, model, last);
             self.caster_loads[k] = out.load;
             self.caster_sinkage[k] = out.sinkage;
+            self.caster_imprints[k] = out.imprint;
             let rb = &mut bodies[self.bodies[c.body]];
             rb.add_force(to_f32(out.force), false);
             rb.add_torque(to_f32(out.torque), false);
