@@ -272,29 +272,20 @@ fn the_recording_shows_the_ruts_growing_tile_by_tile() {
 
 /// Robot 0 on flat deformable dry sand with drive `drive`.
 fn sand_run(drive: &str, duration: f64) -> Scenario {
+    let rest = format!(
+        "[deformation]\nenabled = true\n{}",
+        common::robot_entry("r0", 0.0, 0.0, 0.0, drive)
+    );
     common::scenario(
         "ruts_passivity",
-        &format!(
-            r#"
-name = "ruts_passivity"
-duration = {duration}
-dt = 0.001
-control_rate_hz = 1000
-surface_library = "../terrain/surfaces.toml"
-soil_library = "../terrain/soils.toml"
-[terrain]
-kind = "flat"
-size = [200.0, 20.0]
-[surface]
-default = "dry_sand_robot"
-[deformation]
-enabled = true
-[[robot]]
-name = "r0"
-urdf = "../robot.urdf"
-position = [0.0, 0.0]
-drive = {drive}
-"#
+        &common::flat_text(
+            "ruts_passivity",
+            "dry_sand_robot",
+            200.0,
+            duration,
+            0.001,
+            2,
+            &rest,
         ),
     )
 }

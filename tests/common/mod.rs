@@ -17,8 +17,9 @@ pub fn scenario(name: &str, text: &str) -> Scenario {
     Scenario::parse(text, &repo(&format!("scenarios/{name}.toml"))).unwrap()
 }
 
-/// Scenario text on flat ground (`size` m square, one surface) with the
-/// given run settings; `rest` adds robots, obstacles and disturbances.
+/// Scenario text on flat ground (`size` m square, one surface or soil) with
+/// the given run settings; `rest` adds robots, obstacles, disturbances and
+/// tables.
 /// Control runs at the physics rate, so plant tests see the drive exactly.
 pub fn flat_text(
     name: &str,
@@ -38,6 +39,7 @@ dt = {dt}
 control_rate_hz = {control}
 solver_iterations = {iterations}
 surface_library = "../terrain/surfaces.toml"
+soil_library = "../terrain/soils.toml"
 [terrain]
 kind = "flat"
 size = [{size}, {size}]
