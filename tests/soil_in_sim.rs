@@ -23,10 +23,6 @@ fn resting_sinkage_matches_the_direct_wong_reece_solution() {
             0.0,
             "{ mode = \"torque\", torque = [0.0, 0.0, 0.0, 0.0] }",
         ),
-    )
-    .replace(
-        "surface_library =",
-        "soil_library = \"../terrain/soils.toml\"\nsurface_library =",
     );
     let s = common::scenario("rest_clay", &text);
     let mut w = World::build(&s).unwrap();
