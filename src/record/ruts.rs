@@ -41,9 +41,11 @@ fn tile_entity(t: &Terrain, ruts: &RutMap, key: TileKey) -> SceneEntity {
     let mut at: HashMap<(i64, i64), u32> = HashMap::with_capacity(nodes.len());
     let mut points = Vec::with_capacity(nodes.len());
     let mut colors = Vec::with_capacity(nodes.len());
+    let mut places = Vec::with_capacity(nodes.len());
     for (k, [x, y, d]) in nodes.iter().copied().enumerate() {
         let (i, j) = ((x / h).round() as i64 - i0, (y / h).round() as i64 - j0);
         at.insert((i, j), k as u32);
+        places.push((i, j));
         points.push(Point3 {
             x,
             y,
@@ -51,23 +53,17 @@ fn tile_entity(t: &Terrain, ruts: &RutMap, key: TileKey) -> SceneEntity {
         });
         colors.push(shade(d));
     }
+    // Quads in the nodes' own (row by row) order, so the same run gives
+    // the same bytes.
     let mut indices = Vec::new();
-    for (&(i, j), &a) in &at {
-        if let (Some(&b), Some(&c), Some(&d)) = (
-            at.get(&(i + 1, j)),
-            at.get(&(i, j + 1)),
-            at.get(&(i + 1, j + 1)),
-        ) {
+    for &(i, j) in &places {
+        let corner = |di: i64, dj: i64| at.get(&(i + di, j + dj)).copied();
+        if let (Some(a), Some(b), Some(c), Some(d)) =
+            (corner(0, 0), corner(1, 0), corner(0, 1), corner(1, 1))
+        {
             indices.extend_from_slice(&[a, b, c, b, d, c]);
         }
     }
-    // The hash map's order is not fixed: sort the quads so the same run
-    // gives the same bytes.
-    let mut quads: Vec<[u32; 6]> = indices
-        .chunks(6)
-        .map(|q| [q[0], q[1], q[2], q[3], q[4], q[5]])
-        .collect();
-    quads.sort_unstable();
     SceneEntity {
         frame_id: "world".into(),
         id: format!("ruts/{}_{}", key.0, key.1),
@@ -76,7 +72,7 @@ fn tile_entity(t: &Terrain, ruts: &RutMap, key: TileKey) -> SceneEntity {
             pose: Some(pose(&Frame::IDENTITY)),
             points,
             colors,
-            indices: quads.concat(),
+            indices,
             ..Default::default()
         }],
         ..Default::default()

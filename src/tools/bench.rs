@@ -400,7 +400,7 @@ pub fn run_alternating(
 }
 
 /// The median (the upper one of an even count); NaN for none.
-fn median(v: &[f64]) -> f64 {
+pub(crate) fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     s.get(s.len() / 2).copied().unwrap_or(f64::NAN)

@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use crate::scenario::{Override, Scenario};
 use crate::sim::World;
+use crate::tools::bench::median;
 
 /// The figures of `bench --deformation`.
 #[derive(Clone, Debug, Serialize)]
@@ -30,11 +31,6 @@ pub struct DeformationFigures {
     pub bytes_per_node: f64,
     /// Node spacing, m.
     pub spacing_m: f64,
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// Run the case `runs` times each way, `seconds` simulated per run.
@@ -77,9 +73,9 @@ pub fn measure(
     Ok(DeformationFigures {
         seconds,
         runs: runs.max(1),
-        rtf_off: median(&mut rtf[0]),
-        rtf_on: median(&mut rtf[1]),
-        cost_ratio: median(&mut ratio),
+        rtf_off: median(&rtf[0]),
+        rtf_on: median(&rtf[1]),
+        cost_ratio: median(&ratio),
         touched_nodes: stats.touched_nodes,
         bytes_per_node: stats.bytes as f64 / stats.touched_nodes.max(1) as f64,
         spacing_m: spacing,

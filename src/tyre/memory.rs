@@ -96,17 +96,8 @@ pub fn remembered(virgin: TyreForces, at_history: TyreForces, z: f64, rut: Rut) 
             ..virgin
         };
     }
-    let load = support(
-        |s| {
-            if s >= rut.reached {
-                at_history.fz
-            } else {
-                virgin.fz
-            }
-        },
-        z,
-        rut,
-    );
+    // Below the history the support only asks for the load at it.
+    let load = support(|_| at_history.fz, z, rut);
     let scale = if virgin.fz > 0.0 {
         load / virgin.fz
     } else {
