@@ -85,6 +85,10 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../regress/golden/fig9_on.json"),
     ),
     (
+        "regress/golden/formation_100.json",
+        include_bytes!("../regress/golden/formation_100.json"),
+    ),
+    (
         "regress/golden/formation_bumps.json",
         include_bytes!("../regress/golden/formation_bumps.json"),
     ),
@@ -203,6 +207,10 @@ pub const FILES: &[(&str, &[u8])] = &[
     (
         "scenarios/fig9_on.toml",
         include_bytes!("../scenarios/fig9_on.toml"),
+    ),
+    (
+        "scenarios/formation_100.toml",
+        include_bytes!("../scenarios/formation_100.toml"),
     ),
     (
         "scenarios/formation_bumps.toml",

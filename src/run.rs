@@ -32,6 +32,9 @@ pub struct RunOptions {
     /// the outputs are closed and written, and summary.json says when. The
     /// value is the signal's number (0: run on).
     pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
+    /// Threads the simulation steps on (`None`: [`World::default_threads`]
+    /// for the team's size). The outputs are the same for every count.
+    pub threads: Option<usize>,
 }
 
 /// Errors of a run.
@@ -114,6 +117,10 @@ pub fn run_with_history(
     // and every output is written under a temporary name until complete.
     let _lock = crate::out_dir::OutLock::take(&opts.out)?;
     let mut world = World::build(&s)?;
+    world.set_threads(
+        opts.threads
+            .unwrap_or_else(|| World::default_threads(world.robots.len())),
+    )?;
     crate::out_dir::clear_outputs(&opts.out).map_err(io(&opts.out))?;
     let mcap_path = opts.out.join("run.mcap");
     let mcap_part = partial(&mcap_path);
@@ -178,33 +185,35 @@ pub fn run_with_history(
         Ok(())
     };
     record(&world, &mut rec, &mut csv, &mut metrics)?;
-    let mut interrupted = None;
-    for k in 0..ticks {
-        if let Some(flag) = &opts.interrupt {
-            let signal = flag.load(std::sync::atomic::Ordering::Relaxed);
-            if signal != 0 {
-                interrupted = Some(crate::metrics::Interrupted {
-                    time_s: world.time(),
-                    ticks: world.tick,
-                    signal: signal as i32,
-                });
+    // The whole loop on the world's step pool: no hand-over per tick.
+    let interrupted = world.on_pool(|world| -> Result<_, RunError> {
+        for k in 0..ticks {
+            if let Some(flag) = &opts.interrupt {
+                let signal = flag.load(std::sync::atomic::Ordering::Relaxed);
+                if signal != 0 {
+                    return Ok(Some(crate::metrics::Interrupted {
+                        time_s: world.time(),
+                        ticks: world.tick,
+                        signal: signal as i32,
+                    }));
+                }
+            }
+            if let Err(e) = world.step() {
+                diverged = Some(e);
                 break;
             }
+            tracker.update(world);
+            if world.tick.is_multiple_of(every) {
+                record(world, &mut rec, &mut csv, &mut metrics)?;
+            }
+            if let Some(b) = &bar
+                && k % 256 == 0
+            {
+                b.set_position(k);
+            }
         }
-        if let Err(e) = world.step() {
-            diverged = Some(e);
-            break;
-        }
-        tracker.update(&world);
-        if world.tick.is_multiple_of(every) {
-            record(&world, &mut rec, &mut csv, &mut metrics)?;
-        }
-        if let Some(b) = &bar
-            && k % 256 == 0
-        {
-            b.set_position(k);
-        }
-    }
+        Ok(None)
+    })?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }

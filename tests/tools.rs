@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use terrasim::scenario::Scenario;
-use terrasim::tools::bench::{Case, run_case};
+use terrasim::tools::bench::{Case, Setup, run_case};
 
 fn scratch(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
@@ -19,10 +19,17 @@ fn scratch(name: &str) -> PathBuf {
 #[test]
 fn bench_runs_a_one_second_case_and_reports_honest_figures() {
     let dir = scratch("tools_bench");
-    let r = run_case(Case::A, true, true, 1, 1.0, &common::repo(""), &dir).unwrap();
+    let setup = Setup {
+        robot: "4wd",
+        recording: true,
+        runs: 1,
+        seconds: 1.0,
+        threads: 1,
+    };
+    let r = run_case(Case::A, &setup, &common::repo(""), &dir).unwrap();
     assert_eq!(
-        (r.case.as_str(), r.robot.as_str(), r.robots),
-        ("a", "4wd", 1)
+        (r.case.as_str(), r.robot.as_str(), r.robots, r.threads),
+        ("a", "4wd", 1, 1)
     );
     assert!(r.rtf.is_finite() && r.rtf > 0.0, "{r:?}");
     // The peer bench's drive: every wheel tracks 10 rad/s (0.75 m/s at the
@@ -36,6 +43,32 @@ fn bench_runs_a_one_second_case_and_reports_honest_figures() {
     );
     assert!((0.0..=1.0).contains(&r.terrasim_share), "{r:?}");
     assert!(r.terrasim_us_per_wheel > 0.0 && r.rapier_us_per_robot > 0.0);
+    // Ten robots on two threads drive exactly as on one.
+    let ten = |threads| {
+        let s = Setup {
+            recording: false,
+            threads,
+            ..setup
+        };
+        run_case(Case::E(10), &s, &common::repo(""), &dir).unwrap()
+    };
+    let (one, two) = (ten(1), ten(2));
+    assert_eq!((one.threads, two.threads), (1, 2));
+    assert_eq!(one.distance_mean_m.to_bits(), two.distance_mean_m.to_bits());
+}
+
+#[test]
+fn bench_peer_folder_without_the_script_is_named() {
+    let dir = scratch("tools_bench_peer");
+    let e = terrasim::tools::bench::mujoco_rtf(&dir, Case::A, "4wd", 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--peer") && e.contains("bench_mujoco.py"), "{e}");
+    // Case e has no peer counterpart: nothing is run, even without a script.
+    assert_eq!(
+        terrasim::tools::bench::mujoco_rtf(&dir, Case::E(1000), "4wd", 1).unwrap(),
+        None
+    );
 }
 
 #[test]

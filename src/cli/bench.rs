@@ -59,6 +59,20 @@ pub struct Args {
     /// off (`--runs`, `--seconds`).
     #[arg(long, value_delimiter = ',', num_args = 0.., default_missing_value = "10,100,1000")]
     scaling: Option<Vec<usize>>,
+    /// Simulation threads: with one count, every case runs on it; with
+    /// several (`1,2`), instead of the peer table, each case runs at every
+    /// count, recording off, with its speedup over the first (run it
+    /// without `taskset`: the threads need the cores).
+    #[arg(long, value_delimiter = ',', default_value = "1",
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
+    threads: Vec<usize>,
+    /// Also run MuJoCo on each peer case now, with the peer bench's own
+    /// script in this folder (default: ../shared/peer-bench beside the
+    /// repository; `$TERRASIM_PYTHON` or python3 with the `mujoco` package),
+    /// and print terrasim's rtf over MuJoCo's.
+    #[arg(long, value_name = "DIR")]
+    // `--peer` alone is Some(None): clap's form for a flag with an optional value.
+    peer: Option<Option<PathBuf>>,
     /// Internal: run one memory case (ROBOTS:SECONDS[:rec]) in this process.
     #[arg(long, hide = true)]
     memory_one: Option<String>,
@@ -131,32 +145,53 @@ impl Args {
             "2wd" => false,
             other => anyhow::bail!("--robot: expected 4wd or 2wd, got {other}"),
         };
+        let setup = bench::Setup {
+            robot: if four_wd { "4wd" } else { "2wd" },
+            recording: self.record,
+            runs: self.runs,
+            seconds: self.seconds,
+            threads: if self.threads.len() == 1 {
+                self.threads[0]
+            } else {
+                1
+            },
+        };
         if let Some(c) = &self.one {
             let case = Case::parse(c)
                 .with_context(|| format!("--one: expected a, b, c, d or e, got {c}"))?;
             let scratch = std::env::temp_dir();
-            let r = bench::run_case(
-                case,
-                four_wd,
-                self.record,
-                self.runs,
-                self.seconds,
-                &repo,
-                &scratch,
-            )?;
+            let r = bench::run_case(case, &setup, &repo, &scratch)?;
             outln!("{}", serde_json::to_string(&r)?);
             return Ok(());
         }
+        let cases = self
+            .cases
+            .chars()
+            .map(|c| {
+                Case::parse(&c.to_string()).with_context(|| format!("--cases: unknown case {c}"))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let peer = self.peer.as_ref().map(|p| {
+            p.clone()
+                .unwrap_or_else(|| repo.join("../shared/peer-bench"))
+        });
         let exe = std::env::current_exe()?;
+        if self.threads.len() > 1 {
+            return self.threads_table(&exe, &cases, &setup);
+        }
         outln!(
             "{}",
             bench::table_header(&self.robot, self.seconds, self.runs)
         );
-        for c in self.cases.chars() {
-            let case = Case::parse(&c.to_string())
-                .with_context(|| format!("--cases: unknown case {c}"))?;
-            let (lines, off, on) =
-                bench::run_alternating(&exe, case, &self.robot, self.runs, self.seconds)?;
+        if setup.threads > 1 {
+            outln!("(simulation threads: {})", setup.threads);
+        }
+        for &case in &cases {
+            let mujoco = match &peer {
+                Some(dir) => bench::mujoco_rtf(dir, case, setup.robot, self.runs)?,
+                None => None,
+            };
+            let (lines, off, on) = bench::run_alternating(&exe, case, &setup)?;
             if let Some(j) = &self.json {
                 use std::io::Write;
                 let mut f = std::fs::OpenOptions::new()
@@ -168,7 +203,47 @@ impl Args {
                     write!(f, "{line}")?;
                 }
             }
-            outln!("{}", bench::table_row(&off, &on));
+            outln!("{}", bench::table_row(&off, &on, mujoco));
+        }
+        Ok(())
+    }
+
+    fn threads_table(
+        &self,
+        exe: &std::path::Path,
+        cases: &[Case],
+        setup: &bench::Setup,
+    ) -> anyhow::Result<()> {
+        outln!(
+            "terrasim bench --threads: {}, dt = 1 ms, {} s simulated, recording off, median of {} rounds (each runs every count, a process each); \
+             speedup: paired over rounds, against {} thread(s); outputs byte-identical for every count\n\
+             {:<5} {:>6} {:>7} {:>10} {:>8} {:>10} {:>23}",
+            setup.robot,
+            self.seconds,
+            self.runs,
+            self.threads[0],
+            "case",
+            "robots",
+            "threads",
+            "rtf",
+            "speedup",
+            "us/rb-step",
+            "ctl/tyre/rapier/mon us"
+        );
+        for &case in cases {
+            eprintln!("  case {} at {:?} threads ...", case.letter(), self.threads);
+            for (r, speedup) in bench::run_threads(exe, case, setup, &self.threads)? {
+                outln!(
+                    "{:<5} {:>6} {:>7} {:>10.3} {:>7.2}x {:>10.2} {:>23}",
+                    r.case,
+                    r.robots,
+                    r.threads,
+                    r.rtf,
+                    speedup,
+                    r.us_per_robot_step,
+                    r.split_us.map(|v| format!("{v:.2}")).join("/")
+                );
+            }
         }
         Ok(())
     }
@@ -199,14 +274,14 @@ impl Args {
         let mut first: Option<(f64, bench::CaseResult)> = None;
         for &n in counts {
             eprintln!("  {n} robots ...");
-            let (_, r) = bench::run_in_child(
-                &exe,
-                Case::E(n),
-                &self.robot,
-                self.runs,
-                self.seconds,
-                false,
-            )?;
+            let setup = bench::Setup {
+                robot: &self.robot,
+                recording: false,
+                runs: self.runs,
+                seconds: self.seconds,
+                threads: 1,
+            };
+            let (_, r) = bench::run_in_child(&exe, Case::E(n), &setup)?;
             // Wall time per robot and tick: 1 / (rtf x ticks per second x robots).
             let per = 1e6 / (r.rtf * 1000.0 * n as f64);
             let (base, kb) = match &first {

@@ -43,8 +43,11 @@ pub struct Args {
     /// With a study manifest: rerun this one run with its full outputs.
     #[arg(long)]
     index: Option<usize>,
-    /// With a study manifest: runs in flight at once (default: all cores).
-    #[arg(long)]
+    /// Threads: for a scenario, the threads its simulation steps on
+    /// (default: all cores for 64 robots or more, else 1; the outputs are
+    /// byte-identical for every count); for a study manifest, the runs in
+    /// flight at once, one thread each (default: all cores).
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
     threads: Option<usize>,
     /// Serve the run live over the Foxglove WebSocket protocol (open
     /// ws://HOST:PORT in Foxglove: "Open connection"), with the MCAP's
@@ -116,6 +119,7 @@ impl Args {
                 realtime: self.realtime,
                 wait: self.wait,
             }),
+            threads: self.threads,
         };
         let result = runner::run(&s, &opts);
         let _ = std::fs::remove_dir_all(&scratch);

@@ -48,8 +48,10 @@ pub struct Observation {
 
 /// A controller: observation in, one torque per driven wheel out (N m).
 /// Implement it to plug your own controller into terrasim
-/// (`World::set_controller`; see `examples/custom_controller.rs`).
-pub trait Controller {
+/// (`World::set_controller`; see `examples/custom_controller.rs`). The
+/// robots' controllers of a world stepped on several threads
+/// (`World::set_threads`) run side by side, so a controller is `Send + Sync`.
+pub trait Controller: Send + Sync {
     /// Torques for this control tick of length `dt` (s).
     fn command(&mut self, obs: &Observation, dt: f64) -> Vec<f64>;
 

@@ -21,6 +21,16 @@ pub struct RobotMetrics {
     pub settling_s: Option<f64>,
     /// max(0, h0 - min h): how far it went past the well towards the leader, m.
     pub overshoot_m: f64,
+    /// How far it went past the well along its approach, m: h0 less the
+    /// least distance left to its leader measured along the line from its
+    /// start to the leader at the start (the way it came in), never below
+    /// 0. Unlike `overshoot_m` it goes on growing past h0 when the robot
+    /// runs through the leader's point and beyond, as Table III's 15.7 m
+    /// with h0 = 10 m must (the centre robot's straight run in). A robot
+    /// whose place on the ring lies beside or beyond the leader along its
+    /// approach (the flanking robots of a symmetric ring) counts that
+    /// place too: h0 for one beside the leader.
+    pub overshoot_along_m: f64,
     /// Peak ground speed, m/s.
     pub peak_speed_mps: f64,
     /// Smallest distance to the nearest leader, m.
@@ -50,13 +60,21 @@ pub struct FormationMetrics {
 
 /// Distance from `p` to the nearest leader at time `t`, m.
 fn leader_distance(leaders: &[Leader], p: [f64; 2], t: f64) -> f64 {
+    nearest_leader(leaders, p, t).0
+}
+
+/// Distance from `p` to the nearest leader at time `t` (m), and where that
+/// leader is.
+fn nearest_leader(leaders: &[Leader], p: [f64; 2], t: f64) -> (f64, [f64; 2]) {
     leaders
         .iter()
         .map(|l| {
             let c = l.position(t);
-            (p[0] - c[0]).hypot(p[1] - c[1])
+            ((p[0] - c[0]).hypot(p[1] - c[1]), c)
         })
-        .fold(f64::INFINITY, f64::min)
+        .fold((f64::INFINITY, [f64::NAN; 2]), |a, b| {
+            if b.0 < a.0 { b } else { a }
+        })
 }
 
 /// h(t) of robot `k`: its distance to the nearest leader at each sample, m.
@@ -98,6 +116,10 @@ struct Track {
     /// No in-band sample since the last one outside the band (or the start).
     waiting: bool,
     min_h: f64,
+    /// Unit direction from the start to the nearest leader there.
+    approach: Option<[f64; 2]>,
+    /// Least distance left to the leader along `approach` so far, m.
+    min_along: f64,
     peak_speed: f64,
     final_h: f64,
     min_robot: Option<f64>,
@@ -135,6 +157,8 @@ impl FormationTracker {
                     settling_s: None,
                     waiting: true,
                     min_h: f64::INFINITY,
+                    approach: None,
+                    min_along: f64::INFINITY,
                     peak_speed: 0.0,
                     final_h: f64::NAN,
                     min_robot: None,
@@ -148,7 +172,21 @@ impl FormationTracker {
     /// `xy` (m) and ground speed `speed` (m/s).
     pub fn sample(&mut self, t: f64, xy: &[[f64; 2]], speed: &[f64]) {
         for (tr, &k) in self.tracks.iter_mut().zip(&self.team) {
-            let d = leader_distance(&self.leaders, xy[k], t);
+            let (d, c) = nearest_leader(&self.leaders, xy[k], t);
+            let p = xy[k];
+            // A robot starting on its leader has no approach: it counts no
+            // distance along one.
+            let u = *tr.approach.get_or_insert_with(|| {
+                if d > 0.0 {
+                    [(c[0] - p[0]) / d, (c[1] - p[1]) / d]
+                } else {
+                    [0.0; 2]
+                }
+            });
+            if u != [0.0; 2] {
+                let along = (c[0] - p[0]) * u[0] + (c[1] - p[1]) * u[1];
+                tr.min_along = tr.min_along.min(along);
+            }
             // The first in-band sample after the last one outside the
             // band is the settling time; a sample outside resets it.
             if (d - self.h0).abs() > self.band {
@@ -182,6 +220,7 @@ impl FormationTracker {
                 name: tr.name.clone(),
                 settling_s: tr.settling_s,
                 overshoot_m: (h0 - tr.min_h).max(0.0),
+                overshoot_along_m: (h0 - tr.min_along).max(0.0),
                 peak_speed_mps: tr.peak_speed,
                 min_h_m: tr.min_h,
                 final_h_m: tr.final_h,
@@ -222,11 +261,12 @@ pub fn describe(m: &FormationMetrics) -> String {
     );
     for r in &m.robots {
         s += &format!(
-            "    {}: settled {}, overshoot {:.2} m, peak {:.2} m/s, min h {:.2} m, final h {:.2} m{}\n",
+            "    {}: settled {}, overshoot {:.2} m ({:.2} m along its approach), peak {:.2} m/s, min h {:.2} m, final h {:.2} m{}\n",
             r.name,
             r.settling_s
                 .map_or("never".to_string(), |t| format!("at {t:.1} s")),
             r.overshoot_m,
+            r.overshoot_along_m,
             r.peak_speed_mps,
             r.min_h_m,
             r.final_h_m,
@@ -316,5 +356,42 @@ mod tests {
         let ring = ((0.2f64.powi(2) + 15f64.powi(2)) / 2.0).sqrt();
         let pair = 10.2f64.hypot(25.0) - 5.0;
         assert!((m.formation_error_m - ring - pair).abs() < 1e-9);
+    }
+
+    #[test]
+    fn overshoot_along_the_approach_grows_past_h0_when_a_robot_runs_through_its_leader() {
+        let run = |xs: &[f64], ys: &[f64]| {
+            let n = xs.len();
+            let h = History {
+                t: (0..n).map(|i| i as f64).collect(),
+                robots: vec![RobotHistory {
+                    name: "a".into(),
+                    x: xs.to_vec(),
+                    y: ys.to_vec(),
+                    speed: vec![1.0; n],
+                    ..Default::default()
+                }],
+                ..Default::default()
+            };
+            score(&h, &spec(), &MetricsSpec::default(), &[0]).robots[0].clone()
+        };
+        // In along -x from x = 30 to the leader at the origin, 5.7 m
+        // beyond it, then back to the well: h-based overshoot stops at h0
+        // (10), the along-approach one is 15.7 as Table III counts it.
+        let a = run(&[30.0, 12.0, 0.0, -5.7, -3.0, 10.0], &[0.0; 6]);
+        assert!((a.overshoot_m - 10.0).abs() < 1e-12, "{a:?}");
+        assert!((a.overshoot_along_m - 15.7).abs() < 1e-12, "{a:?}");
+        // Stopping short of the well: no overshoot of either kind.
+        let b = run(&[30.0, 15.0, 11.0], &[0.0; 3]);
+        assert_eq!((b.overshoot_m, b.overshoot_along_m), (0.0, 0.0));
+        // Coming in along -x and swinging round onto the ring at (0, 10),
+        // beside the leader: h never goes below h0, but along its approach
+        // its place is level with the leader, h0 past the well.
+        let c = run(&[30.0, 12.0, 5.0, 0.0], &[0.0, 4.0, 8.7, 10.0]);
+        assert!(c.overshoot_m.abs() < 1e-12, "{c:?}");
+        assert!((c.overshoot_along_m - 10.0).abs() < 1e-12, "{c:?}");
+        // A robot starting on its leader has no approach to count along.
+        let d = run(&[0.0, 3.0], &[0.0, 0.0]);
+        assert_eq!(d.overshoot_along_m, 0.0);
     }
 }

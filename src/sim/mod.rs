@@ -47,6 +47,14 @@ pub enum SimError {
     /// The estimator's gain file is missing or does not fit.
     #[error(transparent)]
     Gain(#[from] crate::estimate::GainError),
+    /// The world's worker threads could not be started.
+    #[error("cannot start {threads} simulation thread(s): {message}")]
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// What the system said.
+        message: String,
+    },
     /// The run's monitor stopped it (`[monitor]`).
     #[error("run stopped at t = {time:.3} s (tick {tick}): robot `{robot}`: {what}")]
     Stopped {
@@ -123,6 +131,42 @@ pub struct World {
     pub substeps: u32,
     /// The smallest stable step over the robots, and what sets it.
     pub stable_step: StableStep,
+    /// The pool its step runs on ([`World::set_threads`]): the per-robot
+    /// work and, built with the `parallel` feature, rapier's parallel parts
+    /// (which then need a pool of their own even for one thread). None: the
+    /// calling thread, alone.
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+/// A pool of `threads` (>= 1) workers for a world's step.
+fn step_pool(threads: usize) -> Result<Arc<rayon::ThreadPool>, SimError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("terrasim-step-{i}"))
+        .build()
+        .map(Arc::new)
+        .map_err(|e| SimError::Threads {
+            threads,
+            message: e.to_string(),
+        })
+}
+
+/// `f(robot, input)` for every robot and its input, side by side on the
+/// current pool when `parallel`, in order otherwise.
+fn each_robot<T: Send>(
+    robots: &mut [RobotSim],
+    parallel: bool,
+    inputs: Vec<T>,
+    f: impl Fn(&mut RobotSim, T) + Sync,
+) {
+    use rayon::prelude::*;
+    if parallel {
+        robots.par_iter_mut().zip(inputs).for_each(|(r, x)| f(r, x));
+    } else {
+        for (r, x) in robots.iter_mut().zip(inputs) {
+            f(r, x);
+        }
+    }
 }
 
 /// The team's positions at one control tick: true, and broadcast with
@@ -174,6 +218,94 @@ impl StepProfile {
 }
 
 impl World {
+    /// Threads the step runs on: rapier's parallel parts (its solver per
+    /// island, its body and collider updates) and terrasim's per-robot work
+    /// (contact, tyre, soil and drivetrain; sensors, estimators and
+    /// controllers). Every thread count gives the same bits: robots are
+    /// computed apart and their results applied in robot order, and rapier
+    /// 0.36 keeps its results independent of its pool's size.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
+    }
+
+    /// Step on `threads` threads from now on (see [`World::threads`]).
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), SimError> {
+        if threads == 0 {
+            return Err(SimError::Threads {
+                threads,
+                message: "at least one is needed".into(),
+            });
+        }
+        // rapier's parallel step (feature `parallel`) runs on whatever pool
+        // it is called in, rayon's global one from outside any: it gets a
+        // pool of its own even for one thread. Without it one thread needs
+        // no pool at all.
+        let pooled = threads > 1 || cfg!(feature = "parallel");
+        if threads == self.threads() && self.pool.is_some() == pooled {
+            return Ok(());
+        }
+        self.pool = if pooled {
+            Some(step_pool(threads)?)
+        } else {
+            None
+        };
+        #[cfg(feature = "parallel")]
+        self.physics
+            .physics_pipeline
+            .set_thread_pool(self.pool.clone());
+        Ok(())
+    }
+
+    /// The thread count a run of `robots` robots gets unless told: every
+    /// core for teams of 64 or more, whose per-robot work pays for waking
+    /// the threads at every tick (measured: 10 robots ran 4 % slower on two
+    /// threads than on one, 100 robots 9 % faster); one thread below that.
+    pub fn default_threads(robots: usize) -> usize {
+        if robots >= 64 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            1
+        }
+    }
+
+    /// Run `f` on this world's step pool: a loop of [`World::step`]s inside
+    /// it hands nothing between threads per tick (a step called from
+    /// outside the pool hands itself over to it and waits).
+    pub fn on_pool<R: Send>(&mut self, f: impl FnOnce(&mut World) -> R + Send) -> R {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| f(self)),
+            None => f(self),
+        }
+    }
+
+    /// Whether this tick's per-robot work goes side by side on threads.
+    fn side_by_side(&self) -> bool {
+        self.threads() > 1 && self.robots.len() > 1
+    }
+
+    /// For every robot, `read` from the world, then `write` what it read
+    /// into the robot: side by side on the step pool with more than one
+    /// thread, robot by robot otherwise. `read` sees no robot's `write`
+    /// of this call on either path, so the results are the same.
+    fn for_robots<T: Send>(
+        &mut self,
+        read: impl Fn(&World, usize) -> T + Sync,
+        write: impl Fn(&mut RobotSim, T) + Sync,
+    ) {
+        use rayon::prelude::*;
+        let read: Vec<T> = if self.side_by_side() {
+            let world = &*self;
+            (0..self.robots.len())
+                .into_par_iter()
+                .map(|k| read(world, k))
+                .collect()
+        } else {
+            (0..self.robots.len()).map(|k| read(self, k)).collect()
+        };
+        let parallel = self.side_by_side();
+        each_robot(&mut self.robots, parallel, read, write);
+    }
+
     /// The true state robot `k`'s sensors see (its root body).
     pub fn truth(&self, k: usize) -> Truth {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
@@ -230,18 +362,18 @@ impl World {
     }
 
     fn run_estimators(&mut self) {
-        for k in 0..self.robots.len() {
-            if self.robots[k].estimator.is_none() {
-                continue;
-            }
-            let truth = self.truth(k);
-            let r = &mut self.robots[k];
-            let torques: Vec<f64> = r.wheels.iter().map(|w| w.out.torque).collect();
-            r.estimator
-                .as_mut()
-                .expect("checked")
-                .update(&truth, &torques);
+        if self.robots.iter().all(|r| r.estimator.is_none()) {
+            return;
         }
+        self.for_robots(
+            |w, k| w.robots[k].estimator.is_some().then(|| w.truth(k)),
+            |r, truth| {
+                if let (Some(truth), Some(e)) = (truth, r.estimator.as_mut()) {
+                    let torques: Vec<f64> = r.wheels.iter().map(|w| w.out.torque).collect();
+                    e.update(&truth, &torques);
+                }
+            },
+        );
     }
 
     /// Drive robot `k` with `controller` from now on: at every control tick it
@@ -374,15 +506,17 @@ impl World {
         let dt = self.control_every as f64 * self.dt;
         let views = self.team_views();
         let grids = views.grids();
-        for k in 0..self.robots.len() {
-            if !matches!(self.robots[k].drive, Drive::Controller { .. }) {
-                continue;
-            }
-            let obs = self.observe_among(k, self.set_point_fraction, &grids);
-            if let Drive::Controller { controller, torque } = &mut self.robots[k].drive {
-                *torque = controller.command(&obs, dt);
-            }
-        }
+        self.for_robots(
+            |w, k| {
+                matches!(w.robots[k].drive, Drive::Controller { .. })
+                    .then(|| w.observe_among(k, w.set_point_fraction, &grids))
+            },
+            |r, obs| {
+                if let (Some(obs), Drive::Controller { controller, torque }) = (obs, &mut r.drive) {
+                    *torque = controller.command(&obs, dt);
+                }
+            },
+        );
     }
 
     /// Simulated time, s.
@@ -390,8 +524,13 @@ impl World {
         self.tick as f64 * self.dt
     }
 
-    /// Advance one physics tick.
+    /// Advance one physics tick (on the world's step pool: see
+    /// [`World::on_pool`] to run a loop of them there).
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.on_pool(Self::step_on_pool)
+    }
+
+    fn step_on_pool(&mut self) -> Result<(), SimError> {
         let t = self.time();
         let t0 = std::time::Instant::now();
         if self.tick.is_multiple_of(self.sensor_every) {
@@ -413,13 +552,14 @@ impl World {
             now
         };
         for _ in 0..self.substeps {
+            let parallel = self.side_by_side();
+            let (bodies, terrain) = (&self.physics.bodies, &self.terrain);
+            let none = vec![(); self.robots.len()];
+            each_robot(&mut self.robots, parallel, none, |r, ()| {
+                r.compute_forces(bodies, terrain, h)
+            });
             for r in &mut self.robots {
-                r.apply_forces(
-                    &mut self.physics.bodies,
-                    &mut self.physics.impulse_joints,
-                    &self.terrain,
-                    h,
-                );
+                r.write_forces(&mut self.physics.bodies, &mut self.physics.impulse_joints);
             }
             // Every wheel read the soil as the tick found it; now what
             // they pressed, in a fixed order.

@@ -73,6 +73,29 @@ pub struct RobotSim {
     /// whose velocity motor (target 0, force capped at the compaction
     /// resistance) is an implicit Coulomb resistance on the hub's travel.
     hubs: Vec<ImpulseJointHandle>,
+    /// This tick's forces and torques, computed and not yet written.
+    pending: Vec<BodyLoad>,
+    /// This tick's hub-hold updates, computed and not yet written.
+    pending_holds: Vec<HubHold>,
+}
+
+/// A force (N) and torque (N m) on one body, world frame, computed by
+/// [`RobotSim::compute_forces`] for [`RobotSim::write_forces`]. A torque
+/// alone (the yaw damping) adds no force: not even a zero one, whose sum
+/// could turn a -0.0 into +0.0.
+#[derive(Clone, Copy, Debug)]
+struct BodyLoad {
+    body: RigidBodyHandle,
+    force: Option<Vector>,
+    torque: Vector,
+}
+
+/// A hub hold's new ground frame and force cap (N).
+#[derive(Clone, Copy, Debug)]
+struct HubHold {
+    joint: ImpulseJointHandle,
+    frame: Pose,
+    max_force: f32,
 }
 
 /// Damping of the hub hold's velocity motor, N s/m: stiff enough that the
@@ -293,6 +316,8 @@ impl RobotSim {
             work: 0.0,
             disturbance_work: 0.0,
             hubs,
+            pending: Vec::new(),
+            pending_holds: Vec::new(),
         }
     }
 
@@ -310,22 +335,15 @@ impl RobotSim {
         }
     }
 
-    /// Compute and apply every wheel and caster force of this tick, advance
-    /// wheel spins and slip states: rapier's body states are read into
-    /// plain poses, the force element ([`crate::force`]) computes, and its
-    /// forces and torques are written back.
-    pub fn apply_forces(
-        &mut self,
-        bodies: &mut RigidBodySet,
-        joints: &mut ImpulseJointSet,
-        terrain: &Terrain,
-        dt: f64,
-    ) {
-        for &h in &self.bodies {
-            let rb = &mut bodies[h];
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-        }
+    /// Compute every wheel and caster force of this tick and advance wheel
+    /// spins and slip states, reading rapier's body states into plain poses
+    /// (the force element, [`crate::force`], computes); nothing is written
+    /// to rapier: [`RobotSim::write_forces`] does that. Robots compute
+    /// side by side on threads (they share nothing writable), and write in
+    /// a fixed order, so the bits do not depend on the thread count.
+    pub fn compute_forces(&mut self, bodies: &RigidBodySet, terrain: &Terrain, dt: f64) {
+        self.pending.clear();
+        self.pending_holds.clear();
         for (k, wd) in self.desc.wheels.iter().enumerate() {
             let h = self.bodies[wd.body];
             let rb = &bodies[h];
@@ -354,21 +372,24 @@ impl RobotSim {
             let out = wheel::step(ws, &params, &wp, com, terrain, &self.models, cmd, dt);
             // Soil: the compaction resistance, through the hub hold (an
             // implicit Coulomb resistance on the hub's travel).
-            if let Some(&jh) = self.hubs.get(k)
-                && let Some(j) = joints.get_mut(jh, false)
-            {
-                j.data
-                    .set_local_frame2(Pose::from_parts(to_f32(centre), rot.as_quat()))
-                    .set_motor_max_force(JointAxis::LinX, out.compaction as f32);
+            if let Some(&jh) = self.hubs.get(k) {
+                self.pending_holds.push(HubHold {
+                    joint: jh,
+                    frame: Pose::from_parts(to_f32(centre), rot.as_quat()),
+                    max_force: out.compaction as f32,
+                });
             }
             self.energy += out.power.max(0.0) * dt;
             self.work += out.power * dt;
-            let rb = &mut bodies[h];
-            rb.add_force(to_f32(out.force), false);
-            rb.add_torque(to_f32(out.torque), false);
+            self.pending.push(BodyLoad {
+                body: h,
+                force: Some(to_f32(out.force)),
+                torque: to_f32(out.torque),
+            });
         }
         for (k, c) in self.desc.casters.iter().enumerate() {
-            let rb = &bodies[self.bodies[c.body]];
+            let h = self.bodies[c.body];
+            let rb = &bodies[h];
             let pose = rb.position();
             let centre = to_f64(pose.translation) + pose.rotation.as_dquat() * c.centre;
             let com = to_f64(rb.center_of_mass());
@@ -379,15 +400,48 @@ impl RobotSim {
             self.caster_loads[k] = out.load;
             self.caster_sinkage[k] = out.sinkage;
             self.caster_imprints[k] = out.imprint;
-            let rb = &mut bodies[self.bodies[c.body]];
-            rb.add_force(to_f32(out.force), false);
-            rb.add_torque(to_f32(out.torque), false);
+            self.pending.push(BodyLoad {
+                body: h,
+                force: Some(to_f32(out.force)),
+                torque: to_f32(out.torque),
+            });
         }
         if self.desc.drive.yaw_damping > 0.0 {
-            let rb = &mut bodies[self.bodies[0]];
+            let h = self.bodies[0];
+            let rb = &bodies[h];
             let z = rb.position().rotation.as_dquat() * DVec3::Z;
             let r = to_f64(rb.angvel()).dot(z);
-            rb.add_torque(to_f32(-z * self.desc.drive.yaw_damping * r), false);
+            self.pending.push(BodyLoad {
+                body: h,
+                force: None,
+                torque: to_f32(-z * self.desc.drive.yaw_damping * r),
+            });
+        }
+    }
+
+    /// Write what [`RobotSim::compute_forces`] computed into rapier: the
+    /// bodies' forces of the last tick cleared, this tick's added in the
+    /// order they were computed (wheels, casters, yaw damping), the hub
+    /// holds moved to their wheels and capped at the compaction resistance.
+    pub fn write_forces(&mut self, bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet) {
+        for &h in &self.bodies {
+            let rb = &mut bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        for hold in &self.pending_holds {
+            if let Some(j) = joints.get_mut(hold.joint, false) {
+                j.data
+                    .set_local_frame2(hold.frame)
+                    .set_motor_max_force(JointAxis::LinX, hold.max_force);
+            }
+        }
+        for load in &self.pending {
+            let rb = &mut bodies[load.body];
+            if let Some(f) = load.force {
+                rb.add_force(f, false);
+            }
+            rb.add_torque(load.torque, false);
         }
     }
 

@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::flatten::{Column, columns};
@@ -185,6 +184,8 @@ pub fn run_one(
                 mcap: full,
                 plots: full,
                 interrupt,
+                // The batch runs side by side, one thread each.
+                threads: Some(1),
                 ..Default::default()
             };
             match crate::run::run(&s, &opts) {
@@ -256,32 +257,26 @@ pub fn run_batch(
         .collect();
     let bar = progress
         .then(|| crate::run::progress_bar(todo.len() as u64, &m.study, "{pos}/{len} runs,"));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build()
-        .map_err(|e| BatchError::Threads {
-            threads,
-            message: e.to_string(),
-        })?;
     let stopped = || {
         interrupt
             .as_ref()
             .is_some_and(|f| f.load(Ordering::Relaxed) != 0)
     };
-    let outcomes: Vec<Result<Option<RunResult>, BatchError>> = pool.install(|| {
-        todo.par_iter()
-            .map(|&i| {
-                if stopped() {
-                    return Ok(None);
-                }
-                let r = run_one(m, i, root, false, interrupt.clone());
-                if let Some(b) = &bar {
-                    b.inc(1);
-                }
-                r
-            })
-            .collect()
-    });
+    let outcomes: Vec<Result<Option<RunResult>, BatchError>> =
+        super::workers::map_ordered(&todo, threads, |&i| {
+            if stopped() {
+                return Ok(None);
+            }
+            let r = run_one(m, i, root, false, interrupt.clone());
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            r
+        })
+        .map_err(|e| BatchError::Threads {
+            threads,
+            message: e.to_string(),
+        })?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }

@@ -6,7 +6,7 @@
 //! golden results. `table3` runs the
 //! paper's Fig. 9/10 scenarios into its Table III; `compare` runs one
 //! scenario per robot variant (2WD against 4WD); `sweep` runs a formation
-//! scenario over seeds and moved starts.
+//! scenario over seeds and moved starts; `workers` runs them side by side.
 
 pub mod batch;
 pub mod compare;
@@ -18,3 +18,4 @@ pub mod regress;
 pub mod spec;
 pub mod sweep;
 pub mod table3;
+pub mod workers;

@@ -193,6 +193,8 @@ pub fn measure(s: &Scenario, name: &str, scratch: &Path) -> Result<Golden, Regre
     };
     let opts = crate::run::RunOptions {
         out: scratch.join(name),
+        // Cases run side by side, one thread each.
+        threads: Some(1),
         ..Default::default()
     };
     let (summary, h, diverged) =
@@ -302,60 +304,52 @@ pub fn compare(now: &Golden, gold: &Golden, suite: &Suite) -> Vec<String> {
 /// Run every case (on `threads` threads): compare with its golden, or with
 /// `bless` write it.
 pub fn run(suite: &Suite, bless: bool, threads: usize) -> Result<Vec<Outcome>, RegressError> {
-    use rayon::prelude::*;
     let cases = suite.cases()?;
     // One scratch folder per call: suites may run side by side in a process.
     static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let scratch =
         std::env::temp_dir().join(format!("terrasim_regress_{}_{call}", std::process::id()));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build()
-        .map_err(|e| RegressError::Case {
-            case: "suite".into(),
-            message: e.to_string(),
-        })?;
-    let out = pool.install(|| {
-        cases
-            .par_iter()
-            .map(|c| -> Result<Outcome, RegressError> {
-                let t0 = std::time::Instant::now();
-                let (s, name) = suite.scenario(c)?;
-                let now = measure(&s, &name, &scratch)?;
-                let path = suite.golden_path(&name);
-                let failures = if bless {
-                    let io = |e: std::io::Error| RegressError::Case {
-                        case: name.clone(),
-                        message: format!("{}: {e}", path.display()),
-                    };
-                    std::fs::create_dir_all(path.parent().expect("a folder")).map_err(io)?;
-                    std::fs::write(
-                        &path,
-                        serde_json::to_string_pretty(&now).expect("JSON") + "\n",
-                    )
-                    .map_err(io)?;
-                    vec![]
-                } else {
-                    match std::fs::read_to_string(&path) {
-                        Err(e) => vec![format!(
-                            "no golden at {} ({e}): run with --bless",
-                            path.display()
-                        )],
-                        Ok(text) => match serde_json::from_str::<Golden>(&text) {
-                            Err(e) => vec![format!("{}: unreadable golden ({e})", path.display())],
-                            Ok(gold) => compare(&now, &gold, suite),
-                        },
-                    }
-                };
-                Ok(Outcome {
-                    name,
-                    failures,
-                    wall_s: t0.elapsed().as_secs_f64(),
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()
-    });
+    let out = super::workers::map_ordered(&cases, threads, |c| -> Result<Outcome, RegressError> {
+        let t0 = std::time::Instant::now();
+        let (s, name) = suite.scenario(c)?;
+        let now = measure(&s, &name, &scratch)?;
+        let path = suite.golden_path(&name);
+        let failures = if bless {
+            let io = |e: std::io::Error| RegressError::Case {
+                case: name.clone(),
+                message: format!("{}: {e}", path.display()),
+            };
+            std::fs::create_dir_all(path.parent().expect("a folder")).map_err(io)?;
+            std::fs::write(
+                &path,
+                serde_json::to_string_pretty(&now).expect("JSON") + "\n",
+            )
+            .map_err(io)?;
+            vec![]
+        } else {
+            match std::fs::read_to_string(&path) {
+                Err(e) => vec![format!(
+                    "no golden at {} ({e}): run with --bless",
+                    path.display()
+                )],
+                Ok(text) => match serde_json::from_str::<Golden>(&text) {
+                    Err(e) => vec![format!("{}: unreadable golden ({e})", path.display())],
+                    Ok(gold) => compare(&now, &gold, suite),
+                },
+            }
+        };
+        Ok(Outcome {
+            name,
+            failures,
+            wall_s: t0.elapsed().as_secs_f64(),
+        })
+    })
+    .map_err(|e| RegressError::Case {
+        case: "suite".into(),
+        message: format!("cannot start {threads} thread(s): {e}"),
+    })
+    .and_then(|outcomes| outcomes.into_iter().collect::<Result<Vec<_>, _>>());
     let _ = std::fs::remove_dir_all(&scratch);
     out
 }

@@ -4,7 +4,6 @@
 //! one start and one seed may be luck; this says how often it holds.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -75,6 +74,14 @@ pub enum SweepError {
         /// The run's error.
         source: RunError,
     },
+    /// The sweep's worker threads could not be started.
+    #[error("sweep: cannot start {threads} thread(s): {message}")]
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// What the system said.
+        message: String,
+    },
 }
 
 /// Start offsets [dx, dy] (m) of the run with `seed` for `robots` robots,
@@ -133,49 +140,36 @@ pub fn run(scenario: &Scenario, spec: &SweepSpec, out: &Path) -> Result<Vec<Swee
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     bar.set_message(format!("sweep {}", scenario.name));
-    let next = AtomicUsize::new(0);
-    let results: Vec<Result<SweepRun, SweepError>> = std::thread::scope(|sc| {
-        let workers: Vec<_> = (0..spec.threads.clamp(1, spec.runs))
-            .map(|_| {
-                sc.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some((index, seed, offsets, s)) = jobs.get(i) else {
-                            break;
-                        };
-                        let opts = RunOptions {
-                            out: out.join(format!("run_{index}")),
-                            ..Default::default()
-                        };
-                        let r = crate::run::run(s, &opts)
-                            .map_err(|source| SweepError::Run {
-                                run: *index,
-                                seed: *seed,
-                                source,
-                            })
-                            .map(|summary| SweepRun {
-                                index: *index,
-                                seed: *seed,
-                                offsets: offsets.clone(),
-                                metrics: summary.formation.unwrap_or_default(),
-                            });
-                        bar.inc(1);
-                        done.push(r);
-                    }
-                    done
+    let results: Vec<Result<SweepRun, SweepError>> =
+        super::workers::map_ordered(&jobs, spec.threads, |(index, seed, offsets, s)| {
+            let opts = RunOptions {
+                out: out.join(format!("run_{index}")),
+                // The sweep's runs go side by side, one thread each.
+                threads: Some(1),
+                ..Default::default()
+            };
+            let r = crate::run::run(s, &opts)
+                .map_err(|source| SweepError::Run {
+                    run: *index,
+                    seed: *seed,
+                    source,
                 })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("a sweep worker panicked"))
-            .collect()
-    });
+                .map(|summary| SweepRun {
+                    index: *index,
+                    seed: *seed,
+                    offsets: offsets.clone(),
+                    metrics: summary.formation.unwrap_or_default(),
+                });
+            bar.inc(1);
+            r
+        })
+        .map_err(|e| SweepError::Threads {
+            threads: spec.threads,
+            message: e.to_string(),
+        })?;
     bar.finish_and_clear();
-    let mut runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    runs.sort_by_key(|r| r.index);
-    Ok(runs)
+    // In job order, which is index order.
+    results.into_iter().collect()
 }
 
 /// The sweep as text: one line per run, then per robot and overall.

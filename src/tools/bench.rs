@@ -2,7 +2,7 @@
 //! terrain and start poses (the peer benchmark's `params.py`; `terrain/terrain_256.f32` is its terrain), so figures
 //! compare directly with MuJoCo's and PyBullet's: every driven wheel tracks
 //! 10 rad/s with the torque capped at 0.5 N m, dt = 1 ms, 20 s simulated,
-//! one thread.
+//! one simulation thread unless asked for more (`bench --threads`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -100,6 +100,9 @@ pub struct CaseResult {
     pub robot: String,
     /// Robots simulated.
     pub robots: usize,
+    /// Threads the simulation stepped on.
+    #[serde(default = "one")]
+    pub threads: usize,
     /// Whether MCAP recording (100 Hz) was on.
     pub recording: bool,
     /// Simulated seconds per wall second, median of the runs.
@@ -134,6 +137,10 @@ pub struct CaseResult {
     /// unknown, written as null).
     #[serde(deserialize_with = "nan_if_null")]
     pub peak_rss_mb: f64,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// JSON writes a NaN as null; read it back as NaN.
@@ -210,22 +217,44 @@ pub fn peak_rss_mb() -> f64 {
         .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
+/// How to run a case: robot variant, recording, runs (the median is
+/// reported), simulated seconds and simulation threads.
+#[derive(Clone, Copy, Debug)]
+pub struct Setup<'a> {
+    /// Robot variant: "4wd" or "2wd".
+    pub robot: &'a str,
+    /// MCAP recording on.
+    pub recording: bool,
+    /// Runs.
+    pub runs: usize,
+    /// Simulated seconds per run.
+    pub seconds: f64,
+    /// Simulation threads.
+    pub threads: usize,
+}
+
 /// Run one case `runs` times and report the median.
 pub fn run_case(
     case: Case,
-    four_wd: bool,
-    recording: bool,
-    runs: usize,
-    seconds: f64,
+    setup: &Setup,
     repo: &Path,
     scratch: &Path,
 ) -> Result<CaseResult, crate::run::RunError> {
+    let Setup {
+        robot,
+        recording,
+        runs,
+        seconds,
+        threads,
+    } = *setup;
+    let four_wd = robot == "4wd";
     let s = scenario(case, four_wd, seconds, repo);
     let mut rtfs = Vec::new();
     let mut shares = Vec::new();
     let mut last = None;
     for k in 0..runs.max(1) {
         let mut w = World::build(&s)?;
+        w.set_threads(threads)?;
         let x0: Vec<f64> = (0..w.robots.len()).map(|i| w.root_pose(i).0.x).collect();
         let path = scratch.join(format!("bench_{}_{k}.mcap", case.letter()));
         let _ = std::fs::remove_file(&path);
@@ -235,24 +264,27 @@ pub fn run_case(
             None
         };
         let every = s.record_every();
-        let t0 = Instant::now();
-        let mut recording_s = 0.0;
-        for _ in 0..s.ticks() {
-            w.step()?;
-            if let Some(r) = &mut rec
-                && w.tick.is_multiple_of(every)
-            {
+        let ticks = s.ticks();
+        let (wall, recording_s) = w.on_pool(|w| -> Result<_, crate::run::RunError> {
+            let t0 = Instant::now();
+            let mut recording_s = 0.0;
+            for _ in 0..ticks {
+                w.step()?;
+                if let Some(r) = &mut rec
+                    && w.tick.is_multiple_of(every)
+                {
+                    let t = Instant::now();
+                    r.record(w)?;
+                    recording_s += t.elapsed().as_secs_f64();
+                }
+            }
+            if let Some(r) = rec {
                 let t = Instant::now();
-                r.record(&w)?;
+                r.finish()?;
                 recording_s += t.elapsed().as_secs_f64();
             }
-        }
-        if let Some(r) = rec {
-            let t = Instant::now();
-            r.finish()?;
-            recording_s += t.elapsed().as_secs_f64();
-        }
-        let wall = t0.elapsed().as_secs_f64();
+            Ok((t0.elapsed().as_secs_f64(), recording_s))
+        })?;
         shares.push(recording_s / (wall - recording_s));
         let _ = std::fs::remove_file(&path);
         rtfs.push(w.time() / wall);
@@ -273,8 +305,9 @@ pub fn run_case(
     let per_robot_step = |s: f64| s / (ticks as f64 * robots as f64) * 1e6;
     Ok(CaseResult {
         case: case.letter(),
-        robot: if four_wd { "4wd".into() } else { "2wd".into() },
+        robot: robot.into(),
         robots,
+        threads,
         recording,
         rtf: median(&rtfs),
         rtf_runs: rtfs,
@@ -396,6 +429,12 @@ pub enum BenchError {
         /// What was wrong.
         message: String,
     },
+    /// The peer bench is not where it was said to be.
+    #[error("--peer: no {script} (expected the peer bench's folder, as ../shared/peer-bench)")]
+    Peer {
+        /// The script looked for.
+        script: PathBuf,
+    },
 }
 
 /// Run one case in a child process (`exe bench --one CASE ...`, the
@@ -404,23 +443,22 @@ pub enum BenchError {
 pub fn run_in_child(
     exe: &Path,
     case: Case,
-    robot: &str,
-    runs: usize,
-    seconds: f64,
-    recording: bool,
+    setup: &Setup,
 ) -> Result<(String, CaseResult), BenchError> {
     let mut args = vec![
         "bench".to_string(),
         "--one".into(),
         case.letter(),
         "--robot".into(),
-        robot.into(),
+        setup.robot.into(),
         "--runs".into(),
-        runs.to_string(),
+        setup.runs.to_string(),
         "--seconds".into(),
-        seconds.to_string(),
+        setup.seconds.to_string(),
+        "--threads".into(),
+        setup.threads.to_string(),
     ];
-    if recording {
+    if setup.recording {
         args.push("--record".into());
     }
     child_json(exe, &args, &case.letter())
@@ -434,20 +472,14 @@ pub fn run_in_child(
 pub fn run_alternating(
     exe: &Path,
     case: Case,
-    robot: &str,
-    runs: usize,
-    seconds: f64,
+    setup: &Setup,
 ) -> Result<(Vec<String>, CaseResult, CaseResult), BenchError> {
-    let mut lines = Vec::new();
-    let mut sets: [Vec<CaseResult>; 2] = [Vec::new(), Vec::new()];
-    for _ in 0..runs.max(1) {
-        for (rec, set) in [false, true].into_iter().zip(sets.iter_mut()) {
-            let (line, r) = run_in_child(exe, case, robot, 1, seconds, rec)?;
-            lines.push(line);
-            set.push(r);
-        }
-    }
-    let [off, on] = sets.map(|set| {
+    let variants = [false, true].map(|recording| Setup {
+        recording,
+        ..*setup
+    });
+    let (lines, sets) = alternate(exe, case, &variants)?;
+    let mut sets = sets.into_iter().map(|set| {
         let rtf_runs: Vec<f64> = set.iter().map(|r| r.rtf).collect();
         let shares: Vec<f64> = set.iter().map(|r| r.recording_share).collect();
         let mut last = set.into_iter().last().expect("one run at least");
@@ -456,7 +488,70 @@ pub fn run_alternating(
         last.recording_share = median(&shares);
         last
     });
+    let (off, on) = (sets.next().expect("off"), sets.next().expect("on"));
     Ok((lines, off, on))
+}
+
+/// `setup.runs` rounds, each running every variant once (one run, a child
+/// process of its own) in order, so that the machine's drift falls on all
+/// variants alike: the JSON lines printed, and per variant its results in
+/// round order (so entry k of every variant is paired).
+fn alternate(
+    exe: &Path,
+    case: Case,
+    variants: &[Setup],
+) -> Result<(Vec<String>, Vec<Vec<CaseResult>>), BenchError> {
+    let mut lines = Vec::new();
+    let mut sets = vec![Vec::new(); variants.len()];
+    let rounds = variants.first().map_or(0, |v| v.runs.max(1));
+    for _ in 0..rounds {
+        for (v, set) in variants.iter().zip(sets.iter_mut()) {
+            let (line, r) = run_in_child(exe, case, &Setup { runs: 1, ..*v })?;
+            lines.push(line);
+            set.push(r);
+        }
+    }
+    Ok((lines, sets))
+}
+
+/// What the peer bench's script prints (other fields are ignored).
+#[derive(Deserialize)]
+struct PeerLine {
+    rtf: f64,
+}
+
+/// MuJoCo's real-time factor on `case`, measured now by the peer bench's
+/// own script (`DIR/bench_mujoco.py CASE --robot ROBOT --runs RUNS`, with
+/// `$TERRASIM_PYTHON` or `python3`), so that it shares the machine's state
+/// with the terrasim figures beside it. None for case e (no counterpart).
+pub fn mujoco_rtf(
+    peer: &Path,
+    case: Case,
+    robot: &str,
+    runs: usize,
+) -> Result<Option<f64>, BenchError> {
+    if matches!(case, Case::E(_)) {
+        return Ok(None);
+    }
+    let python = std::env::var_os("TERRASIM_PYTHON").unwrap_or_else(|| "python3".into());
+    let script = peer.join("bench_mujoco.py");
+    if !script.is_file() {
+        return Err(BenchError::Peer { script });
+    }
+    let args = [
+        script.display().to_string(),
+        case.letter(),
+        "--robot".into(),
+        robot.into(),
+        "--runs".into(),
+        runs.max(1).to_string(),
+    ];
+    let (_, line): (String, PeerLine) = child_json(
+        Path::new(&python),
+        &args,
+        &format!("mujoco {}", case.letter()),
+    )?;
+    Ok(Some(line.rtf))
 }
 
 /// The median (the upper one of an even count); NaN for none.
@@ -476,6 +571,51 @@ pub fn recording_cost(off: &CaseResult, on: &CaseResult) -> f64 {
         .map(|(a, b)| a / b - 1.0)
         .collect();
     median(&pairs)
+}
+
+/// A case at several thread counts, recording off: `setup.runs` rounds,
+/// each running every count once in a child process of its own (so drift
+/// falls on all counts alike); per count, the run with the median rtf (all
+/// runs' in `rtf_runs`), and its speedup over the first count (the median
+/// over rounds of the paired ratios).
+pub fn run_threads(
+    exe: &Path,
+    case: Case,
+    setup: &Setup,
+    counts: &[usize],
+) -> Result<Vec<(CaseResult, f64)>, BenchError> {
+    let variants: Vec<Setup> = counts
+        .iter()
+        .map(|&threads| Setup {
+            recording: false,
+            threads,
+            ..*setup
+        })
+        .collect();
+    let (_, sets) = alternate(exe, case, &variants)?;
+    let first: Vec<f64> = sets
+        .first()
+        .map_or(vec![], |s| s.iter().map(|r| r.rtf).collect());
+    Ok(sets
+        .into_iter()
+        .map(|set| {
+            let speedup = median(
+                &set.iter()
+                    .zip(&first)
+                    .map(|(r, f)| r.rtf / f)
+                    .collect::<Vec<_>>(),
+            );
+            let rtf_runs: Vec<f64> = set.iter().map(|r| r.rtf).collect();
+            let rtf = median(&rtf_runs);
+            // The run whose rtf is the median's carries the split.
+            let mut mid = set
+                .into_iter()
+                .find(|r| r.rtf == rtf)
+                .expect("the median is one of the runs");
+            mid.rtf_runs = rtf_runs;
+            (mid, speedup)
+        })
+        .collect())
 }
 
 /// Run `exe ARGS` and read the one JSON line it prints; `case` names the
@@ -515,10 +655,13 @@ pub fn child_json<T: serde::de::DeserializeOwned>(
 pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
     format!(
         "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs} \
-         (off and on alternated, a process each), one simulation thread\n\
-         {:<5} {:>6} {:>10} {:>10} {:>8} {:>9} {:>9} {:>13} {:>13} {:>10} {:>23} {:>9} {:>8}",
+         (off and on alternated, a process each), one simulation thread; \
+         MuJoCo (with --peer) rerun now by the peer bench's script, one thread\n\
+         {:<5} {:>6} {:>9} {:>9} {:>10} {:>10} {:>8} {:>9} {:>9} {:>13} {:>13} {:>10} {:>23} {:>9} {:>8}",
         "case",
         "robots",
+        "mujoco",
+        "x mujoco",
         "rtf (off)",
         "rtf (rec)",
         "rec cost",
@@ -533,14 +676,21 @@ pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
     )
 }
 
-/// One row of the bench table: a case with recording off and on; "rec
-/// cost" is [`recording_cost`], "rec share" the recorded runs'
-/// [`CaseResult::recording_share`].
-pub fn table_row(off: &CaseResult, on: &CaseResult) -> String {
+/// One row of the bench table: a case with recording off and on, and
+/// MuJoCo's figure when measured ("x mujoco": terrasim's rtf with recording
+/// off over MuJoCo's); "rec cost" is [`recording_cost`], "rec share" the
+/// recorded runs' [`CaseResult::recording_share`].
+pub fn table_row(off: &CaseResult, on: &CaseResult, mujoco: Option<f64>) -> String {
+    let (m, x) = match mujoco {
+        Some(m) => (format!("{m:.3}"), format!("{:.2}x", off.rtf / m)),
+        None => ("-".into(), "-".into()),
+    };
     format!(
-        "{:<5} {:>6} {:>10.2} {:>10.2} {:>7.1}% {:>8.1}% {:>8.0}% {:>13.2} {:>13.2} {:>10.2} {:>23} {:>9.2} {:>8.1}",
+        "{:<5} {:>6} {:>9} {:>9} {:>10.2} {:>10.2} {:>7.1}% {:>8.1}% {:>8.0}% {:>13.2} {:>13.2} {:>10.2} {:>23} {:>9.2} {:>8.1}",
         off.case,
         off.robots,
+        m,
+        x,
         off.rtf,
         on.rtf,
         100.0 * recording_cost(off, on),
@@ -564,6 +714,7 @@ mod tests {
             case: "b".into(),
             robot: "4wd".into(),
             robots: 1,
+            threads: 1,
             recording: false,
             rtf: median(&rtf_runs),
             rtf_runs,

@@ -222,11 +222,12 @@ fn disturbances(s: &Scenario, robots: &[RobotPlan]) -> Result<Vec<Disturbance>, 
 impl World {
     /// Build the world a scenario describes: [`compile`], then [`World::from_compiled`].
     pub fn build(s: &Scenario) -> Result<Self, SimError> {
-        Ok(Self::from_compiled(s, compile(s)?))
+        Self::from_compiled(s, compile(s)?)
     }
 
-    /// Insert a compiled scenario into a new rapier world.
-    pub fn from_compiled(s: &Scenario, c: Compiled) -> Self {
+    /// Insert a compiled scenario into a new rapier world, stepped on one
+    /// thread ([`World::set_threads`] for more).
+    pub fn from_compiled(s: &Scenario, c: Compiled) -> Result<Self, SimError> {
         let (mut physics, ground) = physics(s, &c.terrain);
         let robots: Vec<RobotSim> = c
             .robots
@@ -266,7 +267,7 @@ impl World {
             grid: g.clone(),
         };
         let formation = s.formation.as_ref();
-        Self {
+        let mut world = Self {
             physics,
             terrain: c.terrain,
             surfaces: c.surfaces,
@@ -285,7 +286,10 @@ impl World {
             monitor,
             substeps,
             stable_step: c.stable_step,
-        }
+            pool: None,
+        };
+        world.set_threads(1)?;
+        Ok(world)
     }
 }
 
