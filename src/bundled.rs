@@ -37,8 +37,16 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../regress/golden/fig10_off.json"),
     ),
     (
+        "regress/golden/fig10_off_robust.json",
+        include_bytes!("../regress/golden/fig10_off_robust.json"),
+    ),
+    (
         "regress/golden/fig10_on.json",
         include_bytes!("../regress/golden/fig10_on.json"),
+    ),
+    (
+        "regress/golden/fig10_on_robust.json",
+        include_bytes!("../regress/golden/fig10_on_robust.json"),
     ),
     (
         "regress/golden/fig10_on_ekbf.json",
@@ -81,8 +89,16 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../regress/golden/fig9_off.json"),
     ),
     (
+        "regress/golden/fig9_off_robust.json",
+        include_bytes!("../regress/golden/fig9_off_robust.json"),
+    ),
+    (
         "regress/golden/fig9_on.json",
         include_bytes!("../regress/golden/fig9_on.json"),
+    ),
+    (
+        "regress/golden/fig9_on_robust.json",
+        include_bytes!("../regress/golden/fig9_on_robust.json"),
     ),
     (
         "regress/golden/formation_100.json",
@@ -161,8 +177,16 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../scenarios/fig10_off.toml"),
     ),
     (
+        "scenarios/fig10_off_robust.toml",
+        include_bytes!("../scenarios/fig10_off_robust.toml"),
+    ),
+    (
         "scenarios/fig10_on.toml",
         include_bytes!("../scenarios/fig10_on.toml"),
+    ),
+    (
+        "scenarios/fig10_on_robust.toml",
+        include_bytes!("../scenarios/fig10_on_robust.toml"),
     ),
     (
         "scenarios/fig10_on_ekbf.toml",
@@ -205,8 +229,16 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../scenarios/fig9_off.toml"),
     ),
     (
+        "scenarios/fig9_off_robust.toml",
+        include_bytes!("../scenarios/fig9_off_robust.toml"),
+    ),
+    (
         "scenarios/fig9_on.toml",
         include_bytes!("../scenarios/fig9_on.toml"),
+    ),
+    (
+        "scenarios/fig9_on_robust.toml",
+        include_bytes!("../scenarios/fig9_on_robust.toml"),
     ),
     (
         "scenarios/formation_100.toml",

@@ -66,10 +66,10 @@ fn identical_runs_agree_and_a_seed_change_does_not() {
 #[test]
 fn a_tolerance_decides_at_its_edge() {
     // Two runs a hair apart: one torque cap nudged by one part in 10^4.
-    let a = record("edge_a", "fig9_on", &[]);
+    let a = record("edge_a", "fig9_on_robust", &[]);
     let b = record(
         "edge_b",
-        "fig9_on",
+        "fig9_on_robust",
         &["--set", "formation.max_side_torque=1.2131"],
     );
     let tol = terrasim::study::diff::Tolerances {

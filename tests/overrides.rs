@@ -36,13 +36,13 @@ fn an_override_gives_the_scenario_of_the_edited_file() {
             "amplitude = 0.2",
         ),
         (
-            "fig9_on",
+            "fig9_on_robust",
             "formation.slip_pid.kp=0.5",
             "slip_pid = { kp = 2.0,",
             "slip_pid = { kp = 0.5,",
         ),
         (
-            "fig9_on",
+            "fig9_on_robust",
             "robot[1].position=[1.0, 2.0]",
             "position = [0.0, 0.0]",
             "position = [1.0, 2.0]",
@@ -85,7 +85,7 @@ fn every_robot_and_one_value_for_all_wheels() {
         DriveSpec::Speed { target, .. } => assert_eq!(target, vec![10.0, 10.0]),
         other => panic!("{other:?}"),
     }
-    let f = load("fig9_on", &["robot[*].yaw_deg=45"]).unwrap();
+    let f = load("fig9_on_robust", &["robot[*].yaw_deg=45"]).unwrap();
     assert!(f.robot.iter().all(|r| r.yaw_deg == 45.0));
 }
 
@@ -95,7 +95,7 @@ fn bad_overrides_name_the_override_and_the_valid_keys() {
         (
             "formation.slip_pid.kpp=0.5",
             &[
-                "fig9_on.toml",
+                "fig9_on_robust.toml",
                 "unknown field `kpp`, expected one of `kp`, `ki`, `kd`",
                 "--set formation.slip_pid.kpp=0.5",
             ],
@@ -130,7 +130,7 @@ fn bad_overrides_name_the_override_and_the_valid_keys() {
         ("terrain.kind=lunar", &["unknown variant `lunar`"]),
     ];
     for (set, words) in cases {
-        let e = load("fig9_on", &[set]).expect_err(set);
+        let e = load("fig9_on_robust", &[set]).expect_err(set);
         for w in words {
             assert!(e.contains(w), "{set}: {w:?} missing in: {e}");
         }

@@ -11,19 +11,23 @@ use terrasim::metrics::FormationMetrics;
 use terrasim::run::{RunOptions, run};
 use terrasim::scenario::Scenario;
 
-const RUNS: [&str; 12] = [
+const RUNS: [&str; 16] = [
     "fig4_high",
     "fig4_low",
     "fig5_high",
     "fig5_low",
-    "fig9_off",
-    "fig9_on",
-    "fig10_off",
-    "fig10_on",
+    "fig9_off_robust",
+    "fig9_on_robust",
+    "fig10_off_robust",
+    "fig10_on_robust",
     "formation_obstacles",
     "formation_bumps",
     "fig5_low_ekbf",
     "fig10_on_ekbf",
+    "fig9_off",
+    "fig9_on",
+    "fig10_off",
+    "fig10_on",
 ];
 
 /// Bundled scenario `name` run with its flanking robots' start shifted by
@@ -140,7 +144,7 @@ fn high_adhesion_peak_speeds_are_the_papers_10_to_11_m_s() {
         let r = single(n);
         assert!(band.contains(&r.peak_speed_mps), "{n}: {r:?}");
     }
-    for n in ["fig9_off", "fig9_on"] {
+    for n in ["fig9_off_robust", "fig9_on_robust"] {
         for r in &metrics(n).robots {
             assert!(band.contains(&r.peak_speed_mps), "{n}: {r:?}");
         }
@@ -160,7 +164,7 @@ fn slip_control_cuts_the_centre_robots_low_adhesion_overshoot() {
             .unwrap()
             .overshoot_m
     };
-    assert!(centre("fig10_on") < 0.8 * centre("fig10_off"));
+    assert!(centre("fig10_on_robust") < 0.8 * centre("fig10_off_robust"));
 }
 
 /// Two robots touch only if their roots come within twice the robot's
@@ -182,9 +186,9 @@ fn assert_no_contact(names: &[&str]) {
 #[test]
 fn no_two_robots_touch_in_the_formation_scenarios_that_keep_control() {
     assert_no_contact(&[
-        "fig9_off",
-        "fig9_on",
-        "fig10_on",
+        "fig9_off_robust",
+        "fig9_on_robust",
+        "fig10_on_robust",
         "formation_obstacles",
         "formation_bumps",
     ]);
@@ -194,7 +198,7 @@ fn no_two_robots_touch_in_the_formation_scenarios_that_keep_control() {
 fn with_slip_control_all_three_robots_settle_on_low_adhesion() {
     // Fig. 10 / Table III: with slip control every robot keeps directional
     // control and reaches the well.
-    for r in &metrics("fig10_on").robots {
+    for r in &metrics("fig10_on_robust").robots {
         assert!(r.settling_s.is_some(), "{r:?}");
     }
 }
@@ -233,7 +237,18 @@ fn shifted(name: &'static str) -> &'static [FormationMetrics] {
     static ALL: OnceLock<HashMap<&'static str, Vec<FormationMetrics>>> = OnceLock::new();
     let all = ALL.get_or_init(|| {
         let shifts: Vec<_> = SHIFTS[1..].iter().map(|&d| (d, None)).collect();
-        variant_runs(&["fig9_on", "fig10_off", "fig10_on"], &shifts)
+        variant_runs(
+            &[
+                "fig9_on_robust",
+                "fig10_off_robust",
+                "fig10_on_robust",
+                "fig9_off",
+                "fig9_on",
+                "fig10_off",
+                "fig10_on",
+            ],
+            &shifts,
+        )
     });
     &all[name]
 }
@@ -244,7 +259,7 @@ fn the_three_robot_runs_settle_from_shifted_starts_too() {
     // the steering fixes, which robot failed changed with a 0.3 m shift).
     // From the eight starts, all three robots settle on high adhesion, and
     // with slip control on low adhesion, in at least 7 (measured: 8 and 7).
-    for n in ["fig9_on", "fig10_on"] {
+    for n in ["fig9_on_robust", "fig10_on_robust"] {
         let ok = shifted(n)
             .iter()
             .filter(|m| m.robots.iter().all(|r| r.settling_s.is_some()))
@@ -280,8 +295,14 @@ fn slip_control_keeps_directional_control_on_low_adhesion() {
             .filter_map(|r| r.min_robot_distance_m)
             .fold(f64::INFINITY, f64::min)
     };
-    let (ov_off, ov_on) = (mean("fig10_off", &overshoot), mean("fig10_on", &overshoot));
-    let (cl_off, cl_on) = (mean("fig10_off", &closest), mean("fig10_on", &closest));
+    let (ov_off, ov_on) = (
+        mean("fig10_off_robust", &overshoot),
+        mean("fig10_on_robust", &overshoot),
+    );
+    let (cl_off, cl_on) = (
+        mean("fig10_off_robust", &closest),
+        mean("fig10_on_robust", &closest),
+    );
     eprintln!(
         "low adhesion over the starts: mean overshoot {ov_off:.2} -> {ov_on:.2} m, \
          mean closest approach {cl_off:.2} -> {cl_on:.2} m"
@@ -298,7 +319,109 @@ fn slip_control_keeps_directional_control_on_low_adhesion() {
 
 #[test]
 fn no_two_robots_touch_without_slip_control_on_low_adhesion() {
-    assert_no_contact(&["fig10_off"]);
+    assert_no_contact(&["fig10_off_robust"]);
+}
+
+// The paper-faithful tuning (fig9_off/on, fig10_off/on): the paper's
+// lightly damped loop, whose runs depend on the start as the paper's one
+// run cannot show; so its claims are asserted over the eight starts.
+
+/// Settling time of `robot` in `m`, s; a robot that never settles counts
+/// as the run's 60 s (a lower bound on its settling time).
+fn settle_or_end(m: &FormationMetrics, robot: &str) -> f64 {
+    m.robots
+        .iter()
+        .find(|r| r.name == robot)
+        .unwrap_or_else(|| panic!("no robot {robot}"))
+        .settling_s
+        .unwrap_or(60.0)
+}
+
+fn mean_over_starts(name: &'static str, f: impl Fn(&FormationMetrics) -> f64) -> f64 {
+    let m = shifted(name);
+    m.iter().map(f).sum::<f64>() / m.len() as f64
+}
+
+#[test]
+fn paper_tuning_slip_control_shortens_high_adhesion_settling() {
+    // Table III: "a decrease in settling time for each vehicle" (flanking
+    // 32 -> 19 s, centre 18 -> 16 s). Over the eight starts: the formation's
+    // settling (its last robot's) shortens by at least 15 % (measured 28.1
+    // -> 19.4 s: without slip control one start leaves the centre robot
+    // unsettled and others take 29-37 s), every robot settles from every
+    // start with slip control (measured 8 of 8), and no robot's mean
+    // lengthens (measured left 20.5 -> 18.8, centre 24.2 -> 17.1, right
+    // 18.8 -> 18.5 s: the right robot's gain is within the scatter).
+    let last = |m: &FormationMetrics| {
+        ["left", "centre", "right"]
+            .iter()
+            .map(|r| settle_or_end(m, r))
+            .fold(0.0, f64::max)
+    };
+    let (off, on) = (
+        mean_over_starts("fig9_off", last),
+        mean_over_starts("fig9_on", last),
+    );
+    eprintln!("high adhesion, last robot settled: {off:.1} -> {on:.1} s over the starts");
+    assert!(on <= 0.85 * off, "{off:.1} -> {on:.1} s");
+    for m in shifted("fig9_on") {
+        assert!(m.robots.iter().all(|r| r.settling_s.is_some()), "{m:?}");
+    }
+    for robot in ["left", "centre", "right"] {
+        let off = mean_over_starts("fig9_off", |m| settle_or_end(m, robot));
+        let on = mean_over_starts("fig9_on", |m| settle_or_end(m, robot));
+        eprintln!("high adhesion, {robot}: {off:.1} -> {on:.1} s");
+        assert!(on <= off, "{robot}: {off:.1} -> {on:.1} s");
+    }
+}
+
+#[test]
+fn paper_tuning_slip_control_modestly_cuts_the_centre_overshoot_on_low_adhesion() {
+    // Table III: a modest improvement in the centre robot's overshoot, 15.7
+    // -> 12.5 m on low adhesion (20 %). Over the eight starts the mean cut
+    // must be at least 5 % and at most 60 % ("modest"; measured 23.7 ->
+    // 20.9 m, 12 %). On high adhesion the paper's 8.8 -> 5.0 m is not
+    // reproduced (measured 9.1 -> 9.0 m; README).
+    let centre = |m: &FormationMetrics| {
+        m.robots
+            .iter()
+            .find(|r| r.name == "centre")
+            .unwrap()
+            .overshoot_along_m
+    };
+    let (off, on) = (
+        mean_over_starts("fig10_off", centre),
+        mean_over_starts("fig10_on", centre),
+    );
+    eprintln!("low adhesion, centre overshoot: {off:.1} -> {on:.1} m over the starts");
+    assert!(on <= 0.95 * off && on >= 0.4 * off, "{off:.1} -> {on:.1} m");
+}
+
+#[test]
+fn paper_tuning_flanking_robots_keep_directional_control_only_with_slip_control() {
+    // Table III / Fig. 10: on low adhesion without slip control the
+    // flanking robots never arrive; with it all three settle (flanking 22
+    // s). Over the eight starts: without slip control a flanking robot
+    // never settles from at least 7 (measured 8 of 8); with it all three
+    // settle from at least 6 (measured 7 of 8: from one start the left
+    // robot ends just outside the band).
+    let failed = shifted("fig10_off")
+        .iter()
+        .filter(|m| {
+            m.robots
+                .iter()
+                .any(|r| r.name != "centre" && r.settling_s.is_none())
+        })
+        .count();
+    let settled = shifted("fig10_on")
+        .iter()
+        .filter(|m| m.robots.iter().all(|r| r.settling_s.is_some()))
+        .count();
+    eprintln!(
+        "low adhesion: a flanking robot fails from {failed} of 8 starts without slip control; all settle from {settled} of 8 with it"
+    );
+    assert!(failed >= 7, "{failed} of 8");
+    assert!(settled >= 6, "{settled} of 8");
 }
 
 /// `name` (an EKBF-fed scenario) run with sensor-noise seeds 1-6 (shared;

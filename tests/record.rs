@@ -383,8 +383,9 @@ fn a_mixed_variant_run_writes_csv_with_fixed_columns() {
         "robot[1].urdf=\"../robot_2wd.urdf\"",
         "robot[2].urdf=\"../robot_2wd.urdf\"",
     ];
-    let out = run_bundled("fig9_on", &sets, "terrasim_csv_mixed", false, true);
-    let s = terrasim::scenario::Scenario::load(&common::repo("scenarios/fig9_on.toml")).unwrap();
+    let out = run_bundled("fig9_on_robust", &sets, "terrasim_csv_mixed", false, true);
+    let s =
+        terrasim::scenario::Scenario::load(&common::repo("scenarios/fig9_on_robust.toml")).unwrap();
     for (file, header) in [
         ("timeseries.csv", terrasim::record::BODY_COLUMNS),
         ("wheels.csv", terrasim::record::WHEEL_COLUMNS),
@@ -489,7 +490,7 @@ fn the_layout_shows_what_the_recording_has() {
     // The 2WD robot first (no pivot, two wheels), then a 4WD one with an
     // estimator.
     let out = run_bundled(
-        "fig9_on",
+        "fig9_on_robust",
         &["duration=0.05", "robot[0].urdf=\"../robot_2wd.urdf\""],
         "terrasim_layout_mixed",
         true,

@@ -252,7 +252,7 @@ fn a_diverging_run_stops_with_a_report_and_a_readable_mcap() {
 
 #[test]
 fn formation_errors_name_the_field() {
-    let text = std::fs::read_to_string(common::repo("scenarios/fig9_off.toml")).unwrap();
+    let text = std::fs::read_to_string(common::repo("scenarios/fig9_off_robust.toml")).unwrap();
     let p = common::repo("scenarios/formation_bad.toml");
     let err = |from: &str, to: &str| {
         assert_eq!(text.matches(from).count(), 1, "{from}");

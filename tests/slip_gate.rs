@@ -10,7 +10,7 @@ use terrasim::sim::World;
 
 #[test]
 fn slip_mode_may_not_engage_below_the_minimum_speed() {
-    let s = Scenario::load(&common::repo("scenarios/fig10_on.toml")).unwrap();
+    let s = Scenario::load(&common::repo("scenarios/fig10_on_robust.toml")).unwrap();
     let min = s.formation.as_ref().unwrap().slip_min_speed;
     assert!(min > 0.0);
     let mut w = World::build(&s).unwrap();

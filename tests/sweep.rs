@@ -14,7 +14,7 @@ fn short(name: &str, seconds: f64) -> Scenario {
 
 #[test]
 fn runs_take_consecutive_seeds_and_starts_within_the_disc_reproducibly() {
-    let s = short("fig9_on", 2.0);
+    let s = short("fig9_on_robust", 2.0);
     let spec = SweepSpec {
         runs: 3,
         jitter: 0.8,
@@ -82,7 +82,7 @@ fn bad_sweeps_are_clear_errors() {
     // the leader, beyond its well's 150 m range) are caught before any
     // run, naming the run, its seed and the field.
     let e = match sweep::run(
-        &short("fig9_on", 1.0),
+        &short("fig9_on_robust", 1.0),
         &SweepSpec {
             jitter: 60.0,
             runs: 10,
@@ -100,7 +100,7 @@ fn bad_sweeps_are_clear_errors() {
         "{e}"
     );
     let e = sweep::run(
-        &short("fig9_on", 1.0),
+        &short("fig9_on_robust", 1.0),
         &SweepSpec {
             jitter: f64::NAN,
             ..spec

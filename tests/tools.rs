@@ -71,61 +71,120 @@ fn bench_peer_folder_without_the_script_is_named() {
     );
 }
 
+/// Both tunings' Fig. 9/10 scenarios copied into `dir` with absolute
+/// paths and each (from, to) of `edits` made (each must apply).
+fn table3_copies(dir: &Path, edits: &[(&str, &str)]) {
+    std::fs::create_dir_all(dir).unwrap();
+    let repo = common::repo("");
+    for (stem, _, _) in terrasim::study::table3::SCENARIOS {
+        for (_, suffix) in terrasim::study::table3::TUNINGS {
+            let n = format!("{stem}{suffix}");
+            let mut text = std::fs::read_to_string(common::repo(&format!("scenarios/{n}.toml")))
+                .unwrap()
+                .replace("\"../", &format!("\"{}/", repo.display()));
+            for (from, to) in edits {
+                assert!(text.contains(from), "{n}: no {from:?}");
+                text = text.replace(from, to);
+            }
+            std::fs::write(dir.join(format!("{n}.toml")), text).unwrap();
+        }
+    }
+}
+
 #[test]
-fn table3_runs_the_four_scenarios_and_tabulates_them_beside_the_paper() {
-    // The four bundled scenarios, shortened to 20 s (the robots are on
-    // their way, none has settled) and with absolute paths, so the table's
-    // plumbing is exercised in a few seconds.
+fn table3_runs_both_tunings_and_their_sweeps_and_tabulates_them_beside_the_paper() {
+    // Both tunings' four bundled scenarios, shortened to 20 s (the robots
+    // are on their way, none has settled) and with absolute paths, and a
+    // sweep of two runs each, so the table's plumbing is exercised in
+    // seconds.
     let dir = scratch("tools_table3");
     let scenarios = dir.join("scenarios");
-    std::fs::create_dir_all(&scenarios).unwrap();
-    let repo = common::repo("");
-    for n in ["fig9_off", "fig9_on", "fig10_off", "fig10_on"] {
-        let text = std::fs::read_to_string(common::repo(&format!("scenarios/{n}.toml")))
-            .unwrap()
-            .replace("\"../", &format!("\"{}/", repo.display()))
-            .replace("duration = 60.0", "duration = 20.0");
-        assert!(
-            text.contains("duration = 20.0"),
-            "{n}: duration not replaced"
-        );
-        std::fs::write(scenarios.join(format!("{n}.toml")), text).unwrap();
+    table3_copies(&scenarios, &[("duration = 60.0", "duration = 20.0")]);
+    let spec = terrasim::study::table3::Table3Spec {
+        sweep_runs: 2,
+        jitter: 0.5,
+        threads: 2,
+    };
+    let out = dir.join("out");
+    let runs = terrasim::study::table3::run(&scenarios, &out, &spec, false).unwrap();
+    assert_eq!(runs.len(), 2);
+    for t in &runs {
+        assert_eq!(t.scored.len(), 4);
+        for s in &t.scored {
+            assert_eq!(s.bundled.robots.len(), 3);
+            assert_eq!(s.sweep.len(), 2);
+            // Every robot moves out at speed in 20 s (peaks measured 10.8-11.2 m/s).
+            for r in s
+                .bundled
+                .robots
+                .iter()
+                .chain(s.sweep.iter().flat_map(|m| &m.robots))
+            {
+                assert!(r.peak_speed_mps > 5.0, "{}: {r:?}", t.label);
+            }
+        }
     }
-    let rows = terrasim::study::table3::run(&scenarios, &dir.join("out"), false).unwrap();
-    // Two adhesions x three robots, flanking and centre roles.
-    assert_eq!(rows.len(), 6);
-    let roles: Vec<_> = rows
-        .iter()
-        .map(|r| (r.adhesion.as_str(), r.role.as_str()))
-        .collect();
-    assert_eq!(roles.iter().filter(|r| r.0 == "high").count(), 3);
-    assert_eq!(roles.iter().filter(|r| r.1 == "centre").count(), 2);
-    // Every robot moves out at speed in 20 s (peaks measured 10.8-11.0 m/s).
-    for r in &rows {
-        assert!(
-            r.off.peak_speed_mps > 5.0 && r.on.peak_speed_mps > 5.0,
-            "{r:?}"
-        );
-    }
-    let md = terrasim::study::table3::markdown(&rows);
+    // Each bundled run's outputs (plots included) and each sweep's.
+    assert!(out.join("fig9_on").join("summary.json").exists());
+    assert!(out.join("fig10_off_robust").join("summary.json").exists());
+    assert!(
+        out.join("sweep/fig10_on_robust/run_1/summary.json")
+            .exists()
+    );
+    let labels: Vec<&str> = runs.iter().map(|t| t.label.as_str()).collect();
+    assert_eq!(labels, ["paper-faithful", "robust"]);
+    let cells = terrasim::study::table3::cells(&runs);
+    let md = terrasim::study::table3::markdown(&cells, &labels);
+    // Two adhesions x two roles x three quantities x off/on.
     assert_eq!(
         md.lines()
             .filter(|l| l.starts_with("| high") || l.starts_with("| low"))
             .count(),
-        6
+        24
     );
     // The paper's decoded cells stand beside ours (Table III: 32 / 19 s
-    // flanking high adhesion, 15.7 / 12.5 m centre low adhesion).
+    // flanking high adhesion, 15.7 / 12.5 m centre low adhesion), and no
+    // robot has settled after 20 s: the sweeps say so too.
     assert!(md.contains("| 32 |") && md.contains("| 19 |"), "{md}");
     assert!(md.contains("| 15.7 |") && md.contains("| 12.5 |"), "{md}");
-    let [mdp, csvp] = terrasim::study::table3::write(&rows, &dir.join("out")).unwrap();
+    assert!(md.contains("0/2 settle"), "{md}");
+    assert!(
+        md.contains("paper-faithful: ") && md.contains("robust: "),
+        "{md}"
+    );
+    let [mdp, csvp] = terrasim::study::table3::write(&cells, &labels, &out).unwrap();
     assert!(mdp.exists());
     let csv = std::fs::read_to_string(csvp).unwrap();
-    // Tidy: the header, then six robots x three quantities x off/on.
-    assert_eq!(csv.lines().count(), 1 + 36, "{csv}");
+    // Tidy: the header, then 24 cells x two tunings.
+    assert_eq!(csv.lines().count(), 1 + 48, "{csv}");
     assert_eq!(
         csv.lines().next(),
         Some(terrasim::study::table3::CSV_HEADER)
+    );
+}
+
+#[test]
+fn table3_names_a_scenario_without_the_papers_robots() {
+    // A formation file from elsewhere: robots not named as Fig. 9's.
+    let dir = scratch("tools_table3_roles");
+    table3_copies(
+        &dir,
+        &[
+            ("duration = 60.0", "duration = 0.1"),
+            ("name = \"centre\"", "name = \"middle\""),
+        ],
+    );
+    let spec = terrasim::study::table3::Table3Spec {
+        sweep_runs: 0,
+        jitter: 0.0,
+        threads: 1,
+    };
+    let e = terrasim::study::table3::run(&dir, &dir.join("out"), &spec, false)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("fig9_off.toml") && e.contains("\"centre\"") && e.contains("middle"),
+        "{e}"
     );
 }
 

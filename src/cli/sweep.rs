@@ -42,9 +42,7 @@ impl Args {
             return Ok(());
         }
         let (s, out) = super::scenario_and_out(&self.scenario, &self.set, self.out, "out/sweep")?;
-        let threads = self.threads.unwrap_or_else(|| {
-            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-        });
+        let threads = self.threads.unwrap_or_else(super::cores);
         let spec = SweepSpec {
             runs: self.runs,
             jitter: self.jitter,

@@ -1,12 +1,16 @@
 //! `terrasim table3`: runs the Fig. 9/10 scenarios (three robots, high and
-//! low adhesion, slip control off and on) and sets their metrics beside the
-//! paper's Table III as decoded in `docs/PAPER.md`.
+//! low adhesion, slip control off and on) in both bundled tunings, the
+//! paper-faithful one (`fig9_off.toml`, ...) and the robust one
+//! (`fig9_off_robust.toml`, ...), each once as bundled and, optionally,
+//! as a sweep (`terrasim sweep`: other noise seeds, starts moved within a
+//! disc), and sets the paper's cells beside each.
 
 use std::path::{Path, PathBuf};
 
 use crate::metrics::{FormationMetrics, RobotMetrics};
 use crate::run::{RunError, RunOptions};
 use crate::scenario::Scenario;
+use crate::study::sweep::{self, SweepError, SweepSpec};
 
 /// The four scenarios, as (file stem, adhesion, slip control).
 pub const SCENARIOS: [(&str, &str, bool); 4] = [
@@ -14,6 +18,17 @@ pub const SCENARIOS: [(&str, &str, bool); 4] = [
     ("fig9_on", "high", true),
     ("fig10_off", "low", false),
     ("fig10_on", "low", true),
+];
+
+/// The tunings, as (label, suffix of the file stems): the stems of
+/// [`SCENARIOS`] with the suffix name the tuning's files.
+pub const TUNINGS: [(&str, &str); 2] = [("paper-faithful", ""), ("robust", "_robust")];
+
+/// The quantities of a cell, as (CSV name, unit).
+pub const QUANTITIES: [(&str, &str); 3] = [
+    ("settling_time", "s"),
+    ("peak_speed", "m/s"),
+    ("overshoot", "m"),
 ];
 
 /// The decoded Table III: (adhesion, role, settle off/on s, peak off/on
@@ -63,200 +78,458 @@ pub const PAPER: [(&str, &str, [Option<f64>; 6]); 4] = [
     ),
 ];
 
-/// The caveat of `docs/PAPER.md`, printed with the table.
-pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded in docs/PAPER.md from a scrambled OCR (the most plausible reading, not a certain one); treat them as targets of magnitude. \"fails\": the robots never arrive; \"-\": an empty cell.";
+/// The band a cell counts as reproduced in: ours / paper within 1 -+ 0.25.
+pub const TOLERANCE: f64 = 0.25;
 
-/// One row of our table: adhesion, robot, role, and the metrics with slip control off and on.
-#[derive(Clone, Debug)]
-pub struct Row {
-    /// "high" or "low".
-    pub adhesion: String,
-    /// Robot name.
-    pub robot: String,
-    /// "flanking" or "centre".
-    pub role: String,
-    /// Slip control off.
-    pub off: RobotMetrics,
-    /// Slip control on.
-    pub on: RobotMetrics,
+/// The caveat of the paper's notes, printed with the table.
+pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded from a scrambled OCR (the most plausible reading, not a certain one). \"fails\": the robots never arrive; \"-\": an empty cell. Flanking: the mean of the left and right robots (a settling time only if both settle). Overshoot: for the centre robot how far it ran past the well along its approach (h0 less the least distance left to the leader along the start-leader line; past h0 it ran through the leader's point), for the flanking robots how far inside the well they came (h0 - min h); their approach lines pass beside the leader, so along them their own ring place counts as ~h0. Ratio: ours / paper; \"ok\": within 25 %.";
+
+/// How `table3` runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Table3Spec {
+    /// Sweep runs per scenario (0: the bundled runs only).
+    pub sweep_runs: usize,
+    /// Radius of the disc the sweep moves each start within, m.
+    pub jitter: f64,
+    /// Runs in flight at once.
+    pub threads: usize,
 }
 
-/// Run the four scenarios from `scenarios` (a folder), writing each run's
-/// outputs under `out/NAME/`; returns the rows (robot order of the files).
-pub fn run(scenarios: &Path, out: &Path, progress: bool) -> Result<Vec<Row>, RunError> {
-    let mut metrics: Vec<(&str, bool, FormationMetrics)> = Vec::new();
-    for (stem, adhesion, slip) in SCENARIOS {
-        let s = Scenario::load(&scenarios.join(format!("{stem}.toml")))?;
-        let opts = RunOptions {
-            out: out.join(stem),
-            mcap: false,
-            plots: true,
-            progress,
-            ..Default::default()
-        };
-        let summary = crate::run::run(&s, &opts)?;
-        let m = summary.formation.ok_or_else(|| {
-            RunError::Scenario(crate::scenario::ScenarioError::Field(
-                crate::input::Check::new(&s.file).err(
-                    "formation",
-                    "a [formation] table (table3 scores formation runs)",
-                ),
-            ))
-        })?;
-        metrics.push((adhesion, slip, m));
+/// Errors of `table3`.
+#[derive(Debug, thiserror::Error)]
+pub enum Table3Error {
+    /// A scenario file is missing or invalid.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// A bundled run failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A sweep failed.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// A scenario is not a three-robot Fig. 9/10 formation run.
+    #[error(
+        "{file}: table3 scores formation runs with a robot named \"centre\" and flanking robots beside it; {found}"
+    )]
+    Roles {
+        /// Scenario file.
+        file: PathBuf,
+        /// What it holds instead.
+        found: String,
+    },
+    /// An output could not be written.
+    #[error("{file}: {source}")]
+    Io {
+        /// File.
+        file: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+}
+
+/// One scenario's scores: its bundled run and its sweep's runs.
+#[derive(Clone, Debug, Default)]
+pub struct Scored {
+    /// The run as bundled.
+    pub bundled: FormationMetrics,
+    /// The sweep's runs (empty without a sweep).
+    pub sweep: Vec<FormationMetrics>,
+}
+
+/// One tuning's four scenarios, in [`SCENARIOS`] order.
+#[derive(Clone, Debug)]
+pub struct TuningRuns {
+    /// Its label ("paper-faithful", "robust").
+    pub label: String,
+    /// The scenarios' scores.
+    pub scored: Vec<Scored>,
+}
+
+/// Run every tuning's four scenarios from `scenarios` (a folder): each
+/// bundled run's outputs (with plots) under `out/STEM/`, its sweep's under
+/// `out/sweep/STEM/`.
+pub fn run(
+    scenarios: &Path,
+    out: &Path,
+    spec: &Table3Spec,
+    progress: bool,
+) -> Result<Vec<TuningRuns>, Table3Error> {
+    let mut all = Vec::new();
+    for (label, suffix) in TUNINGS {
+        let mut scored = Vec::new();
+        for (stem, _, _) in SCENARIOS {
+            let stem = format!("{stem}{suffix}");
+            let s = Scenario::load(&scenarios.join(format!("{stem}.toml")))?;
+            let opts = RunOptions {
+                out: out.join(&stem),
+                plots: true,
+                progress,
+                ..Default::default()
+            };
+            let bundled = crate::run::run(&s, &opts)?.formation.unwrap_or_default();
+            check_roles(&s.file, &bundled)?;
+            let sweep = if spec.sweep_runs == 0 {
+                Vec::new()
+            } else {
+                let sweep_spec = SweepSpec {
+                    runs: spec.sweep_runs,
+                    jitter: spec.jitter,
+                    threads: spec.threads,
+                };
+                sweep::run(&s, &sweep_spec, &out.join("sweep").join(&stem))?
+                    .into_iter()
+                    .map(|r| r.metrics)
+                    .collect()
+            };
+            scored.push(Scored { bundled, sweep });
+        }
+        all.push(TuningRuns {
+            label: label.into(),
+            scored,
+        });
     }
-    let mut rows = Vec::new();
-    for adhesion in ["high", "low"] {
-        let pick = |slip: bool| {
-            metrics
-                .iter()
-                .find(|(a, s, _)| *a == adhesion && *s == slip)
-                .map(|x| &x.2)
-                .expect("all four ran")
+    Ok(all)
+}
+
+fn check_roles(file: &Path, m: &FormationMetrics) -> Result<(), Table3Error> {
+    let names: Vec<&str> = m.robots.iter().map(|r| r.name.as_str()).collect();
+    let centre = names.iter().filter(|n| **n == "centre").count();
+    if centre == 1 && names.len() >= 2 {
+        return Ok(());
+    }
+    Err(Table3Error::Roles {
+        file: file.to_path_buf(),
+        found: if names.is_empty() {
+            "it has no [formation] robots".into()
+        } else {
+            format!("its robots are {names:?}")
+        },
+    })
+}
+
+/// A robot's role: "centre" for the robot named so, else "flanking".
+pub fn role(robot: &RobotMetrics) -> &'static str {
+    if robot.name == "centre" {
+        "centre"
+    } else {
+        "flanking"
+    }
+}
+
+/// One role's value of quantity `q` (an index into [`QUANTITIES`]) in one
+/// run: the mean over the role's robots; a settling time only if all of
+/// them settle (`None`: never), and `None` if the run has no such robot.
+pub fn role_value(m: &FormationMetrics, role_name: &str, q: usize) -> Option<f64> {
+    let robots: Vec<&RobotMetrics> = m.robots.iter().filter(|r| role(r) == role_name).collect();
+    if robots.is_empty() {
+        return None;
+    }
+    let mut sum = 0.0;
+    for r in &robots {
+        sum += match q {
+            0 => r.settling_s?,
+            1 => r.peak_speed_mps,
+            _ if role_name == "centre" => r.overshoot_along_m,
+            _ => r.overshoot_m,
         };
-        let (off, on) = (pick(false), pick(true));
-        for (k, r) in off.robots.iter().enumerate() {
-            rows.push(Row {
-                adhesion: adhesion.into(),
-                robot: r.name.clone(),
-                role: if r.name == "centre" {
-                    "centre"
-                } else {
-                    "flanking"
-                }
-                .into(),
-                off: r.clone(),
-                on: on.robots.get(k).cloned().unwrap_or_default(),
-            });
+    }
+    Some(sum / robots.len() as f64)
+}
+
+/// A cell's statistics over a sweep's runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepStats {
+    /// Runs in the sweep.
+    pub runs: usize,
+    /// Runs with a value (for a settling time: the runs that settled).
+    pub with_value: usize,
+    /// Mean, least and largest value over those runs (NaN if none).
+    pub mean: f64,
+    /// Least value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl SweepStats {
+    fn of(values: &[Option<f64>]) -> Option<Self> {
+        if values.is_empty() {
+            return None;
+        }
+        let v: Vec<f64> = values.iter().flatten().copied().collect();
+        let (mean, min, max) = if v.is_empty() {
+            (f64::NAN, f64::NAN, f64::NAN)
+        } else {
+            (
+                v.iter().sum::<f64>() / v.len() as f64,
+                v.iter().copied().fold(f64::INFINITY, f64::min),
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )
+        };
+        Some(Self {
+            runs: values.len(),
+            with_value: v.len(),
+            mean,
+            min,
+            max,
+        })
+    }
+}
+
+/// One tuning's side of a cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ours {
+    /// The bundled run's value (`None`: never settles).
+    pub value: Option<f64>,
+    /// Over the sweep, if one ran.
+    pub sweep: Option<SweepStats>,
+}
+
+impl Ours {
+    /// Ours / paper, if both are numbers.
+    pub fn ratio(&self, paper: Option<f64>) -> Option<f64> {
+        match (self.value, paper) {
+            (Some(v), Some(p)) if p.is_finite() && p != 0.0 => Some(v / p),
+            _ => None,
         }
     }
-    Ok(rows)
-}
 
-fn cell(v: Option<f64>, prec: usize) -> String {
-    match v {
-        Some(x) if x.is_infinite() => "fails".into(),
-        Some(x) => format!("{x:.prec$}"),
-        None => "-".into(),
+    /// Whether the bundled run reproduces the paper's cell: within
+    /// [`TOLERANCE`], or never settling where the paper "fails"; `None`
+    /// for an empty paper cell.
+    pub fn reproduces(&self, paper: Option<f64>) -> Option<bool> {
+        let p = paper?;
+        Some(if p.is_infinite() {
+            self.value.is_none()
+        } else {
+            self.ratio(paper)
+                .is_some_and(|r| (r - 1.0).abs() <= TOLERANCE + 1e-12)
+        })
     }
 }
 
-fn ours(r: &RobotMetrics) -> [String; 3] {
-    [
-        r.settling_s.map_or("never".into(), |t| format!("{t:.1}")),
-        format!("{:.1}", r.peak_speed_mps),
-        format!("{:.1}", r.overshoot_m),
-    ]
+/// One cell of Table III: a role, quantity and slip-control setting on one
+/// adhesion, the paper's value and each tuning's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// "high" or "low".
+    pub adhesion: &'static str,
+    /// "flanking" or "centre".
+    pub role: &'static str,
+    /// Index into [`QUANTITIES`].
+    pub quantity: usize,
+    /// Slip control on.
+    pub slip: bool,
+    /// The paper's value (`None`: empty; infinite: "fails").
+    pub paper: Option<f64>,
+    /// Each tuning's, in the order of the runs given to [`cells`].
+    pub ours: Vec<Ours>,
 }
 
-/// Header of the table (Markdown and CSV share it).
-pub const HEADER: [&str; 15] = [
-    "adhesion",
-    "robot",
-    "role",
-    "settle off (s)",
-    "paper",
-    "settle on (s)",
-    "paper",
-    "peak off (m/s)",
-    "paper",
-    "peak on (m/s)",
-    "paper",
-    "overshoot off (m)",
-    "paper",
-    "overshoot on (m)",
-    "paper",
-];
-
-/// The table's cells, one row per robot and run pair.
-pub fn cells(rows: &[Row]) -> Vec<Vec<String>> {
-    rows.iter()
-        .map(|r| {
-            let paper = PAPER
-                .iter()
-                .find(|p| p.0 == r.adhesion && p.1 == r.role)
-                .map(|p| p.2)
-                .unwrap_or([None; 6]);
-            let (o, n) = (ours(&r.off), ours(&r.on));
-            let mut c = vec![r.adhesion.clone(), r.robot.clone(), r.role.clone()];
-            for (i, prec) in [(0, 0), (1, 1), (2, 1)] {
-                c.push(o[i].clone());
-                c.push(cell(paper[2 * i], prec));
-                c.push(n[i].clone());
-                c.push(cell(paper[2 * i + 1], prec));
+/// Every cell (adhesion, role, quantity, slip control off then on) of the
+/// runs.
+pub fn cells(tunings: &[TuningRuns]) -> Vec<Cell> {
+    let mut out = Vec::new();
+    for (adhesion, role_name, paper) in PAPER {
+        for q in 0..QUANTITIES.len() {
+            for slip in [false, true] {
+                let k = SCENARIOS
+                    .iter()
+                    .position(|s| s.1 == adhesion && s.2 == slip)
+                    .expect("every adhesion and setting has a scenario");
+                let ours = tunings
+                    .iter()
+                    .map(|t| {
+                        let s = &t.scored[k];
+                        let sweep: Vec<Option<f64>> = s
+                            .sweep
+                            .iter()
+                            .map(|m| role_value(m, role_name, q))
+                            .collect();
+                        Ours {
+                            value: role_value(&s.bundled, role_name, q),
+                            sweep: SweepStats::of(&sweep),
+                        }
+                    })
+                    .collect();
+                out.push(Cell {
+                    adhesion,
+                    role: role_name,
+                    quantity: q,
+                    slip,
+                    paper: paper[2 * q + usize::from(slip)],
+                    ours,
+                });
             }
-            c
+        }
+    }
+    out
+}
+
+/// For each tuning: (cells reproduced, cells the paper fills).
+pub fn reproduced(cells: &[Cell], tunings: usize) -> Vec<(usize, usize)> {
+    (0..tunings)
+        .map(|t| {
+            let judged: Vec<bool> = cells
+                .iter()
+                .filter_map(|c| c.ours[t].reproduces(c.paper))
+                .collect();
+            (judged.iter().filter(|&&b| b).count(), judged.len())
         })
         .collect()
 }
 
-/// Markdown table with the caveat.
-pub fn markdown(rows: &[Row]) -> String {
-    let mut s = format!("| {} |\n|", HEADER.join(" | "));
-    s += &"---|".repeat(HEADER.len());
+fn paper_text(p: Option<f64>) -> String {
+    match p {
+        Some(x) if x.is_infinite() => "fails".into(),
+        Some(x) => format!("{x}"),
+        None => "-".into(),
+    }
+}
+
+fn value_text(v: Option<f64>, q: usize) -> String {
+    match v {
+        Some(x) => format!("{x:.1}"),
+        None if q == 0 => "never".into(),
+        None => "-".into(),
+    }
+}
+
+fn ratio_text(o: &Ours, paper: Option<f64>) -> String {
+    let mark = match o.reproduces(paper) {
+        Some(true) => " ok",
+        _ => "",
+    };
+    match (o.ratio(paper), paper) {
+        (Some(r), _) => format!("{r:.2}{mark}"),
+        (None, Some(p)) if p.is_infinite() => {
+            if o.value.is_none() {
+                "ok".into()
+            } else {
+                "settles".into()
+            }
+        }
+        _ => "-".into(),
+    }
+}
+
+fn sweep_text(s: &Option<SweepStats>, q: usize) -> String {
+    let Some(s) = s else {
+        return "-".into();
+    };
+    let range = if s.with_value == 0 {
+        "-".to_string()
+    } else {
+        format!("{:.1} ({:.1}-{:.1})", s.mean, s.min, s.max)
+    };
+    if q == 0 {
+        format!("{range}, {}/{} settle", s.with_value, s.runs)
+    } else {
+        range
+    }
+}
+
+/// The Markdown table: one row per cell, the paper's value, then per
+/// tuning the bundled run's value, its ratio to the paper and the sweep's
+/// mean (range); then how many cells each tuning reproduces, and the caveat.
+pub fn markdown(cells: &[Cell], labels: &[&str]) -> String {
+    let mut head = vec!["adhesion", "role", "quantity", "slip control", "paper"];
+    let cols: Vec<String> = labels
+        .iter()
+        .flat_map(|l| [l.to_string(), "ratio".into(), format!("{l} sweep")])
+        .collect();
+    head.extend(cols.iter().map(String::as_str));
+    let mut s = format!("| {} |\n|", head.join(" | "));
+    s += &"---|".repeat(head.len());
     s.push('\n');
-    for c in cells(rows) {
-        s += &format!("| {} |\n", c.join(" | "));
+    for c in cells {
+        let (q, unit) = QUANTITIES[c.quantity];
+        let mut row = vec![
+            c.adhesion.to_string(),
+            c.role.to_string(),
+            format!("{} ({unit})", q.replace('_', " ")),
+            if c.slip { "on" } else { "off" }.to_string(),
+            paper_text(c.paper),
+        ];
+        for o in &c.ours {
+            row.push(value_text(o.value, c.quantity));
+            row.push(ratio_text(o, c.paper));
+            row.push(sweep_text(&o.sweep, c.quantity));
+        }
+        s += &format!("| {} |\n", row.join(" | "));
+    }
+    s.push('\n');
+    for (label, (ok, of)) in labels.iter().zip(reproduced(cells, labels.len())) {
+        s += &format!(
+            "{label}: {ok} of the paper's {of} cells reproduced (within 25 %, or never settling where it fails)\n"
+        );
     }
     s + "\n" + CAVEAT + "\n"
 }
 
-/// Header of `table3.csv`: a tidy table, one row per robot, quantity and
-/// slip-control setting (the Markdown table's repeated "paper" columns and
-/// words among numbers do not load as data).
-pub const CSV_HEADER: &str =
-    "adhesion,robot,role,quantity,unit,slip_control,terrasim,terrasim_note,paper,paper_note";
+/// Header of `table3.csv`: a tidy table, one row per cell and tuning.
+pub const CSV_HEADER: &str = "adhesion,role,quantity,unit,slip_control,paper,paper_note,tuning,terrasim,terrasim_note,ratio,reproduced,sweep_runs,sweep_with_value,sweep_mean,sweep_min,sweep_max";
 
-/// The tidy CSV: numbers in `terrasim` and `paper`, empty where there is
-/// none, with the reason in the note ("never settles"; the paper's
+/// The tidy CSV: numbers only in the number columns, empty where there is
+/// none, with the reason in the notes ("never settles"; the paper's
 /// "fails" or an empty cell).
-pub fn csv(rows: &[Row]) -> String {
+pub fn csv(cells: &[Cell], labels: &[&str]) -> String {
     let mut s = String::from(CSV_HEADER) + "\n";
-    let quantities = [
-        ("settling_time", "s"),
-        ("peak_speed", "m/s"),
-        ("overshoot", "m"),
-    ];
-    for r in rows {
-        let paper = PAPER
-            .iter()
-            .find(|p| p.0 == r.adhesion && p.1 == r.role)
-            .map(|p| p.2)
-            .unwrap_or([None; 6]);
-        for (i, (q, unit)) in quantities.iter().enumerate() {
-            for (j, (control, m)) in [("off", &r.off), ("on", &r.on)].into_iter().enumerate() {
-                let ours = match i {
-                    0 => m.settling_s,
-                    1 => Some(m.peak_speed_mps),
-                    _ => Some(m.overshoot_m),
-                };
-                let (t, t_note) = match ours {
-                    Some(v) => (v.to_string(), ""),
-                    None => (String::new(), "never settles"),
-                };
-                let (p, p_note) = match paper[2 * i + j] {
-                    Some(v) if v.is_infinite() => (String::new(), "fails"),
-                    Some(v) => (v.to_string(), ""),
-                    None => (String::new(), "no value"),
-                };
-                s += &format!(
-                    "{},{},{},{q},{unit},{control},{t},{t_note},{p},{p_note}\n",
-                    crate::record::csv_field(&r.adhesion),
-                    crate::record::csv_field(&r.robot),
-                    crate::record::csv_field(&r.role),
-                );
-            }
+    let num = |x: Option<f64>| {
+        x.filter(|v| v.is_finite())
+            .map_or(String::new(), |v| v.to_string())
+    };
+    for c in cells {
+        let (q, unit) = QUANTITIES[c.quantity];
+        let (p, p_note) = match c.paper {
+            Some(v) if v.is_infinite() => (String::new(), "fails"),
+            Some(v) => (v.to_string(), ""),
+            None => (String::new(), "no value"),
+        };
+        for (label, o) in labels.iter().zip(&c.ours) {
+            let t_note = if o.value.is_none() && c.quantity == 0 {
+                "never settles"
+            } else {
+                ""
+            };
+            let rep = o
+                .reproduces(c.paper)
+                .map_or(String::new(), |b| b.to_string());
+            let sw = o.sweep.map_or([String::new(), String::new()], |w| {
+                [w.runs.to_string(), w.with_value.to_string()]
+            });
+            let st = o
+                .sweep
+                .map_or([None; 3], |w| [Some(w.mean), Some(w.min), Some(w.max)]);
+            s += &format!(
+                "{},{},{q},{unit},{},{p},{p_note},{},{},{t_note},{},{rep},{},{},{},{},{}\n",
+                c.adhesion,
+                c.role,
+                if c.slip { "on" } else { "off" },
+                crate::record::csv_field(label),
+                num(o.value),
+                num(o.ratio(c.paper)),
+                sw[0],
+                sw[1],
+                num(st[0]),
+                num(st[1]),
+                num(st[2]),
+            );
         }
     }
     s
 }
 
 /// Write `table3.md` and `table3.csv` into `out`; returns their paths.
-pub fn write(rows: &[Row], out: &Path) -> Result<[PathBuf; 2], RunError> {
+pub fn write(cells: &[Cell], labels: &[&str], out: &Path) -> Result<[PathBuf; 2], Table3Error> {
     let md = out.join("table3.md");
     let cv = out.join("table3.csv");
-    for (p, text) in [(&md, markdown(rows)), (&cv, csv(rows))] {
-        std::fs::write(p, text).map_err(|source| RunError::Io {
+    std::fs::create_dir_all(out).map_err(|source| Table3Error::Io {
+        file: out.to_path_buf(),
+        source,
+    })?;
+    for (p, text) in [(&md, markdown(cells, labels)), (&cv, csv(cells, labels))] {
+        std::fs::write(p, text).map_err(|source| Table3Error::Io {
             file: p.clone(),
             source,
         })?;
@@ -268,54 +541,129 @@ pub fn write(rows: &[Row], out: &Path) -> Result<[PathBuf; 2], RunError> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_csv_is_tidy_numbers_with_notes() {
-        let m = |settle: Option<f64>| RobotMetrics {
+    fn robot(name: &str, settle: Option<f64>, overshoot: f64, along: f64) -> RobotMetrics {
+        RobotMetrics {
+            name: name.into(),
             settling_s: settle,
-            peak_speed_mps: 10.5,
-            overshoot_m: 1.25,
+            peak_speed_mps: 10.0,
+            overshoot_m: overshoot,
+            overshoot_along_m: along,
             ..Default::default()
+        }
+    }
+
+    fn run_of(robots: Vec<RobotMetrics>) -> FormationMetrics {
+        FormationMetrics {
+            robots,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn roles_average_flanking_and_take_each_roles_overshoot() {
+        let m = run_of(vec![
+            robot("left", Some(20.0), 1.0, 10.0),
+            robot("centre", Some(18.0), 3.0, 16.0),
+            robot("right", Some(30.0), 2.0, 10.0),
+        ]);
+        assert_eq!(role_value(&m, "flanking", 0), Some(25.0));
+        assert_eq!(role_value(&m, "centre", 0), Some(18.0));
+        // Centre: along its approach (through the leader: beyond h0).
+        assert_eq!(role_value(&m, "centre", 2), Some(16.0));
+        // Flanking: inside the well, not their ring place along the line.
+        assert_eq!(role_value(&m, "flanking", 2), Some(1.5));
+        // One flanking robot never settles: the pair has not.
+        let m = run_of(vec![
+            robot("left", None, 0.0, 10.0),
+            robot("centre", Some(18.0), 0.0, 0.0),
+            robot("right", Some(30.0), 0.0, 10.0),
+        ]);
+        assert_eq!(role_value(&m, "flanking", 0), None);
+        assert_eq!(role_value(&m, "flanking", 1), Some(10.0));
+    }
+
+    #[test]
+    fn a_cell_is_reproduced_within_a_quarter_or_by_failing_where_the_paper_fails() {
+        let o = |v: Option<f64>| Ours {
+            value: v,
+            sweep: None,
         };
-        let rows = vec![
-            Row {
-                adhesion: "low".into(),
-                robot: "left".into(),
-                role: "flanking".into(),
-                off: m(None),
-                on: m(Some(28.5)),
-            },
-            Row {
-                adhesion: "high".into(),
-                robot: "centre".into(),
-                role: "centre".into(),
-                off: m(Some(49.9)),
-                on: m(Some(49.8)),
-            },
-        ];
-        let text = csv(&rows);
+        assert_eq!(o(Some(24.0)).reproduces(Some(19.0)), Some(false));
+        assert_eq!(o(Some(23.75)).reproduces(Some(19.0)), Some(true));
+        assert_eq!(o(Some(14.25)).reproduces(Some(19.0)), Some(true));
+        assert_eq!(o(Some(14.0)).reproduces(Some(19.0)), Some(false));
+        assert_eq!(o(None).reproduces(Some(19.0)), Some(false));
+        assert_eq!(o(None).reproduces(Some(f64::INFINITY)), Some(true));
+        assert_eq!(o(Some(40.0)).reproduces(Some(f64::INFINITY)), Some(false));
+        assert_eq!(o(Some(4.0)).reproduces(None), None);
+    }
+
+    #[test]
+    fn the_tables_hold_every_cell_once_per_tuning_and_the_csv_is_tidy() {
+        let three = |settle_left: Option<f64>| {
+            run_of(vec![
+                robot("left", settle_left, 1.0, 10.0),
+                robot("centre", Some(18.0), 3.0, 12.0),
+                robot("right", Some(30.0), 2.0, 10.0),
+            ])
+        };
+        let tuning = |label: &str, left: Option<f64>| TuningRuns {
+            label: label.into(),
+            scored: (0..4)
+                .map(|k| Scored {
+                    bundled: three(if k == 2 { left } else { Some(20.0) }),
+                    sweep: vec![three(left), three(Some(22.0))],
+                })
+                .collect(),
+        };
+        let runs = [tuning("paper-faithful", None), tuning("robust", Some(26.0))];
+        let c = cells(&runs);
+        // Two adhesions x two roles x three quantities x off/on.
+        assert_eq!(c.len(), 24);
+        // Low adhesion, flanking, off: the paper's "fails"; the first
+        // tuning's left robot never settles (reproduced), the second's does.
+        let fail = c
+            .iter()
+            .find(|c| c.adhesion == "low" && c.role == "flanking" && c.quantity == 0 && !c.slip)
+            .unwrap();
+        assert_eq!(fail.ours[0].reproduces(fail.paper), Some(true));
+        assert_eq!(fail.ours[1].reproduces(fail.paper), Some(false));
+        assert_eq!(fail.ours[0].sweep.unwrap().with_value, 1);
+        assert_eq!(fail.ours[1].sweep.unwrap().with_value, 2);
+        let labels = ["paper-faithful", "robust"];
+        let md = markdown(&c, &labels);
+        assert_eq!(
+            md.lines()
+                .filter(|l| l.starts_with("| high") || l.starts_with("| low"))
+                .count(),
+            24
+        );
+        assert!(md.contains("| fails | never | ok |"), "{md}");
+        let text = csv(&c, &labels);
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some(CSV_HEADER));
         let body: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-        // Two robots x three quantities x slip control off and on.
-        assert_eq!(body.len(), 12);
+        assert_eq!(body.len(), 48);
+        let width = CSV_HEADER.split(',').count();
         for f in &body {
-            assert_eq!(f.len(), 10, "{f:?}");
-            for col in [6, 8] {
+            assert_eq!(f.len(), width, "{f:?}");
+            for col in [5, 8, 10, 14, 15, 16] {
                 assert!(f[col].is_empty() || f[col].parse::<f64>().is_ok(), "{f:?}");
             }
         }
-        let find = |robot: &str, q: &str, c: &str| {
-            body.iter()
-                .find(|f| f[1] == robot && f[3] == q && f[5] == c)
-                .unwrap()
-                .clone()
-        };
-        // Ours never settled; the paper's flanking robots fail there too.
-        let f = find("left", "settling_time", "off");
-        assert_eq!((f[6], f[7], f[8], f[9]), ("", "never settles", "", "fails"));
-        let f = find("left", "settling_time", "on");
-        assert_eq!((f[6], f[8]), ("28.5", "22"));
-        let f = find("centre", "overshoot", "on");
-        assert_eq!((f[4], f[6], f[8]), ("m", "1.25", "5"));
+        let row = body
+            .iter()
+            .find(|f| {
+                f[0] == "low"
+                    && f[1] == "flanking"
+                    && f[2] == "settling_time"
+                    && f[4] == "off"
+                    && f[7] == "paper-faithful"
+            })
+            .unwrap();
+        assert_eq!(
+            (row[5], row[6], row[8], row[9], row[11]),
+            ("", "fails", "", "never settles", "true")
+        );
     }
 }
