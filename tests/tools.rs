@@ -186,6 +186,17 @@ fn table3_names_a_scenario_without_the_papers_robots() {
         e.contains("fig9_off.toml") && e.contains("\"centre\"") && e.contains("middle"),
         "{e}"
     );
+    // A tuning's file missing: named, and found before any run.
+    std::fs::remove_file(dir.join("fig10_on_robust.toml")).unwrap();
+    let out = dir.join("out_missing");
+    let e = terrasim::study::table3::run(&dir, &out, &spec, false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("fig10_on_robust.toml"), "{e}");
+    assert!(
+        !out.join("fig9_off").exists(),
+        "ran before checking every file"
+    );
 }
 
 #[test]

@@ -154,12 +154,20 @@ pub fn run(
     spec: &Table3Spec,
     progress: bool,
 ) -> Result<Vec<TuningRuns>, Table3Error> {
-    let mut all = Vec::new();
-    for (label, suffix) in TUNINGS {
-        let mut scored = Vec::new();
+    // Every file read and checked before any run spends minutes.
+    let mut loaded = Vec::new();
+    for (_, suffix) in TUNINGS {
         for (stem, _, _) in SCENARIOS {
             let stem = format!("{stem}{suffix}");
             let s = Scenario::load(&scenarios.join(format!("{stem}.toml")))?;
+            loaded.push((stem, s));
+        }
+    }
+    let mut loaded = loaded.into_iter();
+    let mut all = Vec::new();
+    for (label, _) in TUNINGS {
+        let mut scored = Vec::new();
+        for (stem, s) in loaded.by_ref().take(SCENARIOS.len()) {
             let opts = RunOptions {
                 out: out.join(&stem),
                 plots: true,
