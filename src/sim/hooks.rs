@@ -22,6 +22,24 @@ pub enum Role {
     Wheel = 4,
 }
 
+/// Collision groups of the terrain: group 1, meeting everything.
+pub const TERRAIN_GROUPS: InteractionGroups =
+    InteractionGroups::new(Group::GROUP_1, Group::ALL, InteractionTestMode::And);
+
+/// Collision groups of wheels and casters: group 2, meeting all but the
+/// terrain. The tyre model, not a rigid contact, carries a wheel on the
+/// ground, and the pair filter would drop a wheel-terrain pair anyway; the
+/// groups keep rapier's broad phase from making the pair at all (the
+/// terrain's box holds every wheel, so it would otherwise be one pair per
+/// wheel, made, filtered and kept in the narrow phase every step). Groups
+/// are fixed at insertion: changing them, unlike disabling a collider,
+/// leaves the body's mass properties alone.
+pub const WHEEL_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::GROUP_2,
+    Group::ALL.difference(Group::GROUP_1),
+    InteractionTestMode::And,
+);
+
 /// Pack role and robot index into collider user data.
 pub fn tag(role: Role, robot: u32) -> u128 {
     (role as u128) | ((robot as u128) << 8)
@@ -157,6 +175,15 @@ mod tests {
                 DQuat::from_rotation_y(pitch).as_quat(),
             ))
             .build()
+    }
+
+    #[test]
+    fn wheels_meet_all_but_the_terrain() {
+        let obstacle = InteractionGroups::all();
+        assert!(!WHEEL_GROUPS.test(TERRAIN_GROUPS));
+        assert!(WHEEL_GROUPS.test(WHEEL_GROUPS), "another robot's wheel");
+        assert!(WHEEL_GROUPS.test(obstacle), "an obstacle or a chassis");
+        assert!(TERRAIN_GROUPS.test(obstacle), "a chassis on the ground");
     }
 
     #[test]

@@ -8,7 +8,7 @@ use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
 use super::command::Drive;
-use super::hooks::{Role, tag};
+use super::hooks::{Role, WHEEL_GROUPS, tag};
 use crate::drive::{DriveCommand, Motor};
 use crate::estimate::RobotEstimator;
 use crate::force::wheel::{self, WheelParams};
@@ -207,6 +207,7 @@ impl RobotSim {
                 .density(0.0)
                 .friction(0.5)
                 .user_data(tag(Role::Wheel, index))
+                .collision_groups(WHEEL_GROUPS)
                 .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
             world.insert_collider(c, Some(bodies[w.body]));
         }
@@ -216,6 +217,7 @@ impl RobotSim {
                 .density(0.0)
                 .friction(0.5)
                 .user_data(tag(Role::Wheel, index))
+                .collision_groups(WHEEL_GROUPS)
                 .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
             world.insert_collider(cb, Some(bodies[c.body]));
         }

@@ -261,7 +261,8 @@ fn closest(m: &FormationMetrics) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-fn mean(v: &[f64]) -> f64 {
+/// Arithmetic mean; NaN for no values.
+pub(crate) fn mean(v: &[f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }

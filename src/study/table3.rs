@@ -163,18 +163,35 @@ pub fn run(
             loaded.push((stem, s));
         }
     }
-    let mut loaded = loaded.into_iter();
+    // The bundled runs side by side (one thread each; outputs in file order),
+    // then each sweep on all the threads.
+    if progress && spec.threads > 1 {
+        eprintln!(
+            "table3: {} bundled runs, {} at a time",
+            loaded.len(),
+            spec.threads.min(loaded.len())
+        );
+    }
+    let bundled = super::workers::map_ordered(&loaded, spec.threads, |(stem, s)| {
+        let opts = RunOptions {
+            out: out.join(stem),
+            plots: true,
+            progress: progress && spec.threads <= 1,
+            threads: Some(1),
+            ..Default::default()
+        };
+        crate::run::run(s, &opts).map(|r| r.formation.unwrap_or_default())
+    })
+    .map_err(|e| Table3Error::Io {
+        file: out.to_path_buf(),
+        source: e,
+    })?;
+    let mut runs = loaded.iter().zip(bundled);
     let mut all = Vec::new();
     for (label, _) in TUNINGS {
         let mut scored = Vec::new();
-        for (stem, s) in loaded.by_ref().take(SCENARIOS.len()) {
-            let opts = RunOptions {
-                out: out.join(&stem),
-                plots: true,
-                progress,
-                ..Default::default()
-            };
-            let bundled = crate::run::run(&s, &opts)?.formation.unwrap_or_default();
+        for ((stem, s), bundled) in runs.by_ref().take(SCENARIOS.len()) {
+            let bundled = bundled?;
             check_roles(&s.file, &bundled)?;
             let sweep = if spec.sweep_runs == 0 {
                 Vec::new()
@@ -184,7 +201,7 @@ pub fn run(
                     jitter: spec.jitter,
                     threads: spec.threads,
                 };
-                sweep::run(&s, &sweep_spec, &out.join("sweep").join(&stem))?
+                sweep::run(s, &sweep_spec, &out.join("sweep").join(stem))?
                     .into_iter()
                     .map(|r| r.metrics)
                     .collect()
@@ -269,7 +286,7 @@ impl SweepStats {
             (f64::NAN, f64::NAN, f64::NAN)
         } else {
             (
-                v.iter().sum::<f64>() / v.len() as f64,
+                sweep::mean(&v),
                 v.iter().copied().fold(f64::INFINITY, f64::min),
                 v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             )

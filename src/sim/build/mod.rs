@@ -304,7 +304,8 @@ fn physics(s: &Scenario, terrain: &Terrain) -> (PhysicsWorld, RigidBodyHandle) {
     physics.insert_collider(
         heightfield_collider(&terrain.grid)
             .friction(0.5)
-            .user_data(hooks::tag(Role::Terrain, 0)),
+            .user_data(hooks::tag(Role::Terrain, 0))
+            .collision_groups(hooks::TERRAIN_GROUPS),
         Some(ground),
     );
     (physics, ground)
