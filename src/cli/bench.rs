@@ -66,10 +66,11 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_value = "1",
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=4096))]
     threads: Vec<usize>,
-    /// Also run MuJoCo on each peer case now, with the peer bench's own
-    /// script in this folder (default: ../shared/peer-bench beside the
-    /// repository; `$TERRASIM_PYTHON` or python3 with the `mujoco` package),
-    /// and print terrasim's rtf over MuJoCo's.
+    /// Also run MuJoCo on each peer case, once at the start of every round,
+    /// with the peer bench's own script in this folder (default:
+    /// ../shared/peer-bench beside the repository; `$TERRASIM_PYTHON` or
+    /// python3 with the `mujoco` package), and print terrasim's rtf over
+    /// MuJoCo's (the median of the rounds' ratios).
     #[arg(long, value_name = "DIR")]
     // `--peer` alone is Some(None): clap's form for a flag with an optional value.
     peer: Option<Option<PathBuf>>,
@@ -187,11 +188,8 @@ impl Args {
             outln!("(simulation threads: {})", setup.threads);
         }
         for &case in &cases {
-            let mujoco = match &peer {
-                Some(dir) => bench::mujoco_rtf(dir, case, setup.robot, self.runs)?,
-                None => None,
-            };
-            let (lines, off, on) = bench::run_alternating(&exe, case, &setup)?;
+            let (lines, off, on, mujoco) =
+                bench::run_alternating(&exe, case, &setup, peer.as_deref())?;
             if let Some(j) = &self.json {
                 use std::io::Write;
                 let mut f = std::fs::OpenOptions::new()
@@ -203,7 +201,7 @@ impl Args {
                     write!(f, "{line}")?;
                 }
             }
-            outln!("{}", bench::table_row(&off, &on, mujoco));
+            outln!("{}", bench::table_row(&off, &on, mujoco.as_ref()));
         }
         Ok(())
     }

@@ -464,21 +464,63 @@ pub fn run_in_child(
     child_json(exe, &args, &case.letter())
 }
 
+/// MuJoCo beside terrasim on one case: MuJoCo run once in every round, just
+/// before terrasim's runs of that round.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeerFigures {
+    /// MuJoCo's real-time factor, the median of its rounds.
+    pub mujoco_rtf: f64,
+    /// terrasim (recording off) over MuJoCo: the median over rounds of the
+    /// round's ratio, so that the machine's drift (+-25 % over minutes,
+    /// more on a busy host) cancels in each pair.
+    pub ratio: f64,
+    /// MuJoCo's real-time factor per round.
+    pub mujoco_runs: Vec<f64>,
+}
+
+impl PeerFigures {
+    /// The figures from MuJoCo's per-round rtf and terrasim's, paired by round.
+    pub fn paired(mujoco_runs: Vec<f64>, terrasim_runs: &[f64]) -> Self {
+        let ratios: Vec<f64> = terrasim_runs
+            .iter()
+            .zip(&mujoco_runs)
+            .map(|(t, m)| t / m)
+            .collect();
+        Self {
+            mujoco_rtf: median(&mujoco_runs),
+            ratio: median(&ratios),
+            mujoco_runs,
+        }
+    }
+}
+
 /// Run a case `runs` times with recording off and `runs` times with it
 /// on, alternating (off, on, off, on, ...), each run in a child process
 /// of its own, so that the machine's drift (+-25 % over minutes) falls on
-/// both alike; returns the JSON lines the children printed and the two
-/// results (rtf the median of each one's runs; `rtf_runs` paired by index).
+/// both alike; with `peer` (the peer bench's folder), MuJoCo runs once at
+/// the start of every round too. Returns the JSON lines the children
+/// printed, the two results (rtf the median of each one's runs; `rtf_runs`
+/// paired by index) and MuJoCo's figures (None without `peer`, or for a
+/// case the peer bench has not).
 pub fn run_alternating(
     exe: &Path,
     case: Case,
     setup: &Setup,
-) -> Result<(Vec<String>, CaseResult, CaseResult), BenchError> {
+    peer: Option<&Path>,
+) -> Result<(Vec<String>, CaseResult, CaseResult, Option<PeerFigures>), BenchError> {
     let variants = [false, true].map(|recording| Setup {
         recording,
         ..*setup
     });
-    let (lines, sets) = alternate(exe, case, &variants)?;
+    let mut mujoco = Vec::new();
+    let (lines, sets) = alternate(exe, case, &variants, || {
+        if let Some(dir) = peer
+            && let Some(rtf) = mujoco_rtf(dir, case, setup.robot, 1)?
+        {
+            mujoco.push(rtf);
+        }
+        Ok(())
+    })?;
     let mut sets = sets.into_iter().map(|set| {
         let rtf_runs: Vec<f64> = set.iter().map(|r| r.rtf).collect();
         let shares: Vec<f64> = set.iter().map(|r| r.recording_share).collect();
@@ -489,22 +531,26 @@ pub fn run_alternating(
         last
     });
     let (off, on) = (sets.next().expect("off"), sets.next().expect("on"));
-    Ok((lines, off, on))
+    let peer = (!mujoco.is_empty()).then(|| PeerFigures::paired(mujoco, &off.rtf_runs));
+    Ok((lines, off, on, peer))
 }
 
-/// `setup.runs` rounds, each running every variant once (one run, a child
-/// process of its own) in order, so that the machine's drift falls on all
-/// variants alike: the JSON lines printed, and per variant its results in
-/// round order (so entry k of every variant is paired).
+/// `setup.runs` rounds, each calling `before_round` and then running every
+/// variant once (one run, a child process of its own) in order, so that the
+/// machine's drift falls on all variants alike: the JSON lines printed, and
+/// per variant its results in round order (so entry k of every variant is
+/// paired).
 fn alternate(
     exe: &Path,
     case: Case,
     variants: &[Setup],
+    mut before_round: impl FnMut() -> Result<(), BenchError>,
 ) -> Result<(Vec<String>, Vec<Vec<CaseResult>>), BenchError> {
     let mut lines = Vec::new();
     let mut sets = vec![Vec::new(); variants.len()];
     let rounds = variants.first().map_or(0, |v| v.runs.max(1));
     for _ in 0..rounds {
+        before_round()?;
         for (v, set) in variants.iter().zip(sets.iter_mut()) {
             let (line, r) = run_in_child(exe, case, &Setup { runs: 1, ..*v })?;
             lines.push(line);
@@ -592,7 +638,7 @@ pub fn run_threads(
             ..*setup
         })
         .collect();
-    let (_, sets) = alternate(exe, case, &variants)?;
+    let (_, sets) = alternate(exe, case, &variants, || Ok(()))?;
     let first: Vec<f64> = sets
         .first()
         .map_or(vec![], |s| s.iter().map(|r| r.rtf).collect());
@@ -656,7 +702,8 @@ pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
     format!(
         "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs} \
          (off and on alternated, a process each), one simulation thread; \
-         MuJoCo (with --peer) rerun now by the peer bench's script, one thread\n\
+         MuJoCo (with --peer) run by the peer bench's script at the start of every round, one thread; \
+         x mujoco: the median of the rounds' ratios\n\
          {:<5} {:>6} {:>9} {:>9} {:>10} {:>10} {:>8} {:>9} {:>9} {:>13} {:>13} {:>10} {:>23} {:>9} {:>8}",
         "case",
         "robots",
@@ -680,9 +727,9 @@ pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
 /// MuJoCo's figure when measured ("x mujoco": terrasim's rtf with recording
 /// off over MuJoCo's); "rec cost" is [`recording_cost`], "rec share" the
 /// recorded runs' [`CaseResult::recording_share`].
-pub fn table_row(off: &CaseResult, on: &CaseResult, mujoco: Option<f64>) -> String {
-    let (m, x) = match mujoco {
-        Some(m) => (format!("{m:.3}"), format!("{:.2}x", off.rtf / m)),
+pub fn table_row(off: &CaseResult, on: &CaseResult, peer: Option<&PeerFigures>) -> String {
+    let (m, x) = match peer {
+        Some(p) => (format!("{:.3}", p.mujoco_rtf), format!("{:.2}x", p.ratio)),
         None => ("-".into(), "-".into()),
     };
     format!(
@@ -765,6 +812,18 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn peer_ratio_pairs_rounds_so_that_drift_cancels() {
+        // The machine halves its speed in round 2: both engines slow alike,
+        // and the paired ratio stays 2 where a ratio of medians would not.
+        let p = PeerFigures::paired(vec![100.0, 50.0, 90.0], &[200.0, 100.0, 180.0]);
+        assert_eq!(p.ratio, 2.0);
+        assert_eq!(p.mujoco_rtf, 90.0);
+        let q = PeerFigures::paired(vec![100.0, 50.0, 50.0], &[200.0, 100.0, 180.0]);
+        assert_eq!(q.ratio, 2.0, "median of 2, 2, 3.6");
+        assert_ne!(median(&[200.0, 100.0, 180.0]) / q.mujoco_rtf, 2.0);
     }
 
     #[test]
