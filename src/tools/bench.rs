@@ -481,14 +481,9 @@ pub struct PeerFigures {
 impl PeerFigures {
     /// The figures from MuJoCo's per-round rtf and terrasim's, paired by round.
     pub fn paired(mujoco_runs: Vec<f64>, terrasim_runs: &[f64]) -> Self {
-        let ratios: Vec<f64> = terrasim_runs
-            .iter()
-            .zip(&mujoco_runs)
-            .map(|(t, m)| t / m)
-            .collect();
         Self {
             mujoco_rtf: median(&mujoco_runs),
-            ratio: median(&ratios),
+            ratio: paired_ratio(terrasim_runs, &mujoco_runs),
             mujoco_runs,
         }
     }
@@ -610,13 +605,15 @@ pub(crate) fn median(v: &[f64]) -> f64 {
 /// What recording costs: the median over paired runs of the wall time
 /// with recording against without, minus one (0.08: 8 % longer).
 pub fn recording_cost(off: &CaseResult, on: &CaseResult) -> f64 {
-    let pairs: Vec<f64> = off
-        .rtf_runs
-        .iter()
-        .zip(&on.rtf_runs)
-        .map(|(a, b)| a / b - 1.0)
-        .collect();
-    median(&pairs)
+    // The median picks one pair, so subtracting after it is the same as before.
+    paired_ratio(&off.rtf_runs, &on.rtf_runs) - 1.0
+}
+
+/// The median over rounds of `num[k] / den[k]` (pairs by index, so a
+/// round's drift falls on both); NaN for none.
+fn paired_ratio(num: &[f64], den: &[f64]) -> f64 {
+    let ratios: Vec<f64> = num.iter().zip(den).map(|(a, b)| a / b).collect();
+    median(&ratios)
 }
 
 /// A case at several thread counts, recording off: `setup.runs` rounds,
@@ -645,13 +642,8 @@ pub fn run_threads(
     Ok(sets
         .into_iter()
         .map(|set| {
-            let speedup = median(
-                &set.iter()
-                    .zip(&first)
-                    .map(|(r, f)| r.rtf / f)
-                    .collect::<Vec<_>>(),
-            );
             let rtf_runs: Vec<f64> = set.iter().map(|r| r.rtf).collect();
+            let speedup = paired_ratio(&rtf_runs, &first);
             let rtf = median(&rtf_runs);
             // The run whose rtf is the median's carries the split.
             let mut mid = set
