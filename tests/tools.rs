@@ -148,6 +148,12 @@ fn table3_runs_both_tunings_and_their_sweeps_and_tabulates_them_beside_the_paper
     assert!(md.contains("| 32 |") && md.contains("| 19 |"), "{md}");
     assert!(md.contains("| 15.7 |") && md.contains("| 12.5 |"), "{md}");
     assert!(md.contains("0/2 settle"), "{md}");
+    // The sweeps are judged too: no run settles, so the paper's "fails"
+    // (low adhesion, flanking, no slip control) is reproduced by them, and
+    // its settling times are not.
+    assert!(md.contains("-, 0/2 settle ok"), "{md}");
+    assert!(md.contains("cells reproduced by the bundled run"), "{md}");
+    assert!(md.contains("; by the sweep, "), "{md}");
     assert!(
         md.contains("paper-faithful: ") && md.contains("robust: "),
         "{md}"

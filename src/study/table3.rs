@@ -81,8 +81,13 @@ pub const PAPER: [(&str, &str, [Option<f64>; 6]); 4] = [
 /// The band a cell counts as reproduced in: ours / paper within 1 -+ 0.25.
 pub const TOLERANCE: f64 = 0.25;
 
+/// Whether `ours` lies within [`TOLERANCE`] of a finite, non-zero `paper`.
+fn within_band(ours: f64, paper: f64) -> bool {
+    paper.is_finite() && paper != 0.0 && (ours / paper - 1.0).abs() <= TOLERANCE + 1e-12
+}
+
 /// The caveat of the paper's notes, printed with the table.
-pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded from a scrambled OCR (the most plausible reading, not a certain one). \"fails\": the robots never arrive; \"-\": an empty cell. Flanking: the mean of the left and right robots (a settling time only if both settle). Overshoot: for the centre robot how far it ran past the well along its approach (h0 less the least distance left to the leader along the start-leader line; past h0 it ran through the leader's point), for the flanking robots how far inside the well they came (h0 - min h); their approach lines pass beside the leader, so along them their own ring place counts as ~h0. Ratio: ours / paper; \"ok\": within 25 %.";
+pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded from a scrambled OCR (the most plausible reading, not a certain one). \"fails\": the robots never arrive; \"-\": an empty cell. Flanking: the mean of the left and right robots (a settling time only if both settle). Overshoot: for the centre robot how far it ran past the well along its approach (h0 less the least distance left to the leader along the start-leader line; past h0 it ran through the leader's point), for the flanking robots how far inside the well they came (h0 - min h); their approach lines pass beside the leader, so along them their own ring place counts as ~h0. Ratio: ours / paper; \"ok\": within 25 %. Sweep \"ok\": the sweep's mean within 25 % (for a settling time, with most runs settling; for \"fails\", most runs never settle).";
 
 /// How `table3` runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,6 +121,14 @@ pub enum Table3Error {
         file: PathBuf,
         /// What it holds instead.
         found: String,
+    },
+    /// The bundled runs' worker threads could not be started.
+    #[error("table3: cannot start {threads} thread(s): {message}")]
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// What the system said.
+        message: String,
     },
     /// An output could not be written.
     #[error("{file}: {source}")]
@@ -182,9 +195,9 @@ pub fn run(
         };
         crate::run::run(s, &opts).map(|r| r.formation.unwrap_or_default())
     })
-    .map_err(|e| Table3Error::Io {
-        file: out.to_path_buf(),
-        source: e,
+    .map_err(|e| Table3Error::Threads {
+        threads: spec.threads,
+        message: e.to_string(),
     })?;
     let mut runs = loaded.iter().zip(bundled);
     let mut all = Vec::new();
@@ -299,6 +312,23 @@ impl SweepStats {
             max,
         })
     }
+
+    /// Whether the sweep reproduces the paper's cell (`None` for an empty
+    /// one): for the paper's "fails", most runs never settle; for a
+    /// settling time, most runs settle and their mean lies within
+    /// [`TOLERANCE`]; otherwise the mean does. A judgement on the sweep
+    /// rather than on one run, because the lightly damped paper-faithful
+    /// loop turns a 0.3 m move of a start into a different run.
+    pub fn reproduces(&self, paper: Option<f64>, settling: bool) -> Option<bool> {
+        let p = paper?;
+        Some(if p.is_infinite() {
+            2 * self.with_value < self.runs
+        } else {
+            (!settling || 2 * self.with_value > self.runs)
+                && self.with_value > 0
+                && within_band(self.mean, p)
+        })
+    }
 }
 
 /// One tuning's side of a cell.
@@ -327,8 +357,7 @@ impl Ours {
         Some(if p.is_infinite() {
             self.value.is_none()
         } else {
-            self.ratio(paper)
-                .is_some_and(|r| (r - 1.0).abs() <= TOLERANCE + 1e-12)
+            self.value.is_some_and(|v| within_band(v, p))
         })
     }
 }
@@ -391,15 +420,38 @@ pub fn cells(tunings: &[TuningRuns]) -> Vec<Cell> {
     out
 }
 
-/// For each tuning: (cells reproduced, cells the paper fills).
-pub fn reproduced(cells: &[Cell], tunings: usize) -> Vec<(usize, usize)> {
+/// How many of the paper's cells one tuning reproduces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reproduced {
+    /// Cells the bundled run reproduces.
+    pub bundled: usize,
+    /// Cells the sweep reproduces ([`SweepStats::reproduces`]); `None`
+    /// without a sweep.
+    pub sweep: Option<usize>,
+    /// Cells the paper fills.
+    pub of: usize,
+}
+
+/// For each tuning, how many cells it reproduces.
+pub fn reproduced(cells: &[Cell], tunings: usize) -> Vec<Reproduced> {
     (0..tunings)
         .map(|t| {
-            let judged: Vec<bool> = cells
-                .iter()
-                .filter_map(|c| c.ours[t].reproduces(c.paper))
-                .collect();
-            (judged.iter().filter(|&&b| b).count(), judged.len())
+            let filled = cells.iter().filter(|c| c.paper.is_some());
+            let sweep = filled.clone().map(|c| {
+                c.ours[t]
+                    .sweep
+                    .map(|w| w.reproduces(c.paper, c.quantity == 0) == Some(true))
+            });
+            Reproduced {
+                bundled: filled
+                    .clone()
+                    .filter(|c| c.ours[t].reproduces(c.paper) == Some(true))
+                    .count(),
+                sweep: sweep
+                    .collect::<Option<Vec<bool>>>()
+                    .map(|v| v.iter().filter(|&&b| b).count()),
+                of: filled.count(),
+            }
         })
         .collect()
 }
@@ -438,9 +490,14 @@ fn ratio_text(o: &Ours, paper: Option<f64>) -> String {
     }
 }
 
-fn sweep_text(s: &Option<SweepStats>, q: usize) -> String {
+fn sweep_text(s: &Option<SweepStats>, q: usize, paper: Option<f64>) -> String {
     let Some(s) = s else {
         return "-".into();
+    };
+    let mark = if s.reproduces(paper, q == 0) == Some(true) {
+        " ok"
+    } else {
+        ""
     };
     let range = if s.with_value == 0 {
         "-".to_string()
@@ -448,9 +505,9 @@ fn sweep_text(s: &Option<SweepStats>, q: usize) -> String {
         format!("{:.1} ({:.1}-{:.1})", s.mean, s.min, s.max)
     };
     if q == 0 {
-        format!("{range}, {}/{} settle", s.with_value, s.runs)
+        format!("{range}, {}/{} settle{mark}", s.with_value, s.runs)
     } else {
-        range
+        range + mark
     }
 }
 
@@ -479,21 +536,25 @@ pub fn markdown(cells: &[Cell], labels: &[&str]) -> String {
         for o in &c.ours {
             row.push(value_text(o.value, c.quantity));
             row.push(ratio_text(o, c.paper));
-            row.push(sweep_text(&o.sweep, c.quantity));
+            row.push(sweep_text(&o.sweep, c.quantity, c.paper));
         }
         s += &format!("| {} |\n", row.join(" | "));
     }
     s.push('\n');
-    for (label, (ok, of)) in labels.iter().zip(reproduced(cells, labels.len())) {
+    for (label, r) in labels.iter().zip(reproduced(cells, labels.len())) {
+        let sweep = r.sweep.map_or(String::new(), |n| {
+            format!("; by the sweep, {n} of {}", r.of)
+        });
         s += &format!(
-            "{label}: {ok} of the paper's {of} cells reproduced (within 25 %, or never settling where it fails)\n"
+            "{label}: {} of the paper's {} cells reproduced by the bundled run (within 25 %, or never settling where it fails){sweep}\n",
+            r.bundled, r.of
         );
     }
     s + "\n" + CAVEAT + "\n"
 }
 
 /// Header of `table3.csv`: a tidy table, one row per cell and tuning.
-pub const CSV_HEADER: &str = "adhesion,role,quantity,unit,slip_control,paper,paper_note,tuning,terrasim,terrasim_note,ratio,reproduced,sweep_runs,sweep_with_value,sweep_mean,sweep_min,sweep_max";
+pub const CSV_HEADER: &str = "adhesion,role,quantity,unit,slip_control,paper,paper_note,tuning,terrasim,terrasim_note,ratio,reproduced,sweep_runs,sweep_with_value,sweep_mean,sweep_min,sweep_max,sweep_reproduced";
 
 /// The tidy CSV: numbers only in the number columns, empty where there is
 /// none, with the reason in the notes ("never settles"; the paper's
@@ -526,8 +587,12 @@ pub fn csv(cells: &[Cell], labels: &[&str]) -> String {
             let st = o
                 .sweep
                 .map_or([None; 3], |w| [Some(w.mean), Some(w.min), Some(w.max)]);
+            let sw_rep = o
+                .sweep
+                .and_then(|w| w.reproduces(c.paper, c.quantity == 0))
+                .map_or(String::new(), |b| b.to_string());
             s += &format!(
-                "{},{},{q},{unit},{},{p},{p_note},{},{},{t_note},{},{rep},{},{},{},{},{}\n",
+                "{},{},{q},{unit},{},{p},{p_note},{},{},{t_note},{},{rep},{},{},{},{},{},{sw_rep}\n",
                 c.adhesion,
                 c.role,
                 if c.slip { "on" } else { "off" },
@@ -624,6 +689,28 @@ mod tests {
     }
 
     #[test]
+    fn a_sweep_reproduces_a_cell_by_its_mean_and_by_how_many_runs_settle() {
+        let stats = |values: &[Option<f64>]| SweepStats::of(values).unwrap();
+        // Mean 19 of two settled runs out of three: most settle, in band.
+        let s = stats(&[Some(16.0), Some(22.0), None]);
+        assert_eq!(s.reproduces(Some(19.0), true), Some(true));
+        // The same values out of four runs: half settle, not most.
+        let s = stats(&[Some(16.0), Some(22.0), None, None]);
+        assert_eq!(s.reproduces(Some(19.0), true), Some(false));
+        // Not a settling time: the mean alone decides.
+        assert_eq!(s.reproduces(Some(19.0), false), Some(true));
+        assert_eq!(s.reproduces(Some(15.0), false), Some(false));
+        // The paper's "fails": most runs must never settle.
+        assert_eq!(s.reproduces(Some(f64::INFINITY), true), Some(false));
+        let s = stats(&[Some(40.0), None, None]);
+        assert_eq!(s.reproduces(Some(f64::INFINITY), true), Some(true));
+        // No run with a value cannot be in the band; an empty cell is not judged.
+        let s = stats(&[None, None]);
+        assert_eq!(s.reproduces(Some(4.5), false), Some(false));
+        assert_eq!(s.reproduces(None, false), None);
+    }
+
+    #[test]
     fn the_tables_hold_every_cell_once_per_tuning_and_the_csv_is_tidy() {
         let three = |settle_left: Option<f64>| {
             run_of(vec![
@@ -664,6 +751,13 @@ mod tests {
             24
         );
         assert!(md.contains("| fails | never | ok |"), "{md}");
+        // Sweeps: [left, 22] settle in every run but the first tuning's
+        // low-adhesion runs, where one of two never settles (not "fails":
+        // that needs most runs to fail).
+        let r = reproduced(&c, 2);
+        assert_eq!(r[0].of, 20);
+        assert!(r.iter().all(|r| r.sweep.is_some() && r.bundled <= r.of));
+        assert!(md.contains("cells reproduced by the bundled run"), "{md}");
         let text = csv(&c, &labels);
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some(CSV_HEADER));
@@ -672,6 +766,7 @@ mod tests {
         let width = CSV_HEADER.split(',').count();
         for f in &body {
             assert_eq!(f.len(), width, "{f:?}");
+            assert!(["", "true", "false"].contains(&f[17]), "{f:?}");
             for col in [5, 8, 10, 14, 15, 16] {
                 assert!(f[col].is_empty() || f[col].parse::<f64>().is_ok(), "{f:?}");
             }
