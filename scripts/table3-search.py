@@ -3,6 +3,7 @@
 scenarios/fig9_*.toml and fig10_*.toml.
 
   scripts/table3-search.py [--seed S] [--evals N] [--bin TERRASIM] [--out DIR]
+                           [--fix-wet] [--start JSON]
 
 Random-walk hill climbing: each step moves 1-3 of the parameters below by a
 log-normal factor (sigma 0.25, clamped to their ranges), runs the four Table III
@@ -21,7 +22,9 @@ DIR/log_S: its score, cells within 25 % per start, Figs. 4/5, the
 parameters and the 24 cell values of the bundled start (the order of
 `scripts/table3-frontier.py`). The wet surface's peak scale and fall (c3/c1)
 are searched as well, since the paper's Table III and Fig. 4 share one wet
-surface whose data the paper does not give.
+surface whose data the paper does not give; `--fix-wet` keeps robot_wet as
+it is (only the scenario files change), `--start` starts the walk from a
+point of an earlier log (its JSON of parameters).
 """
 import argparse, concurrent.futures as cf, json, math, os, random, re, subprocess
 
@@ -134,16 +137,23 @@ def main():
     ap.add_argument('--jobs', type=int, default=2)
     ap.add_argument('--bin', default=os.path.join(ROOT, 'target', 'release', 'terrasim'))
     ap.add_argument('--out', default='out/table3-search')
+    ap.add_argument('--fix-wet', action='store_true')
+    ap.add_argument('--start', help='JSON of parameters to start from')
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     random.seed(args.seed)
     x = {k: v[0] for k, v in PARAMS.items()}
+    if args.start:
+        x.update(json.loads(args.start))
+    free = [k for k in PARAMS if not (args.fix_wet and k.startswith('wet_'))]
+    if args.fix_wet:
+        x.update({k: PARAMS[k][0] for k in PARAMS if k.startswith('wet_')})
     best = None
     log = open(os.path.join(args.out, f'log_{args.seed}'), 'a')
     for it in range(1, args.evals + 1):
         cand = dict(x)
         if best is not None:
-            for k in random.sample(list(PARAMS), random.randint(1, 3)):
+            for k in random.sample(free, random.randint(1, 3)):
                 lo, hi = PARAMS[k][1], PARAMS[k][2]
                 cand[k] = round(min(hi, max(lo, cand[k] * math.exp(random.gauss(0, 0.25)))), 4)
         res = evaluate(cand, args)
