@@ -49,6 +49,7 @@ pub mod metrics;
 pub mod out_dir;
 pub mod plot;
 pub mod plot_ruts;
+pub mod plot_table3;
 pub mod plot_terrain;
 pub mod record;
 pub mod run;

@@ -236,7 +236,7 @@ pub(crate) fn write_png(
         .map_err(|e| err(e.to_string()))
 }
 
-fn write_svg(
+pub(crate) fn write_svg(
     path: &Path,
     size: (u32, u32),
     draw: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Result<(), String>,

@@ -150,8 +150,9 @@ fn table3_runs_both_tunings_and_their_sweeps_and_tabulates_them_beside_the_paper
     assert!(md.contains("0/2 settle"), "{md}");
     // The sweeps are judged too: no run settles, so the paper's "fails"
     // (low adhesion, flanking, no slip control) is reproduced by them, and
-    // its settling times are not.
-    assert!(md.contains("-, 0/2 settle ok"), "{md}");
+    // its settling times are not; both runs of that cell are in its band.
+    assert!(md.contains("-, 0/2 settle, 2/2 in band ok"), "{md}");
+    assert!(md.contains("-, 0/2 settle, 0/2 in band |"), "{md}");
     assert!(md.contains("cells reproduced by the bundled run"), "{md}");
     assert!(md.contains("; by the sweep, "), "{md}");
     assert!(
@@ -160,6 +161,12 @@ fn table3_runs_both_tunings_and_their_sweeps_and_tabulates_them_beside_the_paper
     );
     let [mdp, csvp] = terrasim::study::table3::write(&cells, &labels, &out).unwrap();
     assert!(mdp.exists());
+    // The figure: a PNG and an SVG with a row per filled cell.
+    let plots = terrasim::plot_table3::table3_plot(&cells, &labels, &out).unwrap();
+    assert_eq!(plots.len(), 2);
+    let svg = std::fs::read_to_string(&plots[1]).unwrap();
+    assert!(svg.contains("low centre overshoot on"), "{svg:.300}");
+    assert!(std::fs::metadata(&plots[0]).unwrap().len() > 10_000);
     let csv = std::fs::read_to_string(csvp).unwrap();
     // Tidy: the header, then 24 cells x two tunings.
     assert_eq!(csv.lines().count(), 1 + 48, "{csv}");

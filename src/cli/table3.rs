@@ -43,7 +43,13 @@ impl Args {
         let cells = table3::cells(&runs);
         out!("{}", table3::markdown(&cells, &labels));
         let [md, csv] = table3::write(&cells, &labels, &self.out)?;
-        outln!("wrote {} and {}", md.display(), csv.display());
+        let plots = terrasim::plot_table3::table3_plot(&cells, &labels, &self.out)?;
+        outln!(
+            "wrote {}, {} and {}",
+            md.display(),
+            csv.display(),
+            plots[0].display()
+        );
         Ok(())
     }
 }

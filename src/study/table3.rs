@@ -87,7 +87,7 @@ fn within_band(ours: f64, paper: f64) -> bool {
 }
 
 /// The caveat of the paper's notes, printed with the table.
-pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded from a scrambled OCR (the most plausible reading, not a certain one). \"fails\": the robots never arrive; \"-\": an empty cell. Flanking: the mean of the left and right robots (a settling time only if both settle). Overshoot: for the centre robot how far it ran past the well along its approach (h0 less the least distance left to the leader along the start-leader line; past h0 it ran through the leader's point), for the flanking robots how far inside the well they came (h0 - min h); their approach lines pass beside the leader, so along them their own ring place counts as ~h0. Ratio: ours / paper; \"ok\": within 25 %. Sweep \"ok\": the sweep's mean within 25 % (for a settling time, with most runs settling; for \"fails\", most runs never settle).";
+pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded from a scrambled OCR (the most plausible reading, not a certain one). \"fails\": the robots never arrive; \"-\": an empty cell. Flanking: the mean of the left and right robots (a settling time only if both settle). Overshoot: for the centre robot how far it ran past the well along its approach (h0 less the least distance left to the leader along the start-leader line; past h0 it ran through the leader's point), for the flanking robots how far inside the well they came (h0 - min h); their approach lines pass beside the leader, so along them their own ring place counts as ~h0. Ratio: ours / paper; \"ok\": within 25 %. In band: the sweep's runs that alone would count as reproducing the cell. Sweep \"ok\": the sweep's mean within 25 % (for a settling time, with most runs settling; for \"fails\", most runs never settle).";
 
 /// How `table3` runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -287,10 +287,18 @@ pub struct SweepStats {
     pub min: f64,
     /// Largest value.
     pub max: f64,
+    /// Runs that alone would reproduce the paper's cell (within
+    /// [`TOLERANCE`], or never settling where the paper "fails"); 0 for an
+    /// empty paper cell. How often the paper's number is among the
+    /// outcomes of nearby starts, where the mean may miss it.
+    pub in_band: usize,
 }
 
 impl SweepStats {
-    fn of(values: &[Option<f64>]) -> Option<Self> {
+    /// The statistics of a cell's values over a sweep (`None`: never
+    /// settles) against the paper's value (`None`: empty; infinite:
+    /// "fails"); `None` without runs.
+    fn of(values: &[Option<f64>], paper: Option<f64>) -> Option<Self> {
         if values.is_empty() {
             return None;
         }
@@ -304,12 +312,18 @@ impl SweepStats {
                 v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             )
         };
+        let in_band = match paper {
+            Some(p) if p.is_infinite() => values.len() - v.len(),
+            Some(p) => v.iter().filter(|&&x| within_band(x, p)).count(),
+            None => 0,
+        };
         Some(Self {
             runs: values.len(),
             with_value: v.len(),
             mean,
             min,
             max,
+            in_band,
         })
     }
 
@@ -332,12 +346,15 @@ impl SweepStats {
 }
 
 /// One tuning's side of a cell.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Ours {
     /// The bundled run's value (`None`: never settles).
     pub value: Option<f64>,
     /// Over the sweep, if one ran.
     pub sweep: Option<SweepStats>,
+    /// The sweep's values run by run (`None`: never settles; empty
+    /// without a sweep), for the figure.
+    pub runs: Vec<Option<f64>>,
 }
 
 impl Ours {
@@ -391,6 +408,7 @@ pub fn cells(tunings: &[TuningRuns]) -> Vec<Cell> {
                     .iter()
                     .position(|s| s.1 == adhesion && s.2 == slip)
                     .expect("every adhesion and setting has a scenario");
+                let p = paper[2 * q + usize::from(slip)];
                 let ours = tunings
                     .iter()
                     .map(|t| {
@@ -402,7 +420,8 @@ pub fn cells(tunings: &[TuningRuns]) -> Vec<Cell> {
                             .collect();
                         Ours {
                             value: role_value(&s.bundled, role_name, q),
-                            sweep: SweepStats::of(&sweep),
+                            sweep: SweepStats::of(&sweep, p),
+                            runs: sweep,
                         }
                     })
                     .collect();
@@ -411,7 +430,7 @@ pub fn cells(tunings: &[TuningRuns]) -> Vec<Cell> {
                     role: role_name,
                     quantity: q,
                     slip,
-                    paper: paper[2 * q + usize::from(slip)],
+                    paper: p,
                     ours,
                 });
             }
@@ -504,11 +523,17 @@ fn sweep_text(s: &Option<SweepStats>, q: usize, paper: Option<f64>) -> String {
     } else {
         format!("{:.1} ({:.1}-{:.1})", s.mean, s.min, s.max)
     };
-    if q == 0 {
-        format!("{range}, {}/{} settle{mark}", s.with_value, s.runs)
+    let settle = if q == 0 {
+        format!(", {}/{} settle", s.with_value, s.runs)
     } else {
-        range + mark
-    }
+        String::new()
+    };
+    let band = if paper.is_some() {
+        format!(", {}/{} in band", s.in_band, s.runs)
+    } else {
+        String::new()
+    };
+    format!("{range}{settle}{band}{mark}")
 }
 
 /// The Markdown table: one row per cell, the paper's value, then per
@@ -554,7 +579,7 @@ pub fn markdown(cells: &[Cell], labels: &[&str]) -> String {
 }
 
 /// Header of `table3.csv`: a tidy table, one row per cell and tuning.
-pub const CSV_HEADER: &str = "adhesion,role,quantity,unit,slip_control,paper,paper_note,tuning,terrasim,terrasim_note,ratio,reproduced,sweep_runs,sweep_with_value,sweep_mean,sweep_min,sweep_max,sweep_reproduced";
+pub const CSV_HEADER: &str = "adhesion,role,quantity,unit,slip_control,paper,paper_note,tuning,terrasim,terrasim_note,ratio,reproduced,sweep_runs,sweep_with_value,sweep_mean,sweep_min,sweep_max,sweep_in_band,sweep_reproduced";
 
 /// The tidy CSV: numbers only in the number columns, empty where there is
 /// none, with the reason in the notes ("never settles"; the paper's
@@ -581,9 +606,16 @@ pub fn csv(cells: &[Cell], labels: &[&str]) -> String {
             let rep = o
                 .reproduces(c.paper)
                 .map_or(String::new(), |b| b.to_string());
-            let sw = o.sweep.map_or([String::new(), String::new()], |w| {
-                [w.runs.to_string(), w.with_value.to_string()]
-            });
+            let sw = o
+                .sweep
+                .map_or([String::new(), String::new(), String::new()], |w| {
+                    let band = if c.paper.is_some() {
+                        w.in_band.to_string()
+                    } else {
+                        String::new()
+                    };
+                    [w.runs.to_string(), w.with_value.to_string(), band]
+                });
             let st = o
                 .sweep
                 .map_or([None; 3], |w| [Some(w.mean), Some(w.min), Some(w.max)]);
@@ -592,7 +624,7 @@ pub fn csv(cells: &[Cell], labels: &[&str]) -> String {
                 .and_then(|w| w.reproduces(c.paper, c.quantity == 0))
                 .map_or(String::new(), |b| b.to_string());
             s += &format!(
-                "{},{},{q},{unit},{},{p},{p_note},{},{},{t_note},{},{rep},{},{},{},{},{},{sw_rep}\n",
+                "{},{},{q},{unit},{},{p},{p_note},{},{},{t_note},{},{rep},{},{},{},{},{},{},{sw_rep}\n",
                 c.adhesion,
                 c.role,
                 if c.slip { "on" } else { "off" },
@@ -604,6 +636,7 @@ pub fn csv(cells: &[Cell], labels: &[&str]) -> String {
                 num(st[0]),
                 num(st[1]),
                 num(st[2]),
+                sw[2],
             );
         }
     }
@@ -677,6 +710,7 @@ mod tests {
         let o = |v: Option<f64>| Ours {
             value: v,
             sweep: None,
+            runs: Vec::new(),
         };
         assert_eq!(o(Some(24.0)).reproduces(Some(19.0)), Some(false));
         assert_eq!(o(Some(23.75)).reproduces(Some(19.0)), Some(true));
@@ -690,24 +724,33 @@ mod tests {
 
     #[test]
     fn a_sweep_reproduces_a_cell_by_its_mean_and_by_how_many_runs_settle() {
-        let stats = |values: &[Option<f64>]| SweepStats::of(values).unwrap();
-        // Mean 19 of two settled runs out of three: most settle, in band.
-        let s = stats(&[Some(16.0), Some(22.0), None]);
+        let stats = |values: &[Option<f64>]| SweepStats::of(values, Some(19.0)).unwrap();
+        // Mean 19 of two settled runs out of three: most settle, in band,
+        // though neither run alone is within 25 % of 19 (14.25-23.75).
+        let s = stats(&[Some(14.0), Some(24.0), None]);
         assert_eq!(s.reproduces(Some(19.0), true), Some(true));
+        assert_eq!(s.in_band, 0);
         // The same values out of four runs: half settle, not most.
-        let s = stats(&[Some(16.0), Some(22.0), None, None]);
+        let s = stats(&[Some(14.0), Some(24.0), None, None]);
         assert_eq!(s.reproduces(Some(19.0), true), Some(false));
         // Not a settling time: the mean alone decides.
         assert_eq!(s.reproduces(Some(19.0), false), Some(true));
         assert_eq!(s.reproduces(Some(15.0), false), Some(false));
         // The paper's "fails": most runs must never settle.
         assert_eq!(s.reproduces(Some(f64::INFINITY), true), Some(false));
-        let s = stats(&[Some(40.0), None, None]);
+        let s = SweepStats::of(&[Some(40.0), None, None], Some(f64::INFINITY)).unwrap();
         assert_eq!(s.reproduces(Some(f64::INFINITY), true), Some(true));
+        assert_eq!(s.in_band, 2);
+        // Runs in band counted one by one, the band's edges included.
+        let s = stats(&[Some(14.25), Some(23.75), Some(30.0), None]);
+        assert_eq!((s.in_band, s.with_value, s.runs), (2, 3, 4));
         // No run with a value cannot be in the band; an empty cell is not judged.
-        let s = stats(&[None, None]);
+        let s = SweepStats::of(&[None, None], Some(4.5)).unwrap();
         assert_eq!(s.reproduces(Some(4.5), false), Some(false));
-        assert_eq!(s.reproduces(None, false), None);
+        assert_eq!(s.in_band, 0);
+        let s = SweepStats::of(&[Some(4.5)], None).unwrap();
+        assert_eq!((s.reproduces(None, false), s.in_band), (None, 0));
+        assert!(SweepStats::of(&[], Some(4.5)).is_none());
     }
 
     #[test]
@@ -766,8 +809,8 @@ mod tests {
         let width = CSV_HEADER.split(',').count();
         for f in &body {
             assert_eq!(f.len(), width, "{f:?}");
-            assert!(["", "true", "false"].contains(&f[17]), "{f:?}");
-            for col in [5, 8, 10, 14, 15, 16] {
+            assert!(["", "true", "false"].contains(&f[18]), "{f:?}");
+            for col in [5, 8, 10, 14, 15, 16, 17] {
                 assert!(f[col].is_empty() || f[col].parse::<f64>().is_ok(), "{f:?}");
             }
         }
