@@ -3,7 +3,7 @@
 scenarios/fig9_*.toml and fig10_*.toml.
 
   scripts/table3-search.py [--seed S] [--evals N] [--bin TERRASIM] [--out DIR]
-                           [--fix-wet] [--start JSON]
+                           [--fix-wet] [--start JSON] [--sweep N [--jitter M]]
 
 Random-walk hill climbing: each step moves 1-3 of the parameters below by a
 log-normal factor (sigma 0.25, clamped to their ranges), runs the four Table III
@@ -24,9 +24,15 @@ parameters and the 24 cell values of the bundled start (the order of
 are searched as well, since the paper's Table III and Fig. 4 share one wet
 surface whose data the paper does not give; `--fix-wet` keeps robot_wet as
 it is (only the scenario files change), `--start` starts the walk from a
-point of an earlier log (its JSON of parameters).
+point of an earlier log (its JSON of parameters). `--sweep N` scores each
+point as `terrasim table3` judges a sweep instead: N runs of each scenario
+(`terrasim sweep`, starts moved within `--jitter` m, default 1), each cell's
+mean over them (a settling time counts only if most runs settle; the
+paper's "fails" only if most never do); the logged values are those means.
+That is the honest objective for a loop whose single runs are chaotic, at
+~N/4 times the cost of three starts.
 """
-import argparse, concurrent.futures as cf, json, math, os, random, re, subprocess
+import argparse, concurrent.futures as cf, json, math, os, random, re, shutil, subprocess
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, '..')
@@ -89,6 +95,54 @@ def evaluate(x, args):
     return None if any(v is None for v in res.values()) else res
 
 
+def evaluate_sweep(x, args):
+    """The four scenarios as sweeps of args.sweep runs, keyed (stem, run),
+    and Figs. 4/5 as in `evaluate`; None if a run fails."""
+    lib = library(x, args.out)
+    sets = ['terrain.size=[1000.0,1000.0]', f'surface_library={lib}']
+    sets += [f'{k}={v}' for k, v in x.items() if k.startswith('formation.')]
+    res = {}
+    env = dict(os.environ, RUST_BACKTRACE='0')
+    for stem, _ in RUNS:
+        out = os.path.join(args.out, f'sweep_{stem}')
+        shutil.rmtree(out, ignore_errors=True)
+        cmd = [args.bin, 'sweep', os.path.join(ROOT, 'scenarios', f'{stem}.toml'), '--runs', str(args.sweep),
+               '--jitter', str(args.jitter), '--threads', str(args.jobs), '--out', out]
+        for st in sets:
+            cmd += ['--set', st]
+        if subprocess.run(cmd, capture_output=True, text=True, env=env).returncode != 0:
+            return None
+        for k in range(args.sweep):
+            res[(stem, k)] = json.load(open(os.path.join(out, f'run_{k}', 'summary.json')))
+    for stem in ('fig4_low', 'fig5_low'):
+        out = os.path.join(args.out, f'out_{stem}')
+        cmd = [args.bin, 'run', os.path.join(ROOT, 'scenarios', f'{stem}.toml'), '--out', out, '--no-plots',
+               '--no-mcap', '--set', f'surface_library={lib}']
+        if subprocess.run(cmd, capture_output=True, text=True, env=env).returncode != 0:
+            return None
+        res[(stem, 0.0)] = json.load(open(os.path.join(out, 'summary.json')))
+    return res
+
+
+def sweep_means(res, n):
+    """Each cell's value over a sweep of n runs, as `terrasim table3`
+    judges it: the mean; a settling time only if most runs settle, and
+    for the paper's "fails" None (never) if most runs never settle."""
+    per_run = [cells(res, k) for k in range(n)]
+    paper = [v for key in PAPER for v in PAPER[key]]
+    out = []
+    for i, p in enumerate(paper):
+        vals = [r[i] for r in per_run if r[i] is not None]
+        settling = i % 6 < 2
+        if settling and 2 * len(vals) <= n:
+            out.append(None)
+        elif not vals:
+            out.append(None)
+        else:
+            out.append(sum(vals) / len(vals))
+    return out
+
+
 def cells(res, sh):
     out = []
     for adh in ('high', 'low'):
@@ -139,6 +193,8 @@ def main():
     ap.add_argument('--out', default='out/table3-search')
     ap.add_argument('--fix-wet', action='store_true')
     ap.add_argument('--start', help='JSON of parameters to start from')
+    ap.add_argument('--sweep', type=int, default=0, help='score on sweeps of this many runs')
+    ap.add_argument('--jitter', type=float, default=1.0, help='the sweeps\' start disc radius, m')
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     random.seed(args.seed)
@@ -156,14 +212,18 @@ def main():
             for k in random.sample(free, random.randint(1, 3)):
                 lo, hi = PARAMS[k][1], PARAMS[k][2]
                 cand[k] = round(min(hi, max(lo, cand[k] * math.exp(random.gauss(0, 0.25)))), 4)
-        res = evaluate(cand, args)
+        res = evaluate_sweep(cand, args) if args.sweep else evaluate(cand, args)
         if res is None:
             print(f'{it} fail {json.dumps(cand)}', file=log, flush=True)
             continue
-        per = [score(cells(res, sh)) for sh in SHIFTS]
+        if args.sweep:
+            vals = sweep_means(res, args.sweep)
+            per = [score(vals)]
+        else:
+            per = [score(cells(res, sh)) for sh in SHIFTS]
+            vals = cells(res, 0.0)
         s = sum(p[0] for p in per) / len(per)
         ok, fv = figs_hold(res)
-        vals = cells(res, 0.0)
         text = ' '.join('-' if v is None else str(round(v, 1)) for v in vals)
         print(f"{it} score {s:.3f} within {per[0][1]} ({[p[1] for p in per]}) figs {'ok' if ok else 'NO'} {fv} "
               f"{json.dumps(cand)} :: {text}", file=log, flush=True)
