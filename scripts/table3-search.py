@@ -30,11 +30,12 @@ point as `terrasim table3` judges a sweep instead: N runs of each scenario
 mean over them (a settling time counts only if most runs settle; the
 paper's "fails" only if most never do); the logged values are those means.
 That is the honest objective for a loop whose single runs are chaotic, at
-~N/4 times the cost of three starts. Sweep points must also keep the
-paper's claims that tests/paper_claims.rs asserts (on the sweep means,
-with a margin: slip control shortens the last robot's high-adhesion
-settling by 18 %, cuts the centre's low-adhesion overshoot by 8-55 %),
-else they score 5 worse, like a point that breaks Figs. 4/5.
+~N/4 times the cost of three starts. The paper's claims that
+tests/paper_claims.rs asserts are not in the score: on the sweep means
+they do not even hold for the bundled tuning (its centre's low-adhesion
+overshoot is 25.1 -> 28.9 m with slip control over the sweep, 23.7 ->
+20.9 m over the test's eight starts), so check a candidate with
+`cargo test --test paper_claims paper_tuning` after copying it in.
 """
 import argparse, concurrent.futures as cf, json, math, os, random, re, shutil, subprocess
 
@@ -147,16 +148,6 @@ def sweep_means(res, n):
     return out
 
 
-def sweep_claims(v):
-    """The paper's claims on sweep means (24 cells, `sweep_means` order),
-    with margins, since tests/paper_claims.rs asserts them over other
-    starts: the last robot's high-adhesion settling 18 % shorter with slip
-    control, the centre's low-adhesion overshoot cut by 8-55 %."""
-    if None in (v[0], v[1], v[6], v[7], v[22], v[23]) or v[22] <= 0:
-        return False
-    return max(v[1], v[7]) <= 0.82 * max(v[0], v[6]) and 0.45 <= v[23] / v[22] <= 0.92
-
-
 def cells(res, sh):
     out = []
     for adh in ('high', 'low'):
@@ -241,10 +232,6 @@ def main():
         text = ' '.join('-' if v is None else str(round(v, 1)) for v in vals)
         print(f"{it} score {s:.3f} within {per[0][1]} ({[p[1] for p in per]}) figs {'ok' if ok else 'NO'} {fv} "
               f"{json.dumps(cand)} :: {text}", file=log, flush=True)
-        if args.sweep:
-            claims = sweep_claims(vals)
-            print(f'{it} claims {"ok" if claims else "NO"}', file=log, flush=True)
-            ok = ok and claims
         pen = s + (0 if ok else 5)
         if best is None or pen < best:
             best, x = pen, cand

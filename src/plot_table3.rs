@@ -43,6 +43,8 @@ fn row_name(c: &Cell) -> String {
 
 /// Width of the row-label column, px.
 const LABEL_WIDTH: i32 = 250;
+/// Width of the key's column right of the plot, px.
+const LEGEND_WIDTH: i32 = 170;
 
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -58,6 +60,7 @@ fn draw<DB: DrawingBackend>(
     let mut chart = ChartBuilder::on(&root)
         .margin(10)
         .margin_left(LABEL_WIDTH)
+        .margin_right(LEGEND_WIDTH)
         .x_label_area_size(36)
         .y_label_area_size(0)
         .build_cartesian_2d(0.0..RATIO_MAX, -0.5..n - 0.5)?;
@@ -83,7 +86,7 @@ fn draw<DB: DrawingBackend>(
         let spread = 0.36 / labels.len().max(1) as f64;
         (n - 1.0 - k as f64) + spread * (labels.len() as f64 - 1.0) / 2.0 - spread * t as f64
     };
-    for (t, label) in labels.iter().enumerate() {
+    for t in 0..labels.len() {
         let c = colour(t);
         let dots: Vec<(f64, f64)> = rows
             .iter()
@@ -96,32 +99,33 @@ fn draw<DB: DrawingBackend>(
                     .map(move |v| (plotted_ratio(*v, p), y(k, t)))
             })
             .collect();
-        chart
-            .draw_series(
-                dots.iter()
-                    .map(|&p| Circle::new(p, 3, c.mix(0.55).filled())),
-            )?
-            .label(format!("{label}: sweep runs"))
-            .legend(move |(x, y)| Circle::new((x + 9, y), 3, c.filled()));
-        chart
-            .draw_series(rows.iter().enumerate().map(|(k, cell)| {
-                let p = cell.paper.unwrap_or(f64::NAN);
-                Circle::new(
-                    (plotted_ratio(cell.ours[t].value, p), y(k, t)),
-                    6,
-                    c.stroke_width(2),
-                )
-            }))?
-            .label(format!("{label}: bundled run"))
-            .legend(move |(x, y)| Circle::new((x + 9, y), 6, c.stroke_width(2)));
+        chart.draw_series(
+            dots.iter()
+                .map(|&p| Circle::new(p, 3, c.mix(0.55).filled())),
+        )?;
+        chart.draw_series(rows.iter().enumerate().map(|(k, cell)| {
+            let p = cell.paper.unwrap_or(f64::NAN);
+            Circle::new(
+                (plotted_ratio(cell.ours[t].value, p), y(k, t)),
+                6,
+                c.stroke_width(2),
+            )
+        }))?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
     let text = ("sans-serif", 14).into_text_style(&root);
+    // The key goes in its own column right of the plot, where it cannot
+    // hide a run at the right edge.
+    let (w, _) = root.dim_in_pixel();
+    let x0 = w as i32 - LEGEND_WIDTH + 16;
+    for (t, label) in labels.iter().enumerate() {
+        let c = colour(t);
+        let y0 = 30 + 70 * t as i32;
+        root.draw(&Text::new(label.to_string(), (x0, y0), text.clone()))?;
+        root.draw(&Circle::new((x0 + 8, y0 + 26), 3, c.mix(0.55).filled()))?;
+        root.draw(&Text::new("sweep runs", (x0 + 22, y0 + 19), text.clone()))?;
+        root.draw(&Circle::new((x0 + 8, y0 + 48), 6, c.stroke_width(2)))?;
+        root.draw(&Text::new("bundled run", (x0 + 22, y0 + 41), text.clone()))?;
+    }
     for (k, cell) in rows.iter().enumerate() {
         let (_, py) = chart.backend_coord(&(0.0, n - 1.0 - k as f64));
         // The chart's pixels are the backend's; the text goes on the
@@ -137,7 +141,7 @@ fn draw<DB: DrawingBackend>(
 pub fn table3_plot(cells: &[Cell], labels: &[&str], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     font();
     let rows: Vec<&Cell> = cells.iter().filter(|c| c.paper.is_some()).collect();
-    let size = (1100, 120 + 34 * rows.len() as u32);
+    let size = (1250, 120 + 34 * rows.len() as u32);
     let png = dir.join("table3.png");
     write_png(&png, size, |r| {
         draw(r, &rows, labels).map_err(|e| e.to_string())
