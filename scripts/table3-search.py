@@ -134,9 +134,8 @@ def sweep_means(res, n):
     judges it: the mean; a settling time only if most runs settle, and
     for the paper's "fails" None (never) if most runs never settle."""
     per_run = [cells(res, k) for k in range(n)]
-    paper = [v for key in PAPER for v in PAPER[key]]
     out = []
-    for i, p in enumerate(paper):
+    for i in range(len(per_run[0])):
         vals = [r[i] for r in per_run if r[i] is not None]
         settling = i % 6 < 2
         if settling and 2 * len(vals) <= n:

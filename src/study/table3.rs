@@ -86,6 +86,17 @@ fn within_band(ours: f64, paper: f64) -> bool {
     paper.is_finite() && paper != 0.0 && (ours / paper - 1.0).abs() <= TOLERANCE + 1e-12
 }
 
+/// Whether one run's value (`None`: never settles) reproduces a filled
+/// paper cell: within [`TOLERANCE`], or never settling where the paper's
+/// robots "fail" (`paper` infinite).
+fn value_reproduces(value: Option<f64>, paper: f64) -> bool {
+    if paper.is_infinite() {
+        value.is_none()
+    } else {
+        value.is_some_and(|v| within_band(v, paper))
+    }
+}
+
 /// The caveat of the paper's notes, printed with the table.
 pub const CAVEAT: &str = "Paper values: Table III of Ray et al. 2006 as decoded from a scrambled OCR (the most plausible reading, not a certain one). \"fails\": the robots never arrive; \"-\": an empty cell. Flanking: the mean of the left and right robots (a settling time only if both settle). Overshoot: for the centre robot how far it ran past the well along its approach (h0 less the least distance left to the leader along the start-leader line; past h0 it ran through the leader's point), for the flanking robots how far inside the well they came (h0 - min h); their approach lines pass beside the leader, so along them their own ring place counts as ~h0. Ratio: ours / paper; \"ok\": within 25 %. In band: the sweep's runs that alone would count as reproducing the cell. Sweep \"ok\": the sweep's mean within 25 % (for a settling time, with most runs settling; for \"fails\", most runs never settle).";
 
@@ -312,11 +323,9 @@ impl SweepStats {
                 v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             )
         };
-        let in_band = match paper {
-            Some(p) if p.is_infinite() => values.len() - v.len(),
-            Some(p) => v.iter().filter(|&&x| within_band(x, p)).count(),
-            None => 0,
-        };
+        let in_band = paper.map_or(0, |p| {
+            values.iter().filter(|&&x| value_reproduces(x, p)).count()
+        });
         Some(Self {
             runs: values.len(),
             with_value: v.len(),
@@ -370,12 +379,7 @@ impl Ours {
     /// [`TOLERANCE`], or never settling where the paper "fails"; `None`
     /// for an empty paper cell.
     pub fn reproduces(&self, paper: Option<f64>) -> Option<bool> {
-        let p = paper?;
-        Some(if p.is_infinite() {
-            self.value.is_none()
-        } else {
-            self.value.is_some_and(|v| within_band(v, p))
-        })
+        paper.map(|p| value_reproduces(self.value, p))
     }
 }
 
