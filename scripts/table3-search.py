@@ -23,8 +23,9 @@ parameters and the 24 cell values of the bundled start (the order of
 `scripts/table3-frontier.py`). The wet surface's peak scale and fall (c3/c1)
 are searched as well, since the paper's Table III and Fig. 4 share one wet
 surface whose data the paper does not give; `--fix-wet` keeps robot_wet as
-it is (only the scenario files change), `--start` starts the walk from a
-point of an earlier log (its JSON of parameters). `--sweep N` scores each
+it is (only the scenario files change). The walk starts from the committed
+files' values; `--start` moves that to a point of an earlier log (its JSON
+of parameters). `--sweep N` scores each
 point as `terrasim table3` judges a sweep instead: N runs of each scenario
 (`terrasim sweep`, starts moved within `--jitter` m, default 1), each cell's
 mean over them (a settling time counts only if most runs settle; the
@@ -32,12 +33,12 @@ paper's "fails" only if most never do); the logged values are those means.
 That is the honest objective for a loop whose single runs are chaotic, at
 ~N/4 times the cost of three starts. The paper's claims that
 tests/paper_claims.rs asserts are not in the score: on the sweep means
-they do not even hold for the bundled tuning (its centre's low-adhesion
-overshoot is 25.1 -> 28.9 m with slip control over the sweep, 23.7 ->
-20.9 m over the test's eight starts), so check a candidate with
+they fail even where the test holds (the bundled tuning's centre's
+low-adhesion overshoot is 24.7 -> 25.8 m with slip control over the sweep,
+30.6 -> 18.4 m over the test's eight starts), so check a candidate with
 `cargo test --test paper_claims paper_tuning` after copying it in.
 """
-import argparse, concurrent.futures as cf, json, math, os, random, re, shutil, subprocess
+import argparse, concurrent.futures as cf, json, math, os, random, re, shutil, subprocess, tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, '..')
@@ -48,29 +49,52 @@ PAPER = {('high', 'flanking'): [32, 19, 10, 10, None, None],
          ('low', 'flanking'): [math.inf, 22, None, 8.3, None, 4.5],
          ('low', 'centre'): [32, 18, 8.5, 10.8, 15.7, 12.5]}
 RUNS = [('fig9_off', 'high'), ('fig9_on', 'high'), ('fig10_off', 'low'), ('fig10_on', 'low')]
-# name: (start, least, largest); "formation.*" are scenario fields (--set).
-PARAMS = {'formation.dissipation_gain': (7500.0, 2000, 20000),
-          'formation.max_side_torque': (3.0, 0.8, 4.0),
-          'formation.steering.kp': (3.5946, 0.3, 8.0),
-          'formation.steering.kd': (0.4712, 0.02, 2.0),
-          'formation.torque_per_force': (0.0232, 0.01, 0.1),
-          'formation.set_point_fraction': (0.9862, 0.6, 1.0),
-          'formation.leader_well.gain': (5074.5423, 1500, 10000),
-          'formation.slip_pid.kp': (2.0, 0.2, 20.0),
-          'formation.slip_pid.ki': (40.0, 4.0, 400.0),
-          'wet_scale': (1.0, 0.4, 1.3),
-          'wet_fall': (0.087 / 0.217, 0.15, 0.75)}
-WET = (0.217, 15.0)  # robot_wet's c1 and c2 (terrain/surfaces.toml)
+# name: (least, largest); "formation.*" are scenario fields (--set). The walk
+# starts from the bundled files' values (`bundled_start`), so its first
+# evaluation is the committed tuning.
+PARAMS = {'formation.dissipation_gain': (2000, 20000),
+          'formation.max_side_torque': (0.8, 4.0),
+          'formation.steering.kp': (0.3, 8.0),
+          'formation.steering.kd': (0.02, 2.0),
+          'formation.torque_per_force': (0.01, 0.1),
+          'formation.set_point_fraction': (0.6, 1.0),
+          'formation.leader_well.gain': (1500, 10000),
+          'formation.slip_pid.kp': (0.2, 20.0),
+          'formation.slip_pid.ki': (4.0, 400.0),
+          'wet_scale': (0.4, 1.3),
+          'wet_fall': (0.15, 0.75)}
+
+
+def bundled_start():
+    """The parameters as committed: scenarios/fig9_on.toml's [formation] (the
+    four files share them) and robot_wet's c1, c2, c3 (terrain/surfaces.toml)."""
+    with open(os.path.join(ROOT, 'scenarios', 'fig9_on.toml'), 'rb') as f:
+        form = tomllib.load(f)['formation']
+    with open(os.path.join(ROOT, 'terrain', 'surfaces.toml'), 'rb') as f:
+        wet = tomllib.load(f)['surface']['robot_wet']
+    x = {}
+    for k in PARAMS:
+        if k.startswith('formation.'):
+            v = form
+            for part in k.split('.')[1:]:
+                v = v[part]
+            x[k] = float(v)
+    x['wet_scale'] = 1.0
+    x['wet_fall'] = wet['c3'] / wet['c1']
+    return x, (wet['c1'], wet['c2'])
+
+
 SHIFTS = [0.0, 0.3, -0.3]
 
 
 def library(x, d):
     """A copy of terrain/surfaces.toml with robot_wet scaled; its path."""
     lib = open(os.path.join(ROOT, 'terrain', 'surfaces.toml')).read()
-    c1 = WET[0] * x['wet_scale']
+    _, wet = bundled_start()
+    c1 = wet[0] * x['wet_scale']
     c3 = c1 * x['wet_fall']
     pat = r'(\[surface\.robot_wet\]\nmodel = "burckhardt"\n)c1 = [0-9.]+\nc2 = [0-9.]+\nc3 = [0-9.]+'
-    new, n = re.subn(pat, r'\g<1>' + f'c1 = {c1:.6g}\nc2 = {WET[1]}\nc3 = {c3:.6g}', lib)
+    new, n = re.subn(pat, r'\g<1>' + f'c1 = {c1:.6g}\nc2 = {wet[1]}\nc3 = {c3:.6g}', lib)
     if n != 1:
         raise SystemExit('terrain/surfaces.toml: robot_wet is not the Burckhardt c1/c2/c3 block this script edits')
     p = os.path.join(d, 'surfaces.toml')
@@ -202,19 +226,20 @@ def main():
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     random.seed(args.seed)
-    x = {k: v[0] for k, v in PARAMS.items()}
+    start, _ = bundled_start()
+    x = dict(start)
     if args.start:
         x.update(json.loads(args.start))
     free = [k for k in PARAMS if not (args.fix_wet and k.startswith('wet_'))]
     if args.fix_wet:
-        x.update({k: PARAMS[k][0] for k in PARAMS if k.startswith('wet_')})
+        x.update({k: start[k] for k in PARAMS if k.startswith('wet_')})
     best = None
     log = open(os.path.join(args.out, f'log_{args.seed}'), 'a')
     for it in range(1, args.evals + 1):
         cand = dict(x)
         if best is not None:
             for k in random.sample(free, random.randint(1, 3)):
-                lo, hi = PARAMS[k][1], PARAMS[k][2]
+                lo, hi = PARAMS[k]
                 cand[k] = round(min(hi, max(lo, cand[k] * math.exp(random.gauss(0, 0.25)))), 4)
         res = evaluate_sweep(cand, args) if args.sweep else evaluate(cand, args)
         if res is None:

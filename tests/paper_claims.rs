@@ -346,12 +346,11 @@ fn mean_over_starts(name: &'static str, f: impl Fn(&FormationMetrics) -> f64) ->
 fn paper_tuning_slip_control_shortens_high_adhesion_settling() {
     // Table III: "a decrease in settling time for each vehicle" (flanking
     // 32 -> 19 s, centre 18 -> 16 s). Over the eight starts: the formation's
-    // settling (its last robot's) shortens by at least 15 % (measured 28.1
-    // -> 19.4 s: without slip control one start leaves the centre robot
-    // unsettled and others take 29-37 s), every robot settles from every
-    // start with slip control (measured 8 of 8), and no robot's mean
-    // lengthens (measured left 20.5 -> 18.8, centre 24.2 -> 17.1, right
-    // 18.8 -> 18.5 s: the right robot's gain is within the scatter).
+    // settling (its last robot's) shortens by at least 15 % (measured 29.1
+    // -> 21.3 s, 27 %), every robot settles from every start with slip
+    // control (measured 8 of 8), and no robot's mean lengthens (measured
+    // left 24.8 -> 19.0, centre 20.1 -> 18.5, right 28.0 -> 17.1 s: the
+    // centre's gain is within the scatter).
     let last = |m: &FormationMetrics| {
         ["left", "centre", "right"]
             .iter()
@@ -379,9 +378,11 @@ fn paper_tuning_slip_control_shortens_high_adhesion_settling() {
 fn paper_tuning_slip_control_modestly_cuts_the_centre_overshoot_on_low_adhesion() {
     // Table III: a modest improvement in the centre robot's overshoot, 15.7
     // -> 12.5 m on low adhesion (20 %). Over the eight starts the mean cut
-    // must be at least 5 % and at most 60 % ("modest"; measured 23.7 ->
-    // 20.9 m, 12 %). On high adhesion the paper's 8.8 -> 5.0 m is not
-    // reproduced (measured 9.1 -> 9.0 m; README).
+    // must be at least 5 % and at most 60 % ("modest"; measured 30.6 ->
+    // 18.4 m, 40 %). Over the 16-run sweep the same tuning gives 24.7 ->
+    // 25.8 m: on this lightly damped loop the cut depends on the starts
+    // (README). On high adhesion the paper's 8.8 -> 5.0 m is reached only
+    // as 13.3 -> 10.3 m over the sweep (README).
     let centre = |m: &FormationMetrics| {
         m.robots
             .iter()
@@ -403,8 +404,7 @@ fn paper_tuning_flanking_robots_keep_directional_control_only_with_slip_control(
     // flanking robots never arrive; with it all three settle (flanking 22
     // s). Over the eight starts: without slip control a flanking robot
     // never settles from at least 7 (measured 8 of 8); with it all three
-    // settle from at least 6 (measured 7 of 8: from one start the left
-    // robot ends just outside the band).
+    // settle from at least 6 (measured 7 of 8).
     let failed = shifted("fig10_off")
         .iter()
         .filter(|m| {
