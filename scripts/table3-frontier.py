@@ -28,6 +28,8 @@ def in_band(v, p):
 
 
 def read(paths):
+    """Every evaluation of the logs: (its 24 cell values, whether Figs. 4/5
+    held, its parameters, its number in its log)."""
     evals = []
     for f in paths:
         for line in open(f):
@@ -38,7 +40,7 @@ def read(paths):
             if len(vals) != len(PAPER):
                 continue
             m = re.search(r'(\{.*\})', head)
-            evals.append((vals, 'figs NO' not in head, json.loads(m.group(1)) if m else {}))
+            evals.append((vals, 'figs NO' not in head, json.loads(m.group(1)) if m else {}, int(head.split()[0])))
     return evals
 
 

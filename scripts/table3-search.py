@@ -195,12 +195,15 @@ def score(vals):
             continue
         if math.isinf(q):
             e = 0.0 if o is None else 1.0
+            n += o is None
         elif o is None:
             e = 1.0
         else:
             e = min(abs(math.log(max(o, 1e-3) / q)), 1.0)
+            # The count is table3's judgement (within 25 % either side), not
+            # the score's log band, which would reject 0.75-0.8.
+            n += abs(o / q - 1.0) <= 0.25 + 1e-9
         s += e
-        n += e <= math.log(1.25)
     return s, n
 
 
