@@ -156,6 +156,7 @@ pub fn table3_plot(cells: &[Cell], labels: &[&str], dir: &Path) -> Result<Vec<Pa
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::study::table3::Ours;
 
     #[test]
     fn a_value_lands_at_its_ratio_and_never_settling_at_an_edge() {
@@ -166,5 +167,52 @@ mod tests {
         // The paper's "fails": failing too agrees, settling does not.
         assert_eq!(plotted_ratio(None, f64::INFINITY), 1.0);
         assert_eq!(plotted_ratio(Some(20.0), f64::INFINITY), 0.0);
+    }
+
+    fn cell(paper: Option<f64>, value: Option<f64>, runs: Vec<Option<f64>>) -> Cell {
+        Cell {
+            adhesion: "low",
+            role: "centre",
+            quantity: 0,
+            slip: true,
+            paper,
+            ours: vec![Ours {
+                value,
+                sweep: None,
+                runs,
+            }],
+        }
+    }
+
+    #[test]
+    fn a_table_without_sweep_runs_or_without_paper_cells_still_draws() {
+        // `table3 --runs 0` gives bundled runs only (rings, no dots); a
+        // table whose cells the paper leaves empty has no rows at all.
+        // Neither may fail or panic, and each writes both files, the PNG
+        // as tall as its rows (120 px plus 34 a row).
+        let dir = std::env::temp_dir().join(format!("terrasim_plot_table3_{}", std::process::id()));
+        for (name, cells, rows) in [
+            (
+                "rings",
+                vec![
+                    cell(Some(18.0), Some(20.0), vec![]),
+                    cell(Some(f64::INFINITY), None, vec![]),
+                    cell(None, Some(3.0), vec![]),
+                ],
+                2,
+            ),
+            ("empty", vec![cell(None, Some(3.0), vec![Some(1.0)])], 0),
+        ] {
+            let d = dir.join(name);
+            std::fs::create_dir_all(&d).unwrap();
+            let files = table3_plot(&cells, &["paper-faithful"], &d).unwrap();
+            assert_eq!(files.len(), 2, "{name}");
+            let png = std::fs::read(&files[0]).unwrap();
+            // PNG: the IHDR's height, big-endian at bytes 20-23.
+            let height = u32::from_be_bytes(png[20..24].try_into().unwrap());
+            assert_eq!(height, 120 + 34 * rows, "{name}");
+            assert!(std::fs::metadata(&files[1]).unwrap().len() > 0, "{name}");
+        }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
