@@ -35,8 +35,8 @@ That is the honest objective for a loop whose single runs are chaotic, at
 tests/paper_claims.rs asserts are not in the score: on the sweep means
 they fail even where the test holds (the bundled tuning's centre's
 low-adhesion overshoot is 24.7 -> 25.8 m with slip control over the sweep,
-30.6 -> 18.4 m over the test's eight starts), so check a candidate with
-`cargo test --test paper_claims paper_tuning` after copying it in.
+30.6 -> 18.4 m over the test's eight starts), so check candidates with
+`scripts/table3-claims.py DIR/log_S N ...`.
 """
 import argparse, concurrent.futures as cf, json, math, os, random, re, shutil, subprocess, tomllib
 
