@@ -14,7 +14,9 @@ whatever happens. `--missed-by N` checks every evaluation that reaches a
 cell evaluation N misses, and prints per missed cell how many reach it and
 which claims they break: what gaining that cell would cost.
 """
-import argparse, importlib.util, json, os, re, subprocess
+import argparse, json, os, re, subprocess
+
+from table3_cells import NAMES, PAPER, count, in_band, read
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, '..')
@@ -22,13 +24,6 @@ STEMS = ['fig9_off', 'fig9_on', 'fig10_off', 'fig10_on']
 CLAIMS = {'paper_tuning_slip_control_shortens_high_adhesion_settling': 'high',
           'paper_tuning_slip_control_modestly_cuts_the_centre_overshoot_on_low_adhesion': 'centre',
           'paper_tuning_flanking_robots_keep_directional_control_only_with_slip_control': 'flank'}
-
-
-def frontier():
-    spec = importlib.util.spec_from_file_location('frontier', os.path.join(HERE, 'table3-frontier.py'))
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
-    return m
 
 
 def apply(text, x):
@@ -90,15 +85,13 @@ def main():
     ap.add_argument('evals', nargs='*', type=int)
     ap.add_argument('--missed-by', type=int)
     args = ap.parse_args()
-    f = frontier()
-    evals = {e[3]: e for e in f.read([args.log])}
-    count = lambda vals: sum(1 for v, p in zip(vals, f.PAPER) if f.in_band(v, p))
+    evals = {e[3]: e for e in read([args.log])}
     todo = list(args.evals)
     missed = []
     if args.missed_by is not None:
         ref = evals[args.missed_by][0]
-        missed = [k for k, p in enumerate(f.PAPER) if f.in_band(ref[k], p) is False]
-        todo += [n for n, e in evals.items() if any(f.in_band(e[0][k], f.PAPER[k]) for k in missed)]
+        missed = [k for k, p in enumerate(PAPER) if in_band(ref[k], p) is False]
+        todo += [n for n, e in evals.items() if any(in_band(e[0][k], PAPER[k]) for k in missed)]
     binary = test_binary()
     result = {}
     for n in dict.fromkeys(todo):
@@ -108,9 +101,9 @@ def main():
         print(f'\n| cell evaluation {args.missed_by} misses | paper | evaluations reaching it | of them breaking: high / centre / flank / none |')
         print('|---|---|---|---|')
         for k in missed:
-            hits = [n for n, e in evals.items() if f.in_band(e[0][k], f.PAPER[k])]
+            hits = [n for n, e in evals.items() if in_band(e[0][k], PAPER[k])]
             tally = ' / '.join(str(sum(c in result[n] for n in hits)) for c in ('high', 'centre', 'flank'))
-            print(f'| {f.NAMES[k]} | {f.PAPER[k]} | {len(hits)} | {tally} / {sum(not result[n] for n in hits)} |')
+            print(f'| {NAMES[k]} | {PAPER[k]} | {len(hits)} | {tally} / {sum(not result[n] for n in hits)} |')
 
 
 if __name__ == '__main__':

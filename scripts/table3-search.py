@@ -40,14 +40,12 @@ low-adhesion overshoot is 24.7 -> 25.8 m with slip control over the sweep,
 """
 import argparse, concurrent.futures as cf, json, math, os, random, re, shutil, subprocess, tomllib
 
+from table3_cells import PAPER, in_band
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, '..')
-# Table III as decoded (../shared/paper/NOTES.md): per (adhesion, role):
-# settle off/on (s), peak off/on (m/s), overshoot off/on (m); None: empty.
-PAPER = {('high', 'flanking'): [32, 19, 10, 10, None, None],
-         ('high', 'centre'): [18, 16, 11.2, 11.2, 8.8, 5.0],
-         ('low', 'flanking'): [math.inf, 22, None, 8.3, None, 4.5],
-         ('low', 'centre'): [32, 18, 8.5, 10.8, 15.7, 12.5]}
+# Table III as decoded (../shared/paper/NOTES.md), its cells' order and
+# table3's in-band judgement: scripts/table3_cells.py.
 RUNS = [('fig9_off', 'high'), ('fig9_on', 'high'), ('fig10_off', 'low'), ('fig10_on', 'low')]
 # name: (least, largest); "formation.*" are scenario fields (--set). The walk
 # starts from the bundled files' values (`bundled_start`), so its first
@@ -188,22 +186,20 @@ def cells(res, sh):
 
 
 def score(vals):
-    paper = [v for k in PAPER for v in PAPER[k]]
     s, n = 0.0, 0
-    for o, q in zip(vals, paper):
+    for o, q in zip(vals, PAPER):
         if q is None:
             continue
         if math.isinf(q):
             e = 0.0 if o is None else 1.0
-            n += o is None
         elif o is None:
             e = 1.0
         else:
             e = min(abs(math.log(max(o, 1e-3) / q)), 1.0)
-            # The count is table3's judgement (within 25 % either side), not
-            # the score's log band, which would reject 0.75-0.8.
-            n += abs(o / q - 1.0) <= 0.25 + 1e-9
         s += e
+        # The count is table3's judgement (within 25 % either side), not
+        # the score's log band, which would reject 0.75-0.8.
+        n += in_band(o, q)
     return s, n
 
 
