@@ -38,7 +38,7 @@ low-adhesion overshoot is 24.7 -> 25.8 m with slip control over the sweep,
 30.6 -> 18.4 m over the test's eight starts), so check candidates with
 `scripts/table3-claims.py DIR/log_S N ...`.
 """
-import argparse, concurrent.futures as cf, json, math, os, random, re, shutil, subprocess, tomllib
+import argparse, concurrent.futures as cf, functools, json, math, os, random, re, shutil, subprocess, tomllib
 
 from table3_cells import PAPER, in_band
 
@@ -63,6 +63,7 @@ PARAMS = {'formation.dissipation_gain': (2000, 20000),
           'wet_fall': (0.15, 0.75)}
 
 
+@functools.cache
 def bundled_start():
     """The parameters as committed: scenarios/fig9_on.toml's [formation] (the
     four files share them) and robot_wet's c1, c2, c3 (terrain/surfaces.toml)."""
@@ -225,7 +226,7 @@ def main():
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     random.seed(args.seed)
-    start, _ = bundled_start()
+    start = dict(bundled_start()[0])
     x = dict(start)
     if args.start:
         x.update(json.loads(args.start))
