@@ -381,39 +381,118 @@ pub fn root() -> Result<PathBuf, BundleError> {
 }
 
 /// The built-in copy, extracted once per version and contents under the
-/// cache folder (or the temporary folder with the cache off).
+/// cache folder (with the cache off, under a folder of this user's own in
+/// the temporary folder, mode 0700), and checked against the bytes built
+/// into the binary before every use in a process: a file changed or
+/// planted there is found, named once in a warning, and extracted anew.
 pub fn extracted() -> Result<PathBuf, BundleError> {
-    let base = crate::table_cache::cache_dir().unwrap_or_else(std::env::temp_dir);
+    static DONE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    if let Some(d) = DONE.get() {
+        return Ok(d.clone());
+    }
+    let base = match crate::table_cache::cache_dir() {
+        Some(d) => d,
+        None => private_temp()?,
+    };
     let dir = base.join(format!(
         "bundled-{}-{:016x}",
         env!("CARGO_PKG_VERSION"),
         fingerprint()
     ));
-    let done = dir.join(".complete");
-    if done.exists() {
-        return Ok(dir);
-    }
-    // Written beside and renamed into place, so that two runs starting at
-    // once never see half a copy.
-    let part = base.join(format!(".bundled-{}.part", std::process::id()));
-    let _ = std::fs::remove_dir_all(&part);
-    write_to(&part, false)?;
-    std::fs::write(part.join(".complete"), b"").map_err(io_err(&part))?;
-    match std::fs::rename(&part, &dir) {
-        Ok(()) => Ok(dir),
-        // Another process got there first: its copy is as good.
-        Err(_) if done.exists() => {
-            let _ = std::fs::remove_dir_all(&part);
-            Ok(dir)
+    match verify(&dir) {
+        Ok(()) => return Ok(DONE.get_or_init(|| dir).clone()),
+        Err(why) if std::fs::symlink_metadata(&dir).is_ok() => {
+            eprintln!(
+                "warning: the extracted built-in data in {} did not verify ({why}); extracted anew",
+                dir.display()
+            );
+            // Ours (its name is this binary's), and wrong: replaced whole.
+            std::fs::remove_dir_all(&dir)
+                .or_else(|_| std::fs::remove_file(&dir))
+                .map_err(io_err(&dir))?;
         }
-        Err(e) => Err(io_err(&dir)(e)),
+        Err(_) => {}
     }
+    // Written beside under a random name and renamed into place, so that
+    // two runs starting at once never see half a copy.
+    std::fs::create_dir_all(&base).map_err(io_err(&base))?;
+    let part = tempfile::Builder::new()
+        .prefix(".bundled-")
+        .tempdir_in(&base)
+        .map_err(io_err(&base))?;
+    write_to(part.path(), false)?;
+    let part = part.keep();
+    match std::fs::rename(&part, &dir) {
+        Ok(()) => {}
+        // Another process got there first: its copy is checked below.
+        Err(_) if dir.exists() => {
+            let _ = std::fs::remove_dir_all(&part);
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&part);
+            return Err(io_err(&dir)(e));
+        }
+    }
+    verify(&dir).map_err(|why| BundleError {
+        path: dir.clone(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, why),
+    })?;
+    Ok(DONE.get_or_init(|| dir).clone())
+}
+
+/// Whether `dir` holds every bundled file with exactly its built-in bytes.
+pub fn verify(dir: &Path) -> Result<(), String> {
+    for (name, data) in FILES {
+        let p = dir.join(name);
+        let meta = std::fs::symlink_metadata(&p).map_err(|e| format!("{name}: {e}"))?;
+        if !meta.is_file() {
+            return Err(format!("{name}: not a regular file"));
+        }
+        let got = crate::input::read_bytes(&p, "bundled file", data.len() as u64)
+            .map_err(|e| format!("{name}: {}", e.reason()))?;
+        if got != *data {
+            return Err(format!("{name} differs from the built-in copy"));
+        }
+    }
+    Ok(())
+}
+
+/// This user's own folder in the temporary folder (`terrasim-UID`, mode
+/// 0700), made if missing; refused if it is a link, another user's, or
+/// open to others.
+fn private_temp() -> Result<PathBuf, BundleError> {
+    use std::os::unix::fs::{DirBuilderExt as _, MetadataExt as _, PermissionsExt as _};
+    // SAFETY: getuid has no preconditions and cannot fail.
+    let uid = unsafe { libc::getuid() };
+    let dir = std::env::temp_dir().join(format!("terrasim-{uid}"));
+    match std::fs::DirBuilder::new().mode(0o700).create(&dir) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(io_err(&dir)(e)),
+    }
+    let m = std::fs::symlink_metadata(&dir).map_err(io_err(&dir))?;
+    if !m.is_dir() || m.uid() != uid || m.permissions().mode() & 0o077 != 0 {
+        return Err(BundleError {
+            path: dir,
+            source: std::io::Error::new(
+                std::io::ErrorKind::PermissionDenied,
+                "not a private folder of this user's (a link, another user's, or open to others); \
+                 remove it, or set TERRASIM_CACHE to a folder of your own",
+            ),
+        });
+    }
+    Ok(dir)
 }
 
 /// Write every bundled file under `dir` (created if missing). An existing
-/// file is an error unless `force`. Returns the files written.
+/// file is an error unless `force`; a symbolic link is never written
+/// through (nor counted as absent when dangling). Returns the files
+/// written.
 pub fn write_to(dir: &Path, force: bool) -> Result<Vec<PathBuf>, BundleError> {
-    if let Some((name, _)) = FILES.iter().find(|(n, _)| !force && dir.join(n).exists()) {
+    if let Some((name, _)) = FILES
+        .iter()
+        .find(|(n, _)| !force && std::fs::symlink_metadata(dir.join(n)).is_ok())
+    {
         return Err(BundleError {
             path: dir.join(name),
             source: std::io::Error::new(
@@ -422,14 +501,22 @@ pub fn write_to(dir: &Path, force: bool) -> Result<Vec<PathBuf>, BundleError> {
             ),
         });
     }
+    let within = crate::contain::Within::new(dir).map_err(|e| contained(dir, e))?;
     let mut out = Vec::with_capacity(FILES.len());
     for (name, data) in FILES {
-        let path = dir.join(name);
-        if let Some(p) = path.parent() {
-            std::fs::create_dir_all(p).map_err(io_err(p))?;
-        }
-        std::fs::write(&path, data).map_err(io_err(&path))?;
-        out.push(path);
+        out.push(
+            within
+                .write(Path::new(name), data)
+                .map_err(|e| contained(dir, e))?,
+        );
     }
     Ok(out)
+}
+
+/// A contained write's error as a bundle error.
+fn contained(dir: &Path, e: crate::contain::ContainError) -> BundleError {
+    BundleError {
+        path: dir.to_path_buf(),
+        source: std::io::Error::other(e.to_string()),
+    }
 }

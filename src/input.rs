@@ -11,7 +11,7 @@ use serde::de::DeserializeOwned;
 
 /// A value that is not what was expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}: field `{field}`: expected {expected}")]
+#[error("{file}: field `{field}`: expected {}", crate::echo::message(.expected))]
 pub struct FieldError {
     /// The file that holds the value.
     pub file: PathBuf,
@@ -35,7 +35,7 @@ pub enum ReadError {
         source: std::io::Error,
     },
     /// TOML syntax or schema error (the parser's message names key and line).
-    #[error("{file}: {message}")]
+    #[error("{file}: {}", crate::echo::message(.message))]
     Parse {
         /// The file.
         file: PathBuf,

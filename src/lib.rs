@@ -33,6 +33,8 @@ pub mod tyre;
 // The robot description (URDF) and the scenario (TOML): what to simulate,
 // read through one set of input checks within one memory budget.
 pub mod budget;
+pub mod contain;
+pub mod echo;
 pub mod input;
 pub mod robot;
 pub mod scenario;

@@ -305,3 +305,118 @@ fn ctrl_c_while_waiting_for_a_client_stops_with_the_outputs_of_t0() {
     assert_eq!(s["interrupted"]["ticks"], 0, "{s}");
     assert!(recorded(&d.join("run.mcap")).contains_key("/tf"));
 }
+
+/// Wait for `child` at most `limit`; a child still running then is killed
+/// and the test fails (the hang this guards against).
+fn wait_at_most(child: &mut std::process::Child, limit: Duration) -> std::process::ExitStatus {
+    let t0 = Instant::now();
+    loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            return st;
+        }
+        if t0.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("still running {limit:?} after it should have ended");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// The port of the `live: open ws://HOST:PORT in Foxglove` line's rest.
+fn port_of(line: &str) -> u16 {
+    let url = line.split_whitespace().next().unwrap();
+    url.rsplit(':').next().unwrap().parse().unwrap()
+}
+
+/// Clients that connect and stall: a bare TCP connection, half an HTTP
+/// request, and a WebSocket client that never reads.
+fn stalled_clients(port: u16) -> Vec<TcpStream> {
+    use std::io::Write as _;
+    let idle = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let mut half = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    half.write_all(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n")
+        .unwrap();
+    let stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let mut req = format!("ws://127.0.0.1:{port}")
+        .into_client_request()
+        .unwrap();
+    req.headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+    let keep = stream.try_clone().unwrap();
+    let (ws, _) = tungstenite::client(req, stream).unwrap();
+    std::mem::forget(ws);
+    vec![idle, half, keep]
+}
+
+#[test]
+fn stalled_clients_cannot_keep_a_finished_run_alive() {
+    let d = out("live_stalled");
+    let (mut child, _err, line) = spawn_live(
+        &["--set", "duration=1.5", "--realtime", "1"],
+        &d,
+        "live: open ",
+    );
+    let _clients = stalled_clients(port_of(&line));
+    // The run lasts 1.5 s of wall time; it must end, finish its outputs and
+    // exit whatever the clients do (before the gate it waited for ever).
+    let st = wait_at_most(&mut child, Duration::from_secs(60));
+    assert!(st.success(), "{st}");
+    assert!(d.join("run.mcap").exists() && !d.join("run.mcap.part").exists());
+    assert!(recorded(&d.join("run.mcap")).contains_key("/tf"));
+}
+
+#[test]
+fn sigterm_stops_a_run_whose_clients_stall() {
+    let d = out("live_stalled_term");
+    let (mut child, _err, line) = spawn_live(&["--wait"], &d, "live: open ");
+    let port = port_of(&line);
+    let _clients = stalled_clients(port);
+    let st = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let status = wait_at_most(&mut child, Duration::from_secs(60));
+    assert_eq!(status.code(), Some(143), "{status}");
+    assert!(d.join("summary.json").exists() && d.join("run.mcap").exists());
+}
+
+#[test]
+fn idle_clients_time_out_and_the_clients_are_bounded() {
+    use std::io::Read as _;
+    let d = out("live_bounded");
+    let (mut child, _err, line) = spawn_live(&["--wait"], &d, "live: open ");
+    let port = port_of(&line);
+    let idle: Vec<TcpStream> = (0..16)
+        .map(|_| TcpStream::connect(("127.0.0.1", port)).unwrap())
+        .collect();
+    // The 17th at once is told the server is full.
+    std::thread::sleep(Duration::from_millis(300));
+    let mut extra = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    extra
+        .set_read_timeout(Some(Duration::from_secs(20)))
+        .unwrap();
+    let mut answer = String::new();
+    extra.read_to_string(&mut answer).unwrap();
+    assert!(answer.starts_with("HTTP/1.1 503"), "{answer:?}");
+    // An idle client is dropped after the handshake time (5 s), not held.
+    let mut first = &idle[0];
+    first
+        .set_read_timeout(Some(Duration::from_secs(30)))
+        .unwrap();
+    let mut buf = [0u8; 16];
+    assert_eq!(first.read(&mut buf).unwrap(), 0, "an idle client was kept");
+    // Then there is room again.
+    std::thread::sleep(Duration::from_millis(300));
+    let _clients = stalled_clients(port);
+    let st = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert_eq!(
+        wait_at_most(&mut child, Duration::from_secs(60)).code(),
+        Some(130)
+    );
+}

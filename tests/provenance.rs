@@ -109,5 +109,5 @@ fn recordings_that_cannot_be_rerun_say_why() {
     let e = provenance::scenario_from(&junk, &scratch)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("unreadable MCAP"), "{e}");
+    assert!(e.contains("MCAP magic"), "{e}");
 }

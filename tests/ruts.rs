@@ -220,16 +220,7 @@ fn the_recording_shows_the_ruts_growing_tile_by_tile() {
     let s = ruts_4wd(&["duration=2.5"]);
     let out = std::env::temp_dir().join("terrasim_ruts_mcap");
     let _ = std::fs::remove_dir_all(&out);
-    terrasim::run::run(
-        &s,
-        &terrasim::run::RunOptions {
-            out: out.clone(),
-            mcap: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let bytes = common::recorded_mcap(&s, &out);
     let mut times = Vec::new();
     let mut latest = std::collections::BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {

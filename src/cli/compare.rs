@@ -15,7 +15,7 @@ pub struct Args {
     /// Change the scenario before it is read: PATH=VALUE with a TOML value
     /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
     /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
-    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::parse_override)]
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::OverrideParser)]
     set: Vec<terrasim::scenario::Override>,
     /// Output folder (default: out/compare/NAME).
     #[arg(long)]

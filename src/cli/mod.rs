@@ -161,9 +161,28 @@ fn scenario_and_out(
     Ok((s, out))
 }
 
-/// `--set PATH=VALUE` as clap reads it.
-fn parse_override(text: &str) -> Result<Override, String> {
-    Override::parse(text).map_err(|e| e.reason)
+/// `--set PATH=VALUE` as clap reads it. A parser of our own rather than a
+/// function, so that a refused value is shown as terrasim shows it (cut
+/// short, escaped) instead of echoed whole by clap.
+#[derive(Clone)]
+struct OverrideParser;
+
+impl clap::builder::TypedValueParser for OverrideParser {
+    type Value = Override;
+
+    fn parse_ref(
+        &self,
+        _cmd: &clap::Command,
+        _arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<Override, clap::Error> {
+        use clap::error::ErrorKind;
+        let text = value
+            .to_str()
+            .ok_or_else(|| clap::Error::raw(ErrorKind::InvalidUtf8, "--set: not UTF-8\n"))?;
+        Override::parse(text)
+            .map_err(|e| clap::Error::raw(ErrorKind::ValueValidation, format!("{e}\n")))
+    }
 }
 
 /// The bundled robot's wheel (radius, width, m) and static contact load (N),

@@ -14,7 +14,7 @@ pub struct Args {
     /// Change the scenario before it is read: PATH=VALUE with a TOML value
     /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
     /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
-    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::parse_override)]
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::OverrideParser)]
     set: Vec<terrasim::scenario::Override>,
     /// Output folder (default: out/NAME).
     #[arg(long)]
@@ -90,14 +90,18 @@ impl Args {
                 None => super::study::run(&path, self.shard, self.shards, self.threads),
             };
         }
-        let scratch = std::env::temp_dir().join(format!("terrasim_rerun_{}", std::process::id()));
+        // A rerun's inputs go to a private folder with a random name, removed
+        // when `scratch` drops (on every return below; dropped by hand before
+        // an exit, which runs no destructor).
+        let mut scratch = None;
         let (s, out) = match &self.from {
             Some(mcap) => {
                 anyhow::ensure!(
                     self.set.is_empty() && self.seed.is_none(),
                     "--from reruns a recording as it was: no --set or --seed"
                 );
-                let s = terrasim::record::provenance::scenario_from(mcap, &scratch)?;
+                let dir = scratch.insert(terrasim::contain::scratch("terrasim-rerun-")?);
+                let s = terrasim::record::provenance::scenario_from(mcap, dir.path())?;
                 let out = self
                     .out
                     .unwrap_or_else(|| PathBuf::from("out/rerun").join(&s.name));
@@ -122,7 +126,7 @@ impl Args {
             threads: self.threads,
         };
         let result = runner::run(&s, &opts);
-        let _ = std::fs::remove_dir_all(&scratch);
+        drop(scratch);
         let summary = result.with_context(|| format!("running {}", s.file.display()))?;
         out!("{}", runner::describe(&summary));
         outln!("outputs in {}", out.display());

@@ -17,7 +17,7 @@ pub fn manifest_path(root: &Path) -> PathBuf {
 /// Whether `path` is a study file (a top-level `scenario` key) rather than
 /// a scenario.
 pub fn is_study(path: &Path) -> bool {
-    std::fs::read_to_string(path)
+    terrasim::input::read_text(path, "study or scenario")
         .ok()
         .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
         .is_some_and(|t| t.contains_key("scenario") && !t.contains_key("robot"))
@@ -195,7 +195,7 @@ impl MergeArgs {
     /// Run it; exit 1 when runs are missing, failed or mismatched.
     pub fn exec(self) -> anyhow::Result<()> {
         let m = merge(&self.dirs, self.manifest, self.out)?;
-        if !(m.missing.is_empty() && m.mismatched.is_empty()) {
+        if !(m.missing.is_empty() && m.mismatched.is_empty() && m.corrupt.is_empty()) {
             std::process::exit(1);
         }
         Ok(())

@@ -15,6 +15,9 @@ use std::time::{Duration, Instant};
 use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{Context, SinkId, WebSocketServer, WebSocketServerHandle};
 
+/// The longest a finished run waits for the live server to wind down.
+pub const STOP_WAIT: Duration = Duration::from_secs(2);
+
 /// Where and how fast to serve a run live.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LiveOptions {
@@ -82,6 +85,8 @@ impl ServerListener for Listener {
 /// A running live server.
 pub struct LiveSink {
     handle: Option<WebSocketServerHandle>,
+    /// Where clients connect: the gate in front of the server.
+    gate: super::live_gate::Gate,
     joined: Arc<Joined>,
     realtime: Option<f64>,
     /// Wall-clock time of simulated t = 0: the first tick's.
@@ -105,21 +110,33 @@ impl LiveSink {
     /// Start serving `ctx`'s channels.
     pub(super) fn start(ctx: &Arc<Context>, o: &LiveOptions) -> Result<Self, LiveError> {
         let joined = Arc::new(Joined::default());
+        let fail = |message: String| LiveError {
+            host: o.host.clone(),
+            port: o.port,
+            message,
+        };
+        // The server itself on a loopback port of its own; clients reach it
+        // through the gate only (see [`super::live_gate`]).
         let handle = WebSocketServer::new()
             .name(format!("terrasim {}", env!("CARGO_PKG_VERSION")))
-            .bind(o.host.clone(), o.port)
+            .bind("127.0.0.1", 0)
             .capabilities([Capability::Time])
             .listener(Arc::new(Listener(joined.clone())))
             .context(ctx)
             .start_blocking()
-            .map_err(|e| LiveError {
-                host: o.host.clone(),
-                port: o.port,
-                message: e.to_string(),
-            })?;
-        let url = format!("ws://{}:{}", o.host, handle.port());
+            .map_err(|e| fail(e.to_string()))?;
+        let inner = std::net::SocketAddr::from(([127, 0, 0, 1], handle.port()));
+        let gate = match super::live_gate::Gate::start(&o.host, o.port, inner) {
+            Ok(g) => g,
+            Err(e) => {
+                let _ = handle.stop();
+                return Err(fail(e.to_string()));
+            }
+        };
+        let url = format!("ws://{}:{}", o.host, gate.port());
         Ok(Self {
             handle: Some(handle),
+            gate,
             joined,
             realtime: o.realtime,
             start: None,
@@ -166,10 +183,23 @@ impl LiveSink {
         }
     }
 
-    /// Stop serving, letting connected clients close cleanly.
+    /// Stop serving: every client connection is shut, then the server is
+    /// given [`STOP_WAIT`] to wind down and left to finish in the
+    /// background, so no client can hold the run.
     pub(super) fn stop(&mut self) {
+        self.gate.stop();
         if let Some(h) = self.handle.take() {
-            h.stop().wait_blocking();
+            let shutdown = h.stop();
+            let (tx, rx) = std::sync::mpsc::channel();
+            let waiter = std::thread::Builder::new()
+                .name("live-stop".into())
+                .spawn(move || {
+                    shutdown.wait_blocking();
+                    let _ = tx.send(());
+                });
+            if waiter.is_ok() {
+                let _ = rx.recv_timeout(STOP_WAIT);
+            }
         }
     }
 }

@@ -7,7 +7,9 @@
 mod csv;
 pub mod layout;
 pub mod live;
+mod live_gate;
 mod mcap_file;
+pub mod mcap_read;
 mod proto_channel;
 pub mod provenance;
 mod recorder;

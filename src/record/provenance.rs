@@ -91,118 +91,197 @@ pub struct RerunError {
     pub reason: String,
 }
 
-/// How many `..` a relative path climbs above its start at most, or None
-/// for a path that is absolute or otherwise not plain.
-fn climb(p: &Path) -> Option<usize> {
-    let (mut depth, mut most) = (0i64, 0i64);
-    for c in p.components() {
+/// An attachment's name as a path below the scenario's folder: plain
+/// components (each a safe name, see [`crate::contain::component`]) and
+/// `..`, never absolute. Returns the components, `None` standing for `..`.
+fn attachment_path(name: &str) -> Result<Vec<Option<String>>, String> {
+    let mut out = Vec::new();
+    for c in Path::new(name).components() {
         match c {
-            Component::ParentDir => {
-                depth -= 1;
-                most = most.min(depth);
+            Component::Normal(n) => {
+                let n = n.to_str().ok_or("is not UTF-8")?;
+                crate::contain::component(n).map_err(|e| e.to_string())?;
+                out.push(Some(n.to_string()));
             }
-            Component::Normal(_) => depth += 1,
+            Component::ParentDir => out.push(None),
             Component::CurDir => {}
-            _ => return None,
+            Component::RootDir | Component::Prefix(_) => {
+                return Err("is absolute; expected a path relative to the scenario".into());
+            }
         }
     }
-    Some((-most) as usize)
+    if out.last().is_none_or(Option::is_none) {
+        return Err("names no file".into());
+    }
+    Ok(out)
+}
+
+/// How many `..` a path climbs above its start at most.
+fn climb(parts: &[Option<String>]) -> usize {
+    let (mut depth, mut most) = (0i64, 0i64);
+    for p in parts {
+        depth += if p.is_some() { 1 } else { -1 };
+        most = most.min(depth);
+    }
+    (-most) as usize
+}
+
+/// `parts` appended to the folder `base` (both below the scratch folder),
+/// `..` taken lexically; `None` if it climbs out of the scratch folder.
+fn below(base: &[String], parts: &[Option<String>]) -> Option<PathBuf> {
+    let mut at: Vec<&str> = base.iter().map(String::as_str).collect();
+    for p in parts {
+        match p {
+            Some(n) => at.push(n),
+            None => {
+                at.pop()?;
+            }
+        }
+    }
+    Some(at.iter().collect())
 }
 
 /// Rebuild the scenario a recording at `mcap` was made from in folder
-/// `scratch` (its inputs written under the names the scenario uses) and
-/// read it with the recorded overrides and seed.
+/// `scratch` (a private folder the caller made and removes: see
+/// [`crate::contain::scratch`]), its inputs written under the names the
+/// scenario uses, and read it with the recorded overrides and seed.
+///
+/// Everything in the recording is someone else's word: every attachment
+/// name must stay inside `scratch`, each name is attached once, and the
+/// scenario may read only files the recording holds, so a rerun never
+/// writes outside `scratch` and never reads a file beside it.
 pub fn scenario_from(mcap: &Path, scratch: &Path) -> Result<Scenario, RerunError> {
+    use super::mcap_read;
+    use crate::echo::shown;
     let err = |reason: String| RerunError {
         file: mcap.to_path_buf(),
         reason,
     };
     let bytes = crate::input::read_bytes(mcap, "MCAP recording", crate::budget::limit())
-        .map_err(|e| err(e.to_string()))?;
-    let summary = mcap::Summary::read(&bytes)
-        .map_err(|e| err(format!("unreadable MCAP ({e})")))?
-        .ok_or_else(|| {
-            err(
-                "it has no summary section (a recording cut short: rerun its scenario instead)"
-                    .into(),
-            )
-        })?;
-    let meta_index = summary
+        .map_err(|e| err(e.reason()))?;
+    let summary = mcap_read::summary(&bytes).map_err(&err)?.ok_or_else(|| {
+        err("it has no summary section (a recording cut short: rerun its scenario instead)".into())
+    })?;
+    let mut ours = summary
         .metadata_indexes
         .iter()
-        .find(|m| m.name == METADATA)
-        .ok_or_else(|| {
-            err(format!(
-                "no `{METADATA}` metadata record (not written by terrasim, or by an older one)"
-            ))
-        })?;
-    let meta = mcap::read::metadata(&bytes, meta_index)
-        .map_err(|e| err(format!("unreadable metadata ({e})")))?
-        .metadata;
+        .filter(|m| m.name == METADATA);
+    let meta_index = ours.next().ok_or_else(|| {
+        err(format!(
+            "no `{METADATA}` metadata record (not written by terrasim, or by an older one)"
+        ))
+    })?;
+    if ours.next().is_some() {
+        return Err(err(format!(
+            "two `{METADATA}` metadata records; expected one"
+        )));
+    }
+    let meta = mcap_read::metadata(&bytes, meta_index)
+        .map_err(|e| err(format!("metadata `{METADATA}`: {e}")))?;
     let get = |k: &str| {
         meta.get(k)
             .ok_or_else(|| err(format!("metadata has no `{k}`")))
     };
     let list = |k: &str| -> Result<Vec<String>, RerunError> {
-        serde_json::from_str(get(k)?).map_err(|e| err(format!("metadata `{k}`: {e}")))
+        serde_json::from_str(get(k)?).map_err(|e| {
+            err(format!(
+                "metadata `{k}`: expected a JSON list of strings ({e})"
+            ))
+        })
     };
     let skipped = list("not_attached")?;
     if !skipped.is_empty() {
+        let names: Vec<String> = skipped.iter().map(|n| shown(n)).collect();
         return Err(err(format!(
             "inputs too large to attach: {}",
-            skipped.join(", ")
+            shown(&names.join(", "))
         )));
     }
-    let seed: u64 = get("seed")?
-        .parse()
-        .map_err(|e| err(format!("metadata `seed`: {e}")))?;
-    let mut files = BTreeMap::new();
+    let seed_text = get("seed")?;
+    let seed: u64 = seed_text.parse().map_err(|e| {
+        err(format!(
+            "metadata `seed`: expected a whole number, got `{}` ({e})",
+            shown(seed_text)
+        ))
+    })?;
+
+    let mut files: BTreeMap<String, (Vec<Option<String>>, Vec<u8>)> = BTreeMap::new();
+    let mut scenario_text = None;
     for a in &summary.attachment_indexes {
-        let at = mcap::read::attachment(&bytes, a)
-            .map_err(|e| err(format!("attachment `{}`: {e}", a.name)))?;
-        files.insert(a.name.clone(), at.data.into_owned());
+        let name = shown(&a.name);
+        let data = mcap_read::attachment(&bytes, a)
+            .map_err(|e| err(format!("attachment `{name}`: {e}")))?;
+        if a.name == SCENARIO_ATTACHMENT {
+            if scenario_text.replace(data).is_some() {
+                return Err(err(format!(
+                    "two `{SCENARIO_ATTACHMENT}` attachments; expected one"
+                )));
+            }
+            continue;
+        }
+        let parts = attachment_path(&a.name)
+            .map_err(|why| err(format!("attachment name `{name}` {why}")))?;
+        if files.insert(a.name.clone(), (parts, data)).is_some() {
+            return Err(err(format!(
+                "two attachments named `{name}`; expected each input once"
+            )));
+        }
     }
-    let scenario_text = files
-        .remove(SCENARIO_ATTACHMENT)
-        .ok_or_else(|| {
-            err(format!(
-                "no `{SCENARIO_ATTACHMENT}` attachment (its scenario was built in code, not read from a file)"
-            ))
-        })?;
+    let scenario_text = scenario_text.ok_or_else(|| {
+        err(format!(
+            "no `{SCENARIO_ATTACHMENT}` attachment (its scenario was built in code, not read from a file)"
+        ))
+    })?;
     // Place the scenario deep enough that every `..` of its inputs stays
     // inside the scratch folder.
-    let mut deepest = 0;
-    for name in files.keys() {
-        deepest = deepest.max(
-            climb(Path::new(name))
-                .ok_or_else(|| err(format!("attachment name `{name}` is not a relative path")))?,
-        );
-    }
-    let mut dir = scratch.to_path_buf();
-    for k in 0..deepest {
-        dir.push(format!("d{k}"));
-    }
-    let io = |p: &Path, e: std::io::Error| err(format!("{}: {e}", p.display()));
-    for (name, data) in &files {
-        let p = dir.join(name);
-        if let Some(parent) = p.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
+    let deepest = files.values().map(|(p, _)| climb(p)).max().unwrap_or(0);
+    let dir: Vec<String> = (0..deepest).map(|k| format!("d{k}")).collect();
+    let within = crate::contain::Within::new(scratch).map_err(|e| err(e.to_string()))?;
+    let mut written = std::collections::BTreeSet::new();
+    for (parts, data) in files.values() {
+        let rel = below(&dir, parts).expect("placed deep enough for every climb");
+        if !written.insert(rel.clone()) {
+            return Err(err(format!(
+                "two attachments name the same file `{}`",
+                shown(&rel.to_string_lossy())
+            )));
         }
-        std::fs::write(&p, data).map_err(|e| io(&p, e))?;
+        within.write(&rel, data).map_err(|e| err(e.to_string()))?;
     }
-    std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
-    let file_name = get("scenario_file")?;
-    let path = dir.join(if file_name.is_empty() {
-        "scenario.toml"
-    } else {
-        file_name
-    });
-    std::fs::write(&path, &scenario_text).map_err(|e| io(&path, e))?;
+    let file_name = match get("scenario_file")?.as_str() {
+        "" => SCENARIO_ATTACHMENT,
+        f => crate::contain::component(f)
+            .map_err(|e| err(format!("metadata `scenario_file`: {e}")))?,
+    };
+    let scenario_rel: PathBuf = dir.iter().collect::<PathBuf>().join(file_name);
+    if written.contains(&scenario_rel) {
+        return Err(err(format!(
+            "metadata `scenario_file` `{}` is also the name of an attached input",
+            shown(file_name)
+        )));
+    }
+    let path = within
+        .write(&scenario_rel, &scenario_text)
+        .map_err(|e| err(e.to_string()))?;
     let overrides = list("overrides")?
         .iter()
         .map(|o| Override::parse(o).map_err(|e| err(e.to_string())))
         .collect::<Result<Vec<_>, _>>()?;
     let mut s = Scenario::load_with(&path, &overrides).map_err(|e| err(e.to_string()))?;
+    // What the scenario reads must be what the recording holds: never a
+    // file beside the scratch folder, never a path of the host's.
+    for p in s.inputs() {
+        let held = p
+            .to_str()
+            .and_then(|t| attachment_path(t).ok())
+            .and_then(|parts| below(&dir, &parts));
+        if !held.is_some_and(|rel| written.contains(&rel)) {
+            return Err(err(format!(
+                "its scenario reads `{}`, which the recording does not hold (a rerun reads only the recording's own attachments)",
+                shown(&p.to_string_lossy())
+            )));
+        }
+    }
     s.seed = seed;
     Ok(s)
 }
@@ -211,11 +290,31 @@ pub fn scenario_from(mcap: &Path, scratch: &Path) -> Result<Scenario, RerunError
 mod tests {
     use super::*;
 
+    fn parts(name: &str) -> Vec<Option<String>> {
+        attachment_path(name).unwrap()
+    }
+
     #[test]
     fn climbs_count_the_deepest_parent() {
-        assert_eq!(climb(Path::new("../robot.urdf")), Some(1));
-        assert_eq!(climb(Path::new("a/../../b/../../c")), Some(2));
-        assert_eq!(climb(Path::new("x.toml")), Some(0));
-        assert_eq!(climb(Path::new("/etc/passwd")), None);
+        assert_eq!(climb(&parts("../robot.urdf")), 1);
+        assert_eq!(climb(&parts("a/../../b/../../c")), 2);
+        assert_eq!(climb(&parts("x.toml")), 0);
+        for bad in ["/etc/passwd", "a/\u{1b}x", "..", "a/..", ""] {
+            assert!(attachment_path(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn placed_paths_never_leave_the_scratch_folder() {
+        let dir = vec!["d0".to_string()];
+        assert_eq!(
+            below(&dir, &parts("../robot.urdf")),
+            Some(PathBuf::from("robot.urdf"))
+        );
+        assert_eq!(below(&dir, &parts("../../robot.urdf")), None);
+        assert_eq!(
+            below(&dir, &parts("gains/x.json")),
+            Some(PathBuf::from("d0/gains/x.json"))
+        );
     }
 }

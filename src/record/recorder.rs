@@ -534,13 +534,16 @@ impl Recorder {
     /// Stop serving, finish the file (index, footer) and return its size
     /// in bytes (0 without a file).
     pub fn finish(mut self) -> Result<u64, RecordError> {
+        // The file first: what clients do can never keep it unfinished.
+        let had_file = self.mcap.is_some();
+        let closed = self.close();
         if let Some(mut live) = self.live.take() {
             live.stop();
         }
-        if self.mcap.is_none() {
+        if !had_file {
             return Ok(0);
         }
-        self.close()?;
+        closed?;
         std::fs::metadata(&self.file)
             .map(|m| m.len())
             .map_err(|e| self.err(e))

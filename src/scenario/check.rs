@@ -52,6 +52,16 @@ impl Scenario {
 
     /// Duration, step, rates, solver and monitor.
     fn check_run(&self, c: &Check) -> Result<(), FieldError> {
+        // The name becomes a folder (out/NAME, out/rerun/NAME) and a golden's
+        // file name, so it must be one safe path component.
+        if let Err(e) = crate::contain::component(&self.name) {
+            return Err(c.err(
+                "name",
+                format!(
+                    "a name that can be a folder name (no `/`, `..` or control characters): {e}"
+                ),
+            ));
+        }
         let d = c.finite("duration", self.duration)?;
         c.ensure(d > 0.0, "duration", || {
             format!("a positive duration in s, got {d}")

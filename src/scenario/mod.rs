@@ -46,7 +46,7 @@ pub enum ScenarioError {
         error: OverrideError,
     },
     /// The scenario with its overrides is not acceptable (the file alone is).
-    #[error("{source} (with --set {overrides})")]
+    #[error("{source} (with --set {})", crate::echo::shown(.overrides))]
     Overridden {
         /// The overrides, as given.
         overrides: String,

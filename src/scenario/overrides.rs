@@ -32,7 +32,7 @@ pub struct Override {
 
 /// An override that cannot be understood or applied.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("--set {text}: {reason}")]
+#[error("--set {}: {reason}", crate::echo::shown(.text))]
 pub struct OverrideError {
     /// The override as given.
     pub text: String,
@@ -40,16 +40,27 @@ pub struct OverrideError {
     pub reason: String,
 }
 
-fn parse_path(path: &str) -> Result<Vec<Step>, String> {
+/// The most steps an override's path may have: far more than any
+/// scenario's nesting, and a bound on the recursion that applies it.
+pub const MAX_STEPS: usize = 32;
+
+fn parse_path(full: &str) -> Result<Vec<Step>, String> {
     let mut steps = Vec::new();
-    if path.is_empty() {
+    if full.is_empty() {
         return Err("empty path: expected a key path such as `formation.slip_pid.kp`".into());
     }
-    for part in path.split('.') {
-        let (key, mut rest) = match part.find('[') {
-            Some(i) => (&part[..i], &part[i..]),
-            None => (part, ""),
+    let path = &crate::echo::shown(full);
+    for raw in full.split('.') {
+        let part = &crate::echo::shown(raw);
+        let (key, mut rest) = match raw.find('[') {
+            Some(i) => (&raw[..i], &raw[i..]),
+            None => (raw, ""),
         };
+        if steps.len() >= MAX_STEPS {
+            return Err(format!(
+                "`{path}`: expected a path of at most {MAX_STEPS} steps (keys and indices)"
+            ));
+        }
         let bare = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
         if key.is_empty() || !key.chars().all(bare) {
             return Err(format!(
@@ -62,14 +73,25 @@ fn parse_path(path: &str) -> Result<Vec<Step>, String> {
                 .find(']')
                 .filter(|_| rest.starts_with('['))
                 .ok_or_else(|| {
-                    format!("`{part}` in `{path}`: expected [N] or [*] after `{key}`")
+                    format!(
+                        "`{part}` in `{path}`: expected [N] or [*] after `{}`",
+                        crate::echo::shown(key)
+                    )
                 })?;
+            if steps.len() >= MAX_STEPS {
+                return Err(format!(
+                    "`{path}`: expected a path of at most {MAX_STEPS} steps (keys and indices)"
+                ));
+            }
             let inner = &rest[1..close];
             steps.push(if inner == "*" {
                 Step::All
             } else {
                 Step::Index(inner.parse().map_err(|_| {
-                    format!("`[{inner}]` in `{path}`: expected an index (0, 1, ...) or *")
+                    format!(
+                        "`[{}]` in `{path}`: expected an index (0, 1, ...) or *",
+                        crate::echo::shown(inner)
+                    )
                 })?)
             });
             rest = &rest[close + 1..];

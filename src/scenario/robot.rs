@@ -113,10 +113,16 @@ impl RobotSpec {
         let well_formed =
             !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
         c.ensure(well_formed, f("name"), || {
-            format!("a name of letters, digits and _, got `{name}`")
+            format!(
+                "a name of letters, digits and _, got `{}`",
+                crate::echo::shown(name)
+            )
         })?;
         c.ensure(!earlier.iter().any(|o| o.name == *name), f("name"), || {
-            format!("a unique name, `{name}` is used twice")
+            format!(
+                "a unique name, `{}` is used twice",
+                crate::echo::shown(name)
+            )
         })?;
         c.finite(&f("position[0]"), self.position[0])?;
         c.finite(&f("position[1]"), self.position[1])?;

@@ -53,11 +53,9 @@ impl Shard {
         let num = |name: &str| -> Result<Option<usize>, String> {
             match var(name) {
                 None => Ok(None),
-                Some(v) => v
-                    .trim()
-                    .parse()
-                    .map(Some)
-                    .map_err(|_| format!("{name}={v}: expected a whole number")),
+                Some(v) => v.trim().parse().map(Some).map_err(|_| {
+                    format!("{name}={}: expected a whole number", crate::echo::shown(&v))
+                }),
             }
         };
         if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
@@ -68,7 +66,14 @@ impl Shard {
             let k = id.checked_sub(min).ok_or(format!(
                 "SLURM_ARRAY_TASK_ID {id} below SLURM_ARRAY_TASK_MIN {min}"
             ))?;
-            return Self::parse(&format!("{k}/{n}")).map(Some);
+            return Self::parse(&format!("{k}/{n}")).map(Some).map_err(|_| {
+                format!(
+                    "SLURM_ARRAY_TASK_ID={id} (less SLURM_ARRAY_TASK_MIN={min}) with \
+                     SLURM_ARRAY_TASK_COUNT={n}: expected a task ID from {min} to {} \
+                     and a count of at least 1",
+                    (min + n).saturating_sub(1)
+                )
+            });
         }
         for name in ["JOB_COMPLETION_INDEX", "HQ_TASK_ID"] {
             if let Some(k) = num(name)? {
@@ -104,9 +109,14 @@ pub struct RunResult {
     pub metrics: Vec<Column>,
 }
 
+/// Folder of run `index` relative to a study's output folder.
+fn run_rel(index: usize) -> PathBuf {
+    Path::new("runs").join(format!("{index:06}"))
+}
+
 /// Folder of run `index` under a study's output folder.
 pub fn run_dir(root: &Path, index: usize) -> PathBuf {
-    root.join("runs").join(format!("{index:06}"))
+    root.join(run_rel(index))
 }
 
 /// The result file of run `index`.
@@ -117,7 +127,7 @@ pub fn result_path(root: &Path, index: usize) -> PathBuf {
 /// A complete result of run `index` made from the manifest's inputs, if
 /// `root` holds one.
 pub fn existing(root: &Path, m: &Manifest, index: usize) -> Option<RunResult> {
-    let text = std::fs::read_to_string(result_path(root, index)).ok()?;
+    let text = crate::input::read_text(&result_path(root, index), "run result").ok()?;
     let r: RunResult = serde_json::from_str(&text).ok()?;
     (r.index == index && r.inputs_hash == m.inputs_hash).then_some(r)
 }
@@ -133,6 +143,9 @@ pub enum BatchError {
         /// Error.
         source: std::io::Error,
     },
+    /// A run's folder or result could not be made inside the study's folder.
+    #[error(transparent)]
+    Contained(#[from] Box<crate::contain::ContainError>),
     /// The inputs changed since the plan.
     #[error("inputs changed since the study was planned: {}; plan it again", .files.join(", "))]
     Changed {
@@ -163,7 +176,12 @@ pub fn run_one(
     interrupt: Option<Arc<AtomicUsize>>,
 ) -> Result<Option<RunResult>, BatchError> {
     let planned = &m.runs[index];
-    let out = run_dir(root, index);
+    // Made level by level below the study's folder, refusing a symbolic
+    // link on the way: a study folder from elsewhere cannot send a run's
+    // outputs out of it.
+    let within = crate::contain::Within::new(root).map_err(Box::new)?;
+    let rel = run_rel(index);
+    let out = within.dir(&rel).map_err(Box::new)?;
     let mut result = RunResult {
         index,
         seed: planned.seed,
@@ -203,15 +221,10 @@ pub fn run_one(
             }
         }
     }
-    let path = result_path(root, index);
-    let io = |source| BatchError::Io {
-        file: path.clone(),
-        source,
-    };
-    std::fs::create_dir_all(&out).map_err(io)?;
-    let text = serde_json::to_string_pretty(&result).expect("a result is JSON");
-    std::fs::write(crate::out_dir::partial(&path), text + "\n").map_err(io)?;
-    crate::out_dir::publish(&path).map_err(io)?;
+    let text = serde_json::to_string_pretty(&result).expect("a result is JSON") + "\n";
+    within
+        .write_atomic(&rel.join("result.json"), text.as_bytes())
+        .map_err(Box::new)?;
     Ok(Some(result))
 }
 

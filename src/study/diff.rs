@@ -10,6 +10,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::echo::shown;
+use crate::record::mcap_read;
+
 /// Tolerances: a value pair passes when |a - b| <= abs or
 /// |a - b| <= rel max(|a|, |b|).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -59,23 +62,55 @@ impl Default for Tolerances {
     }
 }
 
-/// `*`-glob match.
+/// `*`-glob match (`*`: any run of characters), in time linear in the
+/// pattern times the text: one backtrack point, the last `*`, suffices for a
+/// pattern whose only wildcard is `*`, so no pattern backtracks without end.
 fn glob(pattern: &str, s: &str) -> bool {
-    match pattern.split_once('*') {
-        None => pattern == s,
-        Some((head, rest)) => {
-            let Some(tail) = s.strip_prefix(head) else {
-                return false;
-            };
-            (0..=tail.len()).any(|i| tail.is_char_boundary(i) && glob(rest, &tail[i..]))
+    let (p, t): (Vec<char>, Vec<char>) = (pattern.chars().collect(), s.chars().collect());
+    let (mut pi, mut ti) = (0, 0);
+    // The last star seen, and where in the text its run now ends.
+    let mut star: Option<(usize, usize)> = None;
+    while ti < t.len() {
+        if pi < p.len() && p[pi] == '*' {
+            star = Some((pi, ti));
+            pi += 1;
+        } else if pi < p.len() && p[pi] == t[ti] {
+            pi += 1;
+            ti += 1;
+        } else if let Some((sp, st)) = star {
+            // Let the star take one more character and try again after it.
+            star = Some((sp, st + 1));
+            pi = sp + 1;
+            ti = st + 1;
+        } else {
+            return false;
         }
     }
+    p[pi..].iter().all(|&c| c == '*')
 }
 
 impl Tolerances {
     /// Read a tolerance file.
-    pub fn load(path: &Path) -> Result<Self, crate::input::ReadError> {
-        crate::input::read_toml(path, "diff tolerances")
+    pub fn load(path: &Path) -> Result<Self, DiffError> {
+        let fail = |reason: String| DiffError {
+            file: path.to_path_buf(),
+            reason,
+        };
+        let t: Self =
+            crate::input::read_toml(path, "diff tolerances").map_err(|e| fail(e.reason()))?;
+        // A NaN or negative tolerance passes or fails everything silently.
+        let c = crate::input::Check::new(path);
+        let check = |field: String, v: f64| {
+            c.non_negative(&field, v, "tolerance")
+                .map_err(|e| fail(format!("field `{}`: expected {}", e.field, e.expected)))
+        };
+        check("abs".into(), t.abs)?;
+        check("rel".into(), t.rel)?;
+        for (k, r) in t.rule.iter().enumerate() {
+            check(format!("rule[{k}].abs"), r.abs)?;
+            check(format!("rule[{k}].rel"), r.rel)?;
+        }
+        Ok(t)
     }
 
     /// (abs, rel) for a channel's field.
@@ -288,16 +323,16 @@ fn inputs(a: &[u8], b: &[u8]) -> Vec<String> {
     let read = |bytes: &[u8]| -> (BTreeMap<String, Vec<u8>>, BTreeMap<String, String>) {
         let mut files = BTreeMap::new();
         let mut meta = BTreeMap::new();
-        if let Ok(Some(s)) = mcap::Summary::read(bytes) {
+        if let Ok(Some(s)) = mcap_read::summary(bytes) {
             for i in &s.attachment_indexes {
-                if let Ok(at) = mcap::read::attachment(bytes, i) {
-                    files.insert(i.name.clone(), at.data.into_owned());
+                if let Ok(data) = mcap_read::attachment(bytes, i) {
+                    files.insert(shown(&i.name), data);
                 }
             }
             for i in &s.metadata_indexes {
-                if let Ok(m) = mcap::read::metadata(bytes, i) {
-                    for (k, v) in m.metadata {
-                        meta.insert(format!("{}.{k}", i.name), v);
+                if let Ok(m) = mcap_read::metadata(bytes, i) {
+                    for (k, v) in m {
+                        meta.insert(shown(&format!("{}.{k}", i.name)), v);
                     }
                 }
             }
@@ -316,7 +351,7 @@ fn inputs(a: &[u8], b: &[u8]) -> Vec<String> {
     }
     for k in ma.keys().chain(mb.keys().filter(|k| !ma.contains_key(*k))) {
         if ma.get(k) != mb.get(k) {
-            let show = |v: Option<&String>| v.map_or("(absent)".to_string(), |s| s.clone());
+            let show = |v: Option<&String>| v.map_or("(absent)".to_string(), |s| shown(s));
             out.push(format!(
                 "metadata {k}: {} vs {}",
                 show(ma.get(k)),

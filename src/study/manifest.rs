@@ -283,10 +283,22 @@ impl Manifest {
     /// Read a manifest file.
     pub fn load(path: &Path) -> Result<Self, ReadError> {
         let text = crate::input::read_text(path, "study manifest")?;
-        serde_json::from_str(&text).map_err(|e| ReadError::Parse {
+        let m: Self = serde_json::from_str(&text).map_err(|e| ReadError::Parse {
             file: path.to_path_buf(),
             message: format!("not a terrasim study manifest: {e}"),
-        })
+        })?;
+        // Run k is written to runs/k: a repeated or missing index would make
+        // two runs share a result, or a run none.
+        if let Some((k, r)) = m.runs.iter().enumerate().find(|(k, r)| r.index != *k) {
+            return Err(ReadError::Parse {
+                file: path.to_path_buf(),
+                message: format!(
+                    "field `runs[{k}].index`: expected {k} (runs are numbered in order from 0), got {}",
+                    r.index
+                ),
+            });
+        }
+        Ok(m)
     }
 
     /// The scenario of run `index`, as planned.

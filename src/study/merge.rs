@@ -23,6 +23,9 @@ pub struct Merged {
     pub not_ok: Vec<usize>,
     /// Runs whose only results were made from other inputs.
     pub mismatched: Vec<usize>,
+    /// Runs with no good result whose result file could not be read or
+    /// parsed: (index, the file and why).
+    pub corrupt: Vec<(usize, String)>,
     /// Per varied parameter: (its path, one panel per report metric: the
     /// metric's mean, min and max over all runs at each value of the
     /// parameter, i.e. spread over seeds and the other parameters).
@@ -62,9 +65,20 @@ pub fn merge(m: &Manifest, dirs: &[PathBuf]) -> Merged {
     let mut out = Merged::default();
     for (i, slot) in results.iter_mut().enumerate() {
         let mut other_inputs = false;
+        let mut corrupt = None;
         for d in dirs {
-            let Ok(text) = std::fs::read_to_string(result_path(d, i)) else {
-                continue;
+            let path = result_path(d, i);
+            let text = match crate::input::read_text(&path, "run result") {
+                Ok(text) => text,
+                Err(crate::input::ReadError::Io { source, .. })
+                    if source.kind() == std::io::ErrorKind::NotFound =>
+                {
+                    continue;
+                }
+                Err(e) => {
+                    corrupt = Some(e.to_string());
+                    continue;
+                }
             };
             match serde_json::from_str::<RunResult>(&text) {
                 Ok(r) if r.index == i && r.inputs_hash == m.inputs_hash => {
@@ -72,10 +86,11 @@ pub fn merge(m: &Manifest, dirs: &[PathBuf]) -> Merged {
                     break;
                 }
                 Ok(_) => other_inputs = true,
-                Err(_) => {}
+                Err(e) => corrupt = Some(format!("{}: not a run result ({e})", path.display())),
             }
         }
         match slot {
+            None if corrupt.is_some() => out.corrupt.push((i, corrupt.expect("some"))),
             None if other_inputs => out.mismatched.push(i),
             None => out.missing.push(i),
             Some(r) if r.status != "ok" => out.not_ok.push(i),
@@ -243,6 +258,12 @@ fn report(
         if !v.is_empty() {
             s += &format!("{what}: runs {}.\n\n", list(v));
         }
+    }
+    for (i, why) in &merged.corrupt {
+        s += &format!(
+            "Run {i}: unreadable result ({}).\n\n",
+            crate::echo::shown(why)
+        );
     }
     // Group runs by their parameter values (seeds and jitter pooled).
     let mut groups: BTreeMap<Vec<String>, Vec<&RunResult>> = BTreeMap::new();

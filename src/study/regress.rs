@@ -113,6 +113,22 @@ impl Suite {
         c.non_negative("rel", s.rel, "tolerance")?;
         c.non_negative("abs", s.abs, "tolerance")?;
         c.non_negative("trace_abs", s.trace_abs, "tolerance")?;
+        // Goldens are written here by --bless: a folder inside the suite's.
+        if let Err(e) = crate::contain::relative(&s.golden) {
+            return Err(c
+                .err("golden", format!("a folder inside the suite's folder: {e}"))
+                .into());
+        }
+        for (k, case) in s.case.iter().enumerate() {
+            if let Some(Err(e)) = case.name.as_deref().map(crate::contain::component) {
+                return Err(c
+                    .err(
+                        format!("case[{k}].name"),
+                        format!("a name that can be a file name (NAME.json): {e}"),
+                    )
+                    .into());
+            }
+        }
         Ok(s)
     }
 
@@ -179,9 +195,14 @@ impl Suite {
         Ok((s, name))
     }
 
+    /// Golden file of a case, relative to the suite's folder.
+    fn golden_rel(&self, name: &str) -> PathBuf {
+        self.golden.join(format!("{name}.json"))
+    }
+
     /// Golden file of a case.
     pub fn golden_path(&self, name: &str) -> PathBuf {
-        self.dir().join(&self.golden).join(format!("{name}.json"))
+        self.dir().join(self.golden_rel(name))
     }
 }
 
@@ -305,33 +326,34 @@ pub fn compare(now: &Golden, gold: &Golden, suite: &Suite) -> Vec<String> {
 /// `bless` write it.
 pub fn run(suite: &Suite, bless: bool, threads: usize) -> Result<Vec<Outcome>, RegressError> {
     let cases = suite.cases()?;
-    // One scratch folder per call: suites may run side by side in a process.
-    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let scratch =
-        std::env::temp_dir().join(format!("terrasim_regress_{}_{call}", std::process::id()));
+    // One private folder with a random name, removed (with every case's
+    // output in it) when it drops; nothing else is ever deleted.
+    let scratch_dir =
+        crate::contain::scratch("terrasim-regress-").map_err(|e| RegressError::Case {
+            case: "suite".into(),
+            message: e.to_string(),
+        })?;
+    let scratch = scratch_dir.path();
     let out = super::workers::map_ordered(&cases, threads, |c| -> Result<Outcome, RegressError> {
         let t0 = std::time::Instant::now();
         let (s, name) = suite.scenario(c)?;
-        let now = measure(&s, &name, &scratch)?;
+        let now = measure(&s, &name, scratch)?;
         let path = suite.golden_path(&name);
         let failures = if bless {
-            let io = |e: std::io::Error| RegressError::Case {
-                case: name.clone(),
-                message: format!("{}: {e}", path.display()),
-            };
-            std::fs::create_dir_all(path.parent().expect("a folder")).map_err(io)?;
-            std::fs::write(
-                &path,
-                serde_json::to_string_pretty(&now).expect("JSON") + "\n",
-            )
-            .map_err(io)?;
+            let text = serde_json::to_string_pretty(&now).expect("JSON") + "\n";
+            crate::contain::Within::new(suite.dir())
+                .and_then(|w| w.write_atomic(&suite.golden_rel(&name), text.as_bytes()))
+                .map_err(|e| RegressError::Case {
+                    case: name.clone(),
+                    message: e.to_string(),
+                })?;
             vec![]
         } else {
-            match std::fs::read_to_string(&path) {
+            match crate::input::read_text(&path, "golden") {
                 Err(e) => vec![format!(
-                    "no golden at {} ({e}): run with --bless",
-                    path.display()
+                    "no golden at {} ({}): run with --bless",
+                    path.display(),
+                    e.reason()
                 )],
                 Ok(text) => match serde_json::from_str::<Golden>(&text) {
                     Err(e) => vec![format!("{}: unreadable golden ({e})", path.display())],
@@ -350,7 +372,7 @@ pub fn run(suite: &Suite, bless: bool, threads: usize) -> Result<Vec<Outcome>, R
         message: format!("cannot start {threads} thread(s): {e}"),
     })
     .and_then(|outcomes| outcomes.into_iter().collect::<Result<Vec<_>, _>>());
-    let _ = std::fs::remove_dir_all(&scratch);
+    drop(scratch_dir);
     out
 }
 

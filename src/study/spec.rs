@@ -201,6 +201,54 @@ impl StudySpec {
             })?;
         }
         c.non_negative("jitter_m", self.jitter_m, "radius in m")?;
-        Ok(())
+        if let Err(e) = crate::contain::component(&self.name) {
+            return Err(c.err(
+                "name",
+                format!("a name that can be a folder name (out/study/NAME): {e}"),
+            ));
+        }
+        self.check_size()
+    }
+
+    /// The number of runs the plan expands to (grid values x samples x
+    /// seeds), None if it overflows.
+    pub fn run_count(&self) -> Option<u64> {
+        let mut n: u64 = 1;
+        for p in self.parameter.iter().filter(|p| p.range.is_none()) {
+            n = n.checked_mul(p.values.len() as u64)?;
+        }
+        if let Some(sm) = &self.sampling
+            && self.parameter.iter().any(|p| p.range.is_some())
+        {
+            n = n.checked_mul(sm.samples as u64)?;
+        }
+        let seeds = match (self.replicates, self.seeds.len()) {
+            (Some(r), _) => r as u64,
+            (None, 0) => 1,
+            (None, k) => k as u64,
+        };
+        n.checked_mul(seeds)
+    }
+
+    /// Refuse, before anything is expanded, a study whose runs would not fit
+    /// the memory budget (each planned run's overrides, its check and its
+    /// manifest entry: [`PLANNED_RUN_BYTES`]).
+    fn check_size(&self) -> Result<(), FieldError> {
+        let n = self.run_count();
+        let what = format!(
+            "a study of {} runs (grid values x samples x seeds)",
+            n.map_or("more than 2^64".to_string(), |n| n.to_string())
+        );
+        crate::budget::check(
+            &self.file,
+            "parameter, sampling.samples, seeds or replicates",
+            &what,
+            n,
+            PLANNED_RUN_BYTES,
+        )
     }
 }
+
+/// What one planned run costs while a study is planned, bytes (its override
+/// strings, its parsed check and its manifest entry, rounded up).
+pub const PLANNED_RUN_BYTES: u64 = 8 << 10;

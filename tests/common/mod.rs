@@ -99,3 +99,81 @@ pub fn load_heightmap(
     .build(scenario)
     .map_err(|e| e.to_string())
 }
+
+/// A fresh, empty folder `group/name` under the tests' temporary folder.
+pub fn sandbox(group: &str, name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `terrasim ARGS` in folder `cwd` with the extra environment `env`; its
+/// output.
+pub fn terrasim_in(
+    cwd: &Path,
+    args: &[&str],
+    env: &[(&str, &std::ffi::OsStr)],
+) -> std::process::Output {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_terrasim"));
+    c.current_dir(cwd).env("RUST_BACKTRACE", "0").args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+/// Assert that a command refused cleanly (a non-zero exit of its own: not
+/// a panic, not a signal) with every one of `words` in its stderr, which
+/// is returned.
+pub fn refused(o: &std::process::Output, words: &[&str]) -> String {
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "accepted: {e}");
+    assert_ne!(o.status.code(), Some(101), "panicked: {e}");
+    assert!(
+        o.status.code().is_some(),
+        "killed by a signal (an abort?): {e}"
+    );
+    for w in words {
+        assert!(e.contains(w), "{w:?} missing in: {e}");
+    }
+    e
+}
+
+/// The first entry of folder `dir` whose name starts with `prefix`.
+pub fn entry_starting(dir: &Path, prefix: &str) -> PathBuf {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(prefix))
+        .unwrap_or_else(|| panic!("no {prefix}* in {}", dir.display()))
+}
+
+/// Run `s` with its MCAP into `out`; the MCAP's bytes.
+pub fn recorded_mcap(s: &Scenario, out: &Path) -> Vec<u8> {
+    terrasim::run::run(
+        s,
+        &terrasim::run::RunOptions {
+            out: out.to_path_buf(),
+            mcap: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    std::fs::read(out.join("run.mcap")).unwrap()
+}
+
+/// A study file `dir/study.toml` named `name` over the bundled
+/// straight_dry (0.05 s runs), with `body` after; its path.
+pub fn study_file(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let p = dir.join("study.toml");
+    let text = format!(
+        "name = {}\nscenario = {:?}\nset = [\"duration=0.05\"]\n{body}",
+        toml::Value::String(name.into()),
+        repo("scenarios/straight_dry.toml").display()
+    );
+    std::fs::write(&p, text).unwrap();
+    p
+}
