@@ -68,8 +68,11 @@ impl OutLock {
                     return Ok(Self { path });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let pid = std::fs::read_to_string(&path)
+                    // Bounded and regular files only: a FIFO planted as the
+                    // lock must not block the run.
+                    let pid = crate::input::read_bytes(&path, "lock file", 64)
                         .ok()
+                        .and_then(|b| String::from_utf8(b).ok())
                         .and_then(|s| s.trim().parse::<u32>().ok());
                     match pid {
                         Some(pid) if pid != std::process::id() && alive(pid) => {

@@ -584,3 +584,28 @@ fn random_names_through_the_path_policy_always_land_inside_the_folder() {
     );
     victim.untouched();
 }
+
+#[test]
+fn gain_writes_only_inside_the_scenario_s_folder() {
+    let root = sandbox("gain");
+    let victim = Victim::new(&root);
+    let here = root.join("work");
+    std::fs::create_dir_all(here.join("tmp")).unwrap();
+    let text = std::fs::read_to_string(common::repo("scenarios/fig6_longitudinal.toml"))
+        .unwrap()
+        .replace("\"../", &format!("\"{}/", common::repo("").display()));
+    for bad in ["../victim/file.txt", "/tmp/x.json"] {
+        let victim_text = text.replacen(
+            "gain = \"gains/fig6_longitudinal.json\"",
+            &format!("gain = {bad:?}"),
+            1,
+        );
+        assert!(victim_text.contains(bad));
+        std::fs::write(here.join("s.toml"), victim_text).unwrap();
+        refused(
+            &terrasim(&here, &["gain", "s.toml"]),
+            &["s.toml", "estimator.gain"],
+        );
+        victim.untouched();
+    }
+}

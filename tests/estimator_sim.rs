@@ -126,8 +126,21 @@ fn fig6_with_gain(gain: &std::path::Path) -> Scenario {
 fn the_committed_fig6_gain_is_what_terrasim_gain_computes() {
     // Same scenario and seed -> the same maneuver, measurements and gain, bit
     // for bit (a stale committed file fails here).
-    let tmp = std::env::temp_dir().join("terrasim_fig6_gain.json");
-    let (g, _) = terrasim::tools::gain::calibrate(&fig6_with_gain(&tmp)).unwrap();
+    // `terrasim gain` writes only inside the scenario's folder: the
+    // scenario as if it lay in a scratch folder, its other inputs the
+    // repository's.
+    let dir = std::env::temp_dir().join("terrasim_fig6_gain");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(common::repo("scenarios/fig6_longitudinal.toml"))
+        .unwrap()
+        .replace("\"../", &format!("\"{}/", common::repo("").display()))
+        .replace(
+            "gain = \"gains/fig6_longitudinal.json\"",
+            "gain = \"gain.json\"",
+        );
+    let s = Scenario::parse(&text, &dir.join("fig6.toml")).unwrap();
+    let (g, path) = terrasim::tools::gain::calibrate(&s).unwrap();
+    assert_eq!(path, dir.join("gain.json"));
     let committed: terrasim::estimate::GainFile = serde_json::from_str(
         &std::fs::read_to_string(common::repo("scenarios/gains/fig6_longitudinal.json")).unwrap(),
     )

@@ -111,9 +111,9 @@ impl Args {
             let (robots, seconds, rec) = memory::parse_spec(spec).with_context(|| {
                 format!("--memory-one: expected ROBOTS:SECONDS[:rec], got {spec}")
             })?;
-            let out = tempfile_dir(spec)?;
-            let r = memory::run_case(robots, seconds, rec, &repo, &out);
-            let _ = std::fs::remove_dir_all(&out);
+            let out = terrasim::contain::scratch("terrasim-memory-")?;
+            let r = memory::run_case(robots, seconds, rec, &repo, out.path());
+            drop(out);
             outln!("{}", serde_json::to_string(&r?)?);
             return Ok(());
         }
@@ -124,10 +124,10 @@ impl Args {
             return self.scaling_table(counts);
         }
         if self.study {
-            let scratch = tempfile_dir("study")?;
-            let f = terrasim::tools::study_bench::measure(&repo, &scratch, 100, 200)
+            let scratch = terrasim::contain::scratch("terrasim-study-bench-")?;
+            let f = terrasim::tools::study_bench::measure(&repo, scratch.path(), 100, 200)
                 .map_err(anyhow::Error::msg);
-            let _ = std::fs::remove_dir_all(&scratch);
+            drop(scratch);
             let f = f?;
             outln!(
                 "terrasim bench --study: plan of {} runs {:.3} s (target < 1 s); merge of {} results {:.3} s (target < 5 s); \
@@ -160,8 +160,8 @@ impl Args {
         if let Some(c) = &self.one {
             let case = Case::parse(c)
                 .with_context(|| format!("--one: expected a, b, c, d or e, got {c}"))?;
-            let scratch = std::env::temp_dir();
-            let r = bench::run_case(case, &setup, &repo, &scratch)?;
+            let scratch = terrasim::contain::scratch("terrasim-bench-")?;
+            let r = bench::run_case(case, &setup, &repo, scratch.path())?;
             outln!("{}", serde_json::to_string(&r)?);
             return Ok(());
         }
@@ -323,17 +323,6 @@ impl Args {
         }
         Ok(())
     }
-}
-
-/// A fresh scratch folder for one memory case.
-fn tempfile_dir(tag: &str) -> anyhow::Result<PathBuf> {
-    let d = std::env::temp_dir().join(format!(
-        "terrasim_memory_{}_{}",
-        std::process::id(),
-        tag.replace(':', "_")
-    ));
-    std::fs::create_dir_all(&d).with_context(|| format!("cannot create {}", d.display()))?;
-    Ok(d)
 }
 
 fn soil(repo: &std::path::Path) -> anyhow::Result<()> {

@@ -69,6 +69,8 @@ impl Args {
                 "--then-slip: sets the slip of the passes after the first; give --passes 2 or more"
             );
         }
+        // The rig's URDF goes to a private folder, removed when it drops.
+        let scratch = terrasim::contain::scratch("terrasim-rig-")?;
         for s in self.slip {
             anyhow::ensure!(
                 (0.0..0.95).contains(&s),
@@ -84,7 +86,7 @@ impl Args {
                 duration: 4.0,
                 passes: self.passes,
                 repo: repo.clone(),
-                scratch: std::env::temp_dir().join("terrasim-rig"),
+                scratch: scratch.path().to_path_buf(),
             })?;
             for (k, r) in passes.iter().enumerate() {
                 // The direct solution is of fresh soil: the first pass.

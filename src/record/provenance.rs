@@ -30,7 +30,7 @@ pub struct Input {
 /// The metadata and attachments describing a run of `s` (seed `s.seed`).
 pub fn describe(s: &Scenario) -> std::io::Result<(BTreeMap<String, String>, Vec<Input>)> {
     // A scenario built in code (the benchmarks) has no file to attach.
-    let mut inputs: Vec<Input> = std::fs::read(&s.file)
+    let mut inputs: Vec<Input> = crate::input::read_bytes(&s.file, "scenario", ATTACH_LIMIT)
         .ok()
         .map(|data| Input {
             name: SCENARIO_ATTACHMENT.into(),
@@ -58,7 +58,8 @@ pub fn describe(s: &Scenario) -> std::io::Result<(BTreeMap<String, String>, Vec<
         inputs.push(Input {
             name,
             media_type,
-            data: std::fs::read(&full)?,
+            data: crate::input::read_bytes(&full, "input", ATTACH_LIMIT)
+                .map_err(|e| std::io::Error::other(e.to_string()))?,
         });
     }
     let json = |v: &[String]| serde_json::to_string(v).expect("strings are JSON");

@@ -283,10 +283,11 @@ impl Recorder {
                 continue;
             };
             let path = s.resolve(&spec.urdf);
-            let urdf = std::fs::read_to_string(&path).map_err(|e| {
+            let urdf = crate::input::read_text(&path, "URDF").map_err(|e| {
                 err(format!(
-                    "{}: cannot read the URDF for /robot_description: {e}",
-                    path.display()
+                    "{}: cannot read the URDF for /robot_description: {}",
+                    path.display(),
+                    e.reason()
                 ))
             })?;
             let ch = raw(

@@ -160,11 +160,13 @@ impl Diff {
     /// then the largest differences.
     pub fn describe(&self) -> String {
         let mut s = String::new();
+        // Topics, field names and values come from the files: shown cut
+        // short, their control characters escaped.
         for line in &self.inputs {
-            s += &format!("inputs: {line}\n");
+            s += &format!("inputs: {}\n", crate::echo::message(line));
         }
         for line in &self.structure {
-            s += &format!("structure: {line}\n");
+            s += &format!("structure: {}\n", crate::echo::message(line));
         }
         let mut fields: Vec<&FieldDiff> = self.fields.iter().filter(|f| f.max_abs > 0.0).collect();
         fields.sort_by(|a, b| {
@@ -193,7 +195,7 @@ impl Diff {
         for f in fields.iter().take(40) {
             s += &format!(
                 "{:<44} {:>8} {:>12.4e} {:>12.4e} {:>12}\n",
-                f.key,
+                shown(&f.key),
                 f.samples,
                 f.max_abs,
                 f.max_rel,

@@ -3,7 +3,7 @@
 //! covariance iteration (linearised at the filter's own estimate), and store
 //! the converged gain schedule where the scenario's `[estimator].gain` says.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector};
 
@@ -60,6 +60,16 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
             "an [estimator] table (its calibration maneuver and gain file)",
         )
     })?;
+    // The scenario names where its gain goes, and a scenario from elsewhere
+    // may name any path: the file is written only inside its folder.
+    if let Err(why) = crate::contain::relative(&e.gain) {
+        return Err(field(
+            "estimator.gain",
+            &format!(
+                "a path inside the scenario's folder for `terrasim gain` to write (no `..`, not absolute): {why}"
+            ),
+        ));
+    }
     let mut c = s.clone();
     c.estimator = None;
     c.duration = e.calibration.duration;
@@ -141,18 +151,15 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
         samples: res.samples,
         gains: res.gains.iter().map(GainFile::rows).collect(),
     };
-    let path = s.resolve(&e.gain);
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|source| RunError::Io {
-            file: dir.to_path_buf(),
-            source,
+    // The scenario names where its gain goes; a scenario from elsewhere may
+    // name any path, so the file is written only inside its folder.
+    let dir = s.file.parent().unwrap_or(Path::new("."));
+    let text = serde_json::to_string(&file).expect("json");
+    let path = crate::contain::Within::new(dir)
+        .and_then(|w| w.write_atomic(&e.gain, text.as_bytes()))
+        .map_err(|err| RunError::Io {
+            file: s.file.clone(),
+            source: std::io::Error::other(format!("estimator.gain: {err}")),
         })?;
-    }
-    std::fs::write(&path, serde_json::to_string(&file).expect("json")).map_err(|source| {
-        RunError::Io {
-            file: path.clone(),
-            source,
-        }
-    })?;
     Ok((file, path))
 }
