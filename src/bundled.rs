@@ -33,6 +33,10 @@ pub const FILES: &[(&str, &[u8])] = &[
         include_bytes!("../regress/golden/bumps_4wd.json"),
     ),
     (
+        "regress/golden/dem_utm.json",
+        include_bytes!("../regress/golden/dem_utm.json"),
+    ),
+    (
         "regress/golden/fig10_off.json",
         include_bytes!("../regress/golden/fig10_off.json"),
     ),
@@ -171,6 +175,10 @@ pub const FILES: &[(&str, &[u8])] = &[
     (
         "scenarios/bumps_4wd.toml",
         include_bytes!("../scenarios/bumps_4wd.toml"),
+    ),
+    (
+        "scenarios/dem_utm.toml",
+        include_bytes!("../scenarios/dem_utm.toml"),
     ),
     (
         "scenarios/fig10_off.toml",
@@ -319,6 +327,10 @@ pub const FILES: &[(&str, &[u8])] = &[
     (
         "scenarios/turn_dry.toml",
         include_bytes!("../scenarios/turn_dry.toml"),
+    ),
+    (
+        "terrain/dem_utm.tif",
+        include_bytes!("../terrain/dem_utm.tif"),
     ),
     (
         "terrain/soils.toml",

@@ -12,12 +12,7 @@
 /// (body weight, static wheel loads, the accelerometer, energy) uses.
 pub const GRAVITY: f64 = 9.81;
 
-/// The 3D vector and matrix types of every pure model: glam's f64 types, as
-/// rapier re-exports them (so the models and rapier share one glam), named
-/// here so that no pure model imports rapier itself.
-pub mod math {
-    pub use rapier3d::glamx::{DMat3, DQuat, DVec2, DVec3};
-}
+pub mod math;
 
 // The models: pure maths on f64 (terrain also builds its rapier
 // heightfield from the same grid).

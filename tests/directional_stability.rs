@@ -25,7 +25,7 @@
 
 mod common;
 
-use rapier3d::math::{Real, Vector};
+use rapier3d::math::Vector;
 use terrasim::robot::RobotDesc;
 use terrasim::sim::World;
 
@@ -59,8 +59,8 @@ drive = {{ mode = "torque", torque = [{torques}] }}
     let r = &mut w.robots[0];
     for &h in &r.bodies {
         let b = &mut w.physics.bodies[h];
-        b.set_linvel(Vector::new(u as Real, 0.0, 0.0), true);
-        b.set_angvel(Vector::new(0.0, 0.0, r0 as Real), true);
+        b.set_linvel(Vector::new(u, 0.0, 0.0), true);
+        b.set_angvel(Vector::new(0.0, 0.0, r0), true);
     }
     for (ws, wd) in r.wheels.iter_mut().zip(&r.desc.wheels) {
         ws.spin.omega = u / wd.radius;

@@ -114,15 +114,55 @@ drive = {{ mode = "torque", torque = [{torques}] }}
 /// the wheels' spin energy, J.
 fn energy(w: &World) -> f64 {
     let r = &w.robots[0];
-    let mut e = 0.0;
-    for &h in &r.bodies {
+    let potential: f64 = r
+        .bodies
+        .iter()
+        .map(|&h| {
+            let rb = &w.physics.bodies[h];
+            rb.mass() * GRAVITY * rb.center_of_mass().z
+        })
+        .sum();
+    kinetic(w) + potential
+}
+
+/// Kinetic energy of robot 0: every body's translation and rotation, and
+/// every wheel's spin, J.
+fn kinetic(w: &World) -> f64 {
+    let r = &w.robots[0];
+    let bodies: f64 = r
+        .bodies
+        .iter()
+        .map(|&h| w.physics.bodies[h].kinetic_energy())
+        .sum();
+    let spin: f64 = r
+        .wheels
+        .iter()
+        .zip(&r.desc.wheels)
+        .map(|(ws, wd)| 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega)
+        .sum();
+    bodies + spin
+}
+
+/// [`Trace::speed`] of robot 0, m/s: the energy of its planar motion
+/// (each body's horizontal translation and yaw, URDF inertias, and every
+/// wheel's spin) as the speed of straight rolling with it, over the
+/// rolling mass m + sum I / R^2 (so rolling straight it is the speed
+/// itself). Pitch and heave (a caster bulldozing, the tyre springs) are
+/// left out; the energy balance covers them.
+fn planar_speed(w: &World) -> f64 {
+    let r = &w.robots[0];
+    let (mut k, mut m) = (0.0, 0.0);
+    for (&h, b) in r.bodies.iter().zip(&r.desc.bodies) {
         let rb = &w.physics.bodies[h];
-        e += rb.kinetic_energy() as f64 + rb.mass() as f64 * GRAVITY * rb.center_of_mass().z as f64;
+        let (u, wz) = (rb.linvel(), rb.angvel().z);
+        k += 0.5 * b.mass * (u.x * u.x + u.y * u.y) + 0.5 * b.inertia.z_axis.z * wz * wz;
+        m += b.mass;
     }
     for (ws, wd) in r.wheels.iter().zip(&r.desc.wheels) {
-        e += 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega;
+        k += 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega;
+        m += wd.spin_inertia / (wd.radius * wd.radius);
     }
-    e
+    (2.0 * k / m).sqrt()
 }
 
 /// Give every body of robot 0 the forward speed `v` (m/s) along x, and
@@ -130,7 +170,7 @@ fn energy(w: &World) -> f64 {
 fn launch(w: &mut World, v: f64) {
     let r = &mut w.robots[0];
     for &h in &r.bodies {
-        w.physics.bodies[h].set_linvel(Vector::new(v as f32, 0.0, 0.0), true);
+        w.physics.bodies[h].set_linvel(Vector::new(v, 0.0, 0.0), true);
     }
     for (ws, wd) in r.wheels.iter_mut().zip(&r.desc.wheels) {
         ws.spin.omega = v / wd.radius;
@@ -140,8 +180,20 @@ fn launch(w: &mut World, v: f64) {
 /// What a run showed: forward speed of the whole robot per tick, its x
 /// position, and the energy balance's worst excess over the work put in.
 struct Trace {
+    /// World-x velocity of the robot's centre of mass, m/s.
     v: Vec<f64>,
+    /// World x of the root body, m.
     x: Vec<f64>,
+    /// Speed whatever the heading, m/s: the planar motion's energy, yaw
+    /// and wheel spin included, as straight rolling (`planar_speed`).
+    speed: Vec<f64>,
+    /// Horizontal position of the root body, m.
+    xy: Vec<[f64; 2]>,
+    /// Largest heading change from the start, rad.
+    turned: f64,
+    /// Sum over ticks of every rise of the mechanical energy beyond the
+    /// work put in that tick, J.
+    made: f64,
     /// max over t of E(t) - E(0) - motor work(0..t), J.
     excess: f64,
     /// The scale the excess is judged against: initial kinetic energy plus
@@ -165,20 +217,33 @@ fn run_robot(urdf: &str, ground: Ground, grade: f64, torque: f64, v0: f64, durat
     let e0 = energy(&w);
     let work0 = w.robots[0].work;
     let ke0 = 0.5 * 10.0 * v0 * v0;
+    let mut last = (e0, 0.0);
     let ticks = (duration / w.dt).round() as usize;
     let mut t = Trace {
         v: Vec::with_capacity(ticks),
         x: Vec::with_capacity(ticks),
+        speed: Vec::with_capacity(ticks),
+        xy: Vec::with_capacity(ticks),
+        turned: 0.0,
+        made: 0.0,
         excess: f64::NEG_INFINITY,
         scale: ke0,
         warnings: Vec::new(),
     };
     for _ in 0..ticks {
         w.step().unwrap();
-        t.v.push(w.robot_velocity(0).x);
-        t.x.push(w.root_pose(0).0.x);
+        let (v, p) = (w.robot_velocity(0), w.root_pose(0).0);
+        t.v.push(v.x);
+        t.x.push(p.x);
+        t.speed.push(planar_speed(&w));
+        t.xy.push([p.x, p.y]);
         let work = w.robots[0].work - work0;
-        t.excess = t.excess.max(energy(&w) - e0 - work);
+        let e = energy(&w);
+        t.excess = t.excess.max(e - e0 - work);
+        t.made += (e - last.0 - (work - last.1)).max(0.0);
+        last = (e, work);
+        let yaw = w.root_pose(0).1.to_euler(rapier3d::glamx::EulerRot::ZYX).0;
+        t.turned = t.turned.max(yaw.abs());
     }
     t.scale += w.robots[0].energy;
     t.warnings = w.monitor.warnings.clone();
@@ -200,7 +265,7 @@ fn grounds<'a>(hard: &'a [String], soils: &'a [(String, SoilWheel)]) -> Vec<Grou
 
 /// Energy from nothing: what the balance allows beyond the work put in.
 /// 1 % of the energy in play (the issue's bound), plus 0.05 J for the
-/// initial settling of the tyre springs (~0.01 J each) in f32 state.
+/// initial settling of the tyre springs (~0.01 J each).
 fn assert_no_energy_from_nothing(g: Ground, what: &str, t: &Trace) {
     let allowed = 0.01 * t.scale + 0.05;
     assert!(
@@ -256,10 +321,17 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
             // 13.6 kg of effective mass); soils sooner.
             let t = run_robot(urdf, g, 0.0, 0.0, v0, 30.0);
             let name = format!("{urdf} {}", g.label());
-            let Some(stop) = t.v.iter().position(|v| v.abs() < 1e-3) else {
+            // Measured whatever the heading: the 2WD robot coasting forward
+            // is directionally unstable (its free caster trails the driven
+            // axle; tests/directional_stability.rs predicts the 3.96 1/s
+            // divergence and sees it), so it turns while it slows; a
+            // world-x speed would count the turn as braking, and a turning
+            // body trades its centre's speed for yaw and back. Speed here
+            // counts both (`Trace::speed`), motion is horizontal distance.
+            let Some(stop) = t.speed.iter().position(|&v| v < 1e-3) else {
                 failures.push(format!(
                     "{name} from {v0}: still at {:.3} m/s after 30 s",
-                    t.v.last().unwrap()
+                    t.speed.last().unwrap()
                 ));
                 continue;
             };
@@ -267,11 +339,23 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
             // been (1 mm/s for the tyre springs' first ring).
             let mut lowest = v0.abs();
             let mut grew = 0.0f64;
-            for &v in &t.v[..stop] {
-                grew = grew.max(v.abs() - lowest);
-                lowest = lowest.min(v.abs());
+            for &v in &t.speed[..stop] {
+                grew = grew.max(v - lowest);
+                lowest = lowest.min(v);
             }
-            if grew > 1e-3 {
+            // A robot that turned may trade speed with its roll and pitch
+            // and back, so there the rule is what makes it hold: it made
+            // no energy, tick by tick (0.05 J in all, the tyre springs'
+            // settling allowed in the balance).
+            if t.turned > 10f64.to_radians() {
+                if t.made > 0.05 {
+                    failures.push(format!(
+                        "{name} from {v0}: turned {:.0} deg and made {:.4} J",
+                        t.turned.to_degrees(),
+                        t.made
+                    ));
+                }
+            } else if grew > 1e-3 {
                 failures.push(format!("{name} from {v0}: speed grew by {grew:.4} m/s"));
             }
             // Once stopped it never comes back: the only motion left is the
@@ -280,16 +364,14 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
             // robot_dry; the soil's shear: 1.3 mm for the 2WD on loose
             // dry_sand, K = 25 mm, whose free caster holds nothing),
             // bounded at 2 mm and 1 cm/s, and nothing after it.
-            let back = t.x[stop..]
+            let apart = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+            let back = t.xy[stop..]
                 .iter()
-                .map(|x| (t.x[stop] - x) * v0.signum())
+                .map(|&p| apart(p, t.xy[stop]))
                 .fold(0.0, f64::max);
-            let back_speed = t.v[stop..]
-                .iter()
-                .map(|v| -v * v0.signum())
-                .fold(0.0, f64::max);
-            let n = t.x.len();
-            let last = (t.x[n - 1] - t.x[n - 1001]).abs();
+            let back_speed = t.speed[stop..].iter().copied().fold(0.0, f64::max);
+            let n = t.xy.len();
+            let last = apart(t.xy[n - 1], t.xy[n - 1001]);
             eprintln!(
                 "{name} from {v0}: stopped at {:.2} s, back {:.2} mm at up to {:.2} mm/s, \
                  last second {:.3} mm, energy excess {:.4} J",
@@ -311,6 +393,48 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn a_robot_spinning_out_on_ice_makes_no_energy() {
+    // The 2WD robot coasting forward turns away (directionally unstable,
+    // tests/directional_stability.rs); on ice, nudged by a small yaw rate,
+    // it spins out: its rear wheels slide sideways with almost no forward
+    // speed. Nothing drives it, so its mechanical energy (bodies and wheel
+    // spin) may only fall, tick by tick. Reference: passivity. Tolerance:
+    // 0.05 J summed over every tick's rise, the tyre springs' settling
+    // allowed in the energy balance above. The low-speed tyre damping once
+    // counted only the forward speed and damped tan a's rate as v_long
+    // crossed zero, pushing with the slide: 2.85 J made over the spin,
+    // 0.026 J in one tick.
+    let s = scenario("robot_2wd.urdf", Ground::Hard("ice"), 0.0, 0.0, 12.0);
+    let mut w = World::build(&s).unwrap();
+    launch(&mut w, 3.0);
+    let root = w.robots[0].bodies[0];
+    w.physics.bodies[root].set_angvel(Vector::new(0.0, 0.0, 0.05), true);
+    w.step().unwrap();
+    let (mut last, mut made) = (energy(&w), 0.0);
+    let ticks = (12.0 / w.dt).round() as usize;
+    for _ in 0..ticks {
+        w.step().unwrap();
+        let e = energy(&w);
+        made += (e - last).max(0.0);
+        last = e;
+    }
+    let (p, q) = w.root_pose(0);
+    let heading = q.to_euler(rapier3d::glamx::EulerRot::ZYX).0;
+    // It did spin out: far off its line and turned past a right angle.
+    assert!(
+        p.y.abs() > 0.5 && heading.abs() > std::f64::consts::FRAC_PI_2,
+        "no spin-out: y {:.2} m, heading {:.2} rad",
+        p.y,
+        heading
+    );
+    eprintln!(
+        "spin-out: y {:.2} m, heading {heading:.2} rad, made {made:.5} J",
+        p.y
+    );
+    assert!(made <= 0.05, "the spin made {made:.4} J");
 }
 
 #[test]

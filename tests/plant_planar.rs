@@ -221,7 +221,7 @@ fn run_3d(torque: [f64; 4], t_end: f64, dt: f64) -> Vec<[f64; 5]> {
         let (_, q) = w.root_pose(0);
         let v = q.inverse() * w.robot_velocity(0);
         let rb = &w.physics.bodies[w.robots[0].bodies[0]];
-        let r = terrasim::sim::to_f64(rb.angvel()).z;
+        let r = rb.angvel().z;
         let o = &w.robots[0].wheels[0].out;
         [v.x, v.y, r, o.omega, o.slip]
     };

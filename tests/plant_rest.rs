@@ -32,8 +32,8 @@ fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
         worst_drift = worst_drift.max((w.root_pose(0).0 - p0).length());
     }
     // Measured: load sum 9e-7 of m g, drift 2e-12 m, pivot 2e-9 deg (the
-    // contact solver holds the robot exactly; what is left is the f32 rigid-
-    // body state). The bounds sit ~100x above that and far below the plant
+    // contact solver holds the robot exactly; what is left is the solver's
+    // rounding). The bounds sit ~100x above that and far below the plant
     // issue's own (0.5 %, 1 mm, 0.1 deg): a soft-contact or gravity-scale
     // slip (e.g. wheel masses left out of the load sum: 2 kg of 10) would
     // leave percent-level errors.
@@ -45,7 +45,7 @@ fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
     assert!(worst_drift < 1e-6, "drift {worst_drift} m");
     assert!(worst_pivot < 1e-4, "pivot {worst_pivot} deg");
     // Symmetric robot with CoM at mid wheelbase: each wheel carries m g / 4
-    // (measured within 3e-5 of it: the f32 rigid-body state; a CoM moved 1 cm
+    // (measured within 3e-5 of it, the tyre springs' settling; a CoM moved 1 cm
     // along the 0.35 m wheelbase would move 5.7 % of a wheel's load).
     for x in &w.robots[0].wheels {
         assert!(

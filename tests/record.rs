@@ -542,7 +542,7 @@ fn the_tf_tree_follows_the_urdf_joints() {
     // -0.175 0 0, axis x): relative to base_link its frame sits at the
     // joint origin and turns about x by the pivot angle /NAME/state
     // reports. Tolerances: the joint constraint holds the origin to well
-    // under a millimetre in f32 physics; the angle is the same number
+    // under a millimetre; the angle is the same number
     // through two routes.
     // A roll torque on the rear unit (the pivot's axis) turns it ~30 deg,
     // far past the tolerances.

@@ -185,7 +185,7 @@ fn the_stable_step_is_within_a_factor_three_of_the_real_limit() {
         let s = Scenario::parse(&text, &common::repo("scenarios/straight_dry.toml")).unwrap();
         let mut w = World::build(&s).unwrap();
         w.substeps = 1;
-        w.physics.integration_parameters.dt = dt as f32;
+        w.physics.integration_parameters.dt = dt;
         let (mut err, mut unloaded) = (None, 0usize);
         for _ in 0..s.ticks() {
             if let Err(e) = w.step() {

@@ -291,7 +291,7 @@ fn ruts_make_no_energy_from_nothing_coasting_or_driving_back_through_them() {
         let s = sand_run("{ mode = \"torque\", torque = [0.0, 0.0, 0.0, 0.0] }", 6.0);
         let mut w = World::build(&s).unwrap();
         for &h in &w.robots[0].bodies {
-            w.physics.bodies[h].set_linvel(rapier3d::math::Vector::new(v0 as f32, 0.0, 0.0), true);
+            w.physics.bodies[h].set_linvel(rapier3d::math::Vector::new(v0, 0.0, 0.0), true);
         }
         let r = &mut w.robots[0];
         for (ws, wd) in r.wheels.iter_mut().zip(&r.desc.wheels) {

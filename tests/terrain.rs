@@ -17,16 +17,13 @@ fn tmp(name: &str) -> PathBuf {
 
 /// Height where a vertical ray from above hits the collider.
 fn collider_height(c: &Collider, x: f64, y: f64) -> f64 {
-    // Start just above the terrain: f32 time of impact from high up loses digits.
-    let ray = Ray::new(
-        Vector::new(x as f32, y as f32, 1.0),
-        Vector::new(0.0, 0.0, -1.0),
-    );
+    // Start just above the terrain: a time of impact from high up loses digits.
+    let ray = Ray::new(Vector::new(x, y, 1.0), Vector::new(0.0, 0.0, -1.0));
     let toi = c
         .shape()
         .cast_ray(c.position(), &ray, 2.0, true)
         .unwrap_or_else(|| panic!("ray at ({x}, {y}) misses the terrain"));
-    1.0 - toi as f64
+    1.0 - toi
 }
 
 #[test]
@@ -44,7 +41,7 @@ fn heightfield_collider_agrees_with_the_sampler_on_an_asymmetric_grid() {
     g.x0 += 2.0;
     g.y0 -= 1.0;
     let c = heightfield_collider(&g).build();
-    // At every sample the two agree exactly (f32 collider: 1e-5 m). Samples
+    // At every sample the two agree exactly (to 1e-5 m). Samples
     // are probed 1e-4 cells off the node, into the grid: a vertical ray exactly
     // on a triangle edge can slip between parry's two triangles (the slope
     // moves the height there by < 2e-5 m).

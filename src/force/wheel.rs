@@ -214,8 +214,13 @@ pub fn step(
     input.normal_load = normal_load;
     let mut tf = model.forces(&input);
     // Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
-    // relaxation spring), load-scaled and faded out by `low_speed`.
-    let speed = cp.v_long.abs().max(wr.abs());
+    // relaxation spring), load-scaled and faded out by `low_speed`. Only
+    // there is the lateral state's rate the deflection's (sigma d tan a /
+    // dt ~ v_lat at rest); a wheel sliding sideways with little forward
+    // speed (a spinning robot) changes tan a = v_lat / |v_long| through
+    // v_long, and damping that rate pushes with the slide, making energy.
+    // So the gate counts the whole contact speed, sideways too.
+    let speed = cp.v_long.hypot(cp.v_lat).max(wr.abs());
     if speed < tyre.low_speed && normal_load > 0.0 {
         let fade = 0.5 * (1.0 + (PI * speed / tyre.low_speed).cos());
         let c = tyre.low_speed_damping * fade * normal_load / p.static_load;

@@ -24,8 +24,8 @@ use rapier3d::glamx::{DQuat, DVec3};
 
 use crate::sim::World;
 
-/// Body-level state of one robot at one instant (what `/NAME/state` carries;
-/// serialised as f32 in the MCAP).
+/// Body-level state of one robot at one instant (what `/NAME/state` carries,
+/// in double precision: a position in map coordinates needs every digit).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodyState {
     /// Root position [x, y, z], m.
@@ -50,7 +50,7 @@ impl BodyState {
         let vb = q.inverse() * v;
         let (yaw, pitch, roll) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
         let rb = &w.physics.bodies[w.robots[k].bodies[0]];
-        let om = crate::sim::to_f64(rb.angvel());
+        let om = rb.angvel();
         Self {
             position: p.to_array(),
             rpy: [roll, pitch, yaw],
@@ -65,14 +65,13 @@ impl BodyState {
 impl serde::Serialize for BodyState {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
-        let f = |v: &[f64]| v.iter().map(|x| *x as f32).collect::<Vec<f32>>();
         let mut st = s.serialize_struct("BodyState", 6)?;
-        st.serialize_field("position", &f(&self.position))?;
-        st.serialize_field("rpy", &f(&self.rpy))?;
-        st.serialize_field("velocity_body", &f(&self.velocity_body))?;
-        st.serialize_field("speed", &(self.speed as f32))?;
-        st.serialize_field("yaw_rate", &(self.yaw_rate as f32))?;
-        st.serialize_field("pivot", &f(&self.pivot))?;
+        st.serialize_field("position", &self.position)?;
+        st.serialize_field("rpy", &self.rpy)?;
+        st.serialize_field("velocity_body", &self.velocity_body)?;
+        st.serialize_field("speed", &self.speed)?;
+        st.serialize_field("yaw_rate", &self.yaw_rate)?;
+        st.serialize_field("pivot", &self.pivot)?;
         st.end()
     }
 }

@@ -43,18 +43,17 @@ pub enum RecordError {
     Live(#[from] LiveError),
 }
 
-/// Per-wheel message. f32 keeps 7 significant digits, plenty for plots, and
-/// halves the JSON (and compression) work against f64's 17.
+/// Per-wheel message, in double precision as every other state.
 #[derive(Serialize)]
 struct WheelMsg<'a> {
-    slip: f32,
-    slip_angle: f32,
-    fx: f32,
-    fy: f32,
-    fz: f32,
-    sinkage: f32,
-    torque: f32,
-    omega: f32,
+    slip: f64,
+    slip_angle: f64,
+    fx: f64,
+    fy: f64,
+    fz: f64,
+    sinkage: f64,
+    torque: f64,
+    omega: f64,
     surface: &'a str,
 }
 
@@ -428,14 +427,14 @@ impl Recorder {
             for (ch, ws) in self.robots[k].wheels.iter().zip(&r.wheels) {
                 let o = &ws.out;
                 let m = WheelMsg {
-                    slip: o.slip as f32,
-                    slip_angle: o.slip_angle as f32,
-                    fx: o.fx as f32,
-                    fy: o.fy as f32,
-                    fz: o.fz as f32,
-                    sinkage: o.sinkage as f32,
-                    torque: o.torque as f32,
-                    omega: o.omega as f32,
+                    slip: o.slip,
+                    slip_angle: o.slip_angle,
+                    fx: o.fx,
+                    fy: o.fy,
+                    fz: o.fz,
+                    sinkage: o.sinkage,
+                    torque: o.torque,
+                    omega: o.omega,
                     surface: &w.terrain.surfaces.names[o.surface as usize],
                 };
                 self.buf.clear();

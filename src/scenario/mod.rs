@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::input::{FieldError, ReadError};
-use crate::terrain::{HeightSource, SurfaceMapSpec};
+use crate::terrain::{HeightSource, SurfaceMapSpec, TerrainSpec};
 
 mod check;
 mod estimator;
@@ -84,8 +84,8 @@ pub struct Scenario {
     /// Rapier solver iterations per step.
     #[serde(default = "default_iterations")]
     pub solver_iterations: usize,
-    /// Terrain heights (`[terrain]`).
-    pub terrain: HeightSource,
+    /// Terrain heights and where the grid lies (`[terrain]`).
+    pub terrain: TerrainSpec,
     /// Which surface lies where (`[surface]`).
     pub surface: SurfaceMapSpec,
     /// Recording.
@@ -162,7 +162,7 @@ impl Scenario {
             soil_library: None,
             control_rate_hz: default_control_rate(),
             solver_iterations: default_iterations(),
-            terrain,
+            terrain: terrain.into(),
             surface: SurfaceMapSpec {
                 default: default_surface.into(),
                 label_image: None,
@@ -260,7 +260,9 @@ impl Scenario {
         if let Some(l) = &self.soil_library {
             add(l);
         }
-        if let HeightSource::File { path, .. } = &self.terrain {
+        if let HeightSource::File { path, .. } | HeightSource::Geotiff { path, .. } =
+            &self.terrain.heights
+        {
             add(path);
         }
         if let Some(li) = &self.surface.label_image {

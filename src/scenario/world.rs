@@ -97,8 +97,8 @@ pub struct MonitorSpec {
     #[serde(default = "default_energy_stop")]
     pub energy_stop: f64,
     /// The least energy in play the gain is judged against, J (default 10:
-    /// a robot at rest has next to none, and f32 body state alone makes
-    /// ~1e-3 J of noise in m g z).
+    /// a robot at rest has next to none, so without a floor the solver's
+    /// own residual motion would count as a large relative gain).
     #[serde(default = "default_energy_floor")]
     pub energy_floor_j: f64,
     /// A pivot past its limit by more than this, degrees: a warning (default 1) ...
@@ -107,6 +107,17 @@ pub struct MonitorSpec {
     /// ... and by more than this a stop (default 10).
     #[serde(default = "default_joint_stop")]
     pub joint_stop_deg: f64,
+    /// Precision: a warning when the spacing of the floating-point numbers
+    /// at a robot's position (its ulp, m) exceeds this fraction of the
+    /// distance it moves in one physics step (default 1e-3: its position
+    /// then keeps about three digits of each step's motion).
+    #[serde(default = "default_precision_ratio")]
+    pub precision_ratio: f64,
+    /// The speed from which a robot counts as moving for the precision
+    /// watch, m/s (default 0.05): slower than this its per-step motion is
+    /// not judged (at rest there is none to keep).
+    #[serde(default = "default_precision_speed")]
+    pub precision_speed_mps: f64,
 }
 
 fn default_energy_warn() -> f64 {
@@ -129,6 +140,14 @@ fn default_joint_stop() -> f64 {
     10.0
 }
 
+fn default_precision_ratio() -> f64 {
+    1e-3
+}
+
+fn default_precision_speed() -> f64 {
+    0.05
+}
+
 impl Default for MonitorSpec {
     fn default() -> Self {
         Self {
@@ -138,6 +157,8 @@ impl Default for MonitorSpec {
             energy_floor_j: default_energy_floor(),
             joint_warn_deg: default_joint_warn(),
             joint_stop_deg: default_joint_stop(),
+            precision_ratio: default_precision_ratio(),
+            precision_speed_mps: default_precision_speed(),
         }
     }
 }
@@ -235,6 +256,12 @@ impl MonitorSpec {
     /// The thresholds: positive, each stop at or above its warning.
     pub(super) fn check(&self, c: &Check) -> Result<(), FieldError> {
         c.positive("monitor.energy_floor_j", self.energy_floor_j, "energy in J")?;
+        c.positive("monitor.precision_ratio", self.precision_ratio, "number")?;
+        c.positive(
+            "monitor.precision_speed_mps",
+            self.precision_speed_mps,
+            "speed in m/s",
+        )?;
         for (field, warn, stop) in [
             ("energy", self.energy_warn, self.energy_stop),
             ("joint", self.joint_warn_deg, self.joint_stop_deg),

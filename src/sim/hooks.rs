@@ -68,13 +68,10 @@ impl ContactFilter {
     /// Whether a chassis collider is certainly clear of the terrain.
     fn clear_of_terrain(&self, co: &Collider) -> bool {
         let a = co.compute_aabb();
-        let top = self.terrain.max_over(
-            a.mins.x as f64,
-            a.maxs.x as f64,
-            a.mins.y as f64,
-            a.maxs.y as f64,
-        );
-        if (a.mins.z as f64) > top + CLEARANCE {
+        let top = self
+            .terrain
+            .max_over(a.mins.x, a.maxs.x, a.mins.y, a.maxs.y);
+        if a.mins.z > top + CLEARANCE {
             return true;
         }
         // A box tilted with the ground (on a slope, over bumps) has its AABB
@@ -89,9 +86,9 @@ impl ContactFilter {
         };
         let g = &self.grid;
         let pose = co.position();
-        let rot = pose.rotation.as_dquat();
-        let half = cuboid.half_extents.as_dvec3();
-        let centre = pose.translation.as_dvec3();
+        let rot = pose.rotation;
+        let half = cuboid.half_extents;
+        let centre = pose.translation;
         let axes = [rot * DVec3::X, rot * DVec3::Y, rot * DVec3::Z];
         let (k, sign) = (0..3)
             .flat_map(|k| [(k, 1.0), (k, -1.0)])
@@ -102,12 +99,10 @@ impl ContactFilter {
             return false; // box on its side: leave it to rapier
         }
         let c = centre + n * half[k];
-        let j0 = (((a.mins.x as f64 - g.x0) / g.dx).floor() - 1.0).max(0.0) as usize;
-        let j1 =
-            ((((a.maxs.x as f64 - g.x0) / g.dx).ceil() + 1.0).max(0.0) as usize).min(g.cols - 1);
-        let i0 = (((a.mins.y as f64 - g.y0) / g.dy).floor() - 1.0).max(0.0) as usize;
-        let i1 =
-            ((((a.maxs.y as f64 - g.y0) / g.dy).ceil() + 1.0).max(0.0) as usize).min(g.rows - 1);
+        let j0 = (((a.mins.x - g.x0) / g.dx).floor() - 1.0).max(0.0) as usize;
+        let j1 = ((((a.maxs.x - g.x0) / g.dx).ceil() + 1.0).max(0.0) as usize).min(g.cols - 1);
+        let i0 = (((a.mins.y - g.y0) / g.dy).floor() - 1.0).max(0.0) as usize;
+        let i1 = ((((a.maxs.y - g.y0) / g.dy).ceil() + 1.0).max(0.0) as usize).min(g.rows - 1);
         if j0 > j1 || i0 > i1 || (j1 - j0 + 1) * (i1 - i0 + 1) > MAX_NODES {
             return false;
         }
@@ -168,11 +163,11 @@ mod tests {
         }
     }
 
-    fn boxed(centre: [f32; 3], pitch: f64) -> Collider {
+    fn boxed(centre: [f64; 3], pitch: f64) -> Collider {
         ColliderBuilder::cuboid(0.25, 0.18, 0.05)
             .position(Pose::from_parts(
                 Vector::from_array(centre),
-                DQuat::from_rotation_y(pitch).as_quat(),
+                DQuat::from_rotation_y(pitch),
             ))
             .build()
     }
@@ -197,9 +192,9 @@ mod tests {
         let pitch = -(0.3f64).atan();
         // Bottom face 7.5 cm above the slope, measured along the normal.
         let lift = (0.075 + 0.05) / (0.3f64).atan().cos();
-        let clear = boxed([0.0, 0.0, lift as f32], pitch);
+        let clear = boxed([0.0, 0.0, lift], pitch);
         assert!(
-            (clear.compute_aabb().mins.z as f64) < f.terrain.max_over(-0.3, 0.3, -0.2, 0.2),
+            clear.compute_aabb().mins.z < f.terrain.max_over(-0.3, 0.3, -0.2, 0.2),
             "AABB alone would not cull"
         );
         assert!(
@@ -207,10 +202,7 @@ mod tests {
             "parallel box 7.5 cm above the slope is clear"
         );
         // The same box 1 cm above the slope must keep its contact pair.
-        let low = boxed(
-            [0.0, 0.0, ((0.01 + 0.05) / (0.3f64).atan().cos()) as f32],
-            pitch,
-        );
+        let low = boxed([0.0, 0.0, ((0.01 + 0.05) / (0.3f64).atan().cos())], pitch);
         assert!(!f.clear_of_terrain(&low));
         // A single spike under the box keeps the pair too.
         let mut g = f.grid.clone();

@@ -18,7 +18,7 @@ use rapier3d::prelude::*;
 pub use build::{Compiled, Disturbance, RobotPlan, compile};
 pub use command::Drive;
 pub use hooks::{ContactFilter, Role};
-pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim, to_f32, to_f64};
+pub use robot::{GRAVITY, RobotSim, WheelOutput, WheelSim};
 
 use crate::control::{Controller, Observation};
 pub use crate::estimate::robot::{PlanarSample, RobotEstimator};
@@ -311,10 +311,10 @@ impl World {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
         Truth {
             time: self.time(),
-            position: robot::to_f64(rb.center_of_mass()),
-            rotation: rapier3d::glamx::DMat3::from_quat(rb.rotation().as_dquat()),
-            velocity: robot::to_f64(rb.linvel()),
-            angular_velocity: robot::to_f64(rb.angvel()),
+            position: rb.center_of_mass(),
+            rotation: rapier3d::glamx::DMat3::from_quat(*rb.rotation()),
+            velocity: rb.linvel(),
+            angular_velocity: rb.angvel(),
             wheel_speed: self.robots[k].wheels.iter().map(|w| w.spin.omega).collect(),
         }
     }
@@ -323,7 +323,7 @@ impl World {
     /// on it reads without noise), rad/s.
     pub fn yaw_rate(&self, k: usize) -> f64 {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
-        robot::to_f64(rb.angvel()).dot(rb.rotation().as_dquat() * DVec3::Z)
+        rb.angvel().dot(rb.rotation() * DVec3::Z)
     }
 
     /// The true values of what robot `k`'s filter estimates (None without a filter).
@@ -577,9 +577,9 @@ impl World {
             for d in &self.disturbances {
                 if (d.on..d.off).contains(&self.tick) {
                     let rb = &mut self.physics.bodies[self.robots[d.robot].bodies[d.body]];
-                    let w = rb.rotation().as_dquat() * d.torque;
-                    rb.add_torque(robot::to_f32(w), false);
-                    let work = w.dot(robot::to_f64(rb.angvel())) * h;
+                    let w = rb.rotation() * d.torque;
+                    rb.add_torque(w, false);
+                    let work = w.dot(rb.angvel()) * h;
                     self.robots[d.robot].disturbance_work += work;
                 }
             }
@@ -607,7 +607,7 @@ impl World {
         for (k, r) in self.robots.iter().enumerate() {
             for &h in &r.bodies {
                 let rb = &self.physics.bodies[h];
-                let p = robot::to_f64(rb.translation());
+                let p = rb.translation();
                 let v = rb.linvel();
                 // A body more than a metre below the ground under it has
                 // fallen through (the contact is never that deep).
@@ -642,7 +642,12 @@ impl World {
                 continue;
             }
             let (energy, kinetic) = r.mechanical_energy(&self.physics.bodies);
-            let p = robot::to_f64(self.physics.bodies[r.bodies[0]].translation());
+            let root = &self.physics.bodies[r.bodies[0]];
+            let p = root.translation();
+            let reach = r.bodies.iter().fold(0.0f64, |m, &h| {
+                let q = self.physics.bodies[h].translation();
+                m.max(q.x.abs()).max(q.y.abs()).max(q.z.abs())
+            });
             let reading = monitor::Reading {
                 energy,
                 kinetic,
@@ -651,6 +656,8 @@ impl World {
                 disturbance_work: r.disturbance_work,
                 position: [p.x, p.y],
                 joint_excess: r.joint_excess(&self.physics.bodies),
+                reach,
+                speed: root.linvel().length(),
             };
             if let Err(stop) = self.monitor.watch(k, &r.name, time, &reading) {
                 return Err(SimError::Stopped {
@@ -667,7 +674,7 @@ impl World {
     /// Root body pose of robot `k`: (position m, orientation).
     pub fn root_pose(&self, k: usize) -> (DVec3, DQuat) {
         let rb = &self.physics.bodies[self.robots[k].bodies[0]];
-        (robot::to_f64(rb.translation()), rb.rotation().as_dquat())
+        (rb.translation(), *rb.rotation())
     }
 
     /// Whole-robot CoM velocity of robot `k`, m/s.
@@ -679,7 +686,7 @@ impl World {
         for (&h, b) in r.bodies.iter().zip(&r.desc.bodies) {
             let rb = &self.physics.bodies[h];
             // rapier's linvel is the velocity of the body's centre of mass.
-            p += robot::to_f64(rb.linvel()) * b.mass;
+            p += rb.linvel() * b.mass;
             m += b.mass;
         }
         p / m
@@ -693,6 +700,6 @@ impl World {
     /// Pose of body `b` of robot `k` in the world.
     pub fn body_pose(&self, k: usize, b: usize) -> (DVec3, DQuat) {
         let rb = &self.physics.bodies[self.robots[k].bodies[b]];
-        (robot::to_f64(rb.translation()), rb.rotation().as_dquat())
+        (rb.translation(), *rb.rotation())
     }
 }

@@ -13,7 +13,8 @@ use crate::scenario::{MonitorSpec, OnEvent};
 pub struct Warning {
     /// Robot name.
     pub robot: String,
-    /// `left_terrain`, `energy_gain`, `joint_limit` or `drive_beyond_motor`.
+    /// `left_terrain`, `energy_gain`, `joint_limit`, `precision` or
+    /// `drive_beyond_motor`.
     pub kind: &'static str,
     /// When it was first seen, s.
     pub first_s: f64,
@@ -58,12 +59,26 @@ pub struct Reading {
     pub position: [f64; 2],
     /// Largest amount any pivot is past its limit, rad (<= 0 within them).
     pub joint_excess: f64,
+    /// Largest |coordinate| of any of the robot's bodies, m.
+    pub reach: f64,
+    /// Speed of the root body, m/s.
+    pub speed: f64,
+}
+
+/// The spacing of the rigid bodies' floating-point numbers at magnitude
+/// `x` (one ulp of [`crate::math::Real`]), m.
+pub fn spacing(x: f64) -> f64 {
+    let x = x.abs() as crate::math::Real;
+    x.next_up() - x
 }
 
 /// The watch over every robot of a run.
 #[derive(Clone, Debug)]
 pub struct Monitor {
     spec: MonitorSpec,
+    /// The smallest step of the position integration (rapier's substep
+    /// divided by its solver iterations, each of which moves the bodies), s.
+    step_s: f64,
     /// The terrain's extent: [x0, y0, x1, y1], m.
     extent: [f64; 4],
     watches: Vec<Watch>,
@@ -81,10 +96,12 @@ pub struct Stop {
 }
 
 impl Monitor {
-    /// A watch over `robots` robots on a terrain of extent [x0, y0, x1, y1].
-    pub fn new(spec: MonitorSpec, extent: [f64; 4], robots: usize) -> Self {
+    /// A watch over `robots` robots on a terrain of extent [x0, y0, x1, y1],
+    /// whose positions advance in steps of `step_s` seconds.
+    pub fn new(spec: MonitorSpec, extent: [f64; 4], robots: usize, step_s: f64) -> Self {
         Self {
             spec,
+            step_s,
             extent,
             watches: vec![Watch::default(); robots],
             warnings: Vec::new(),
@@ -169,6 +186,25 @@ impl Monitor {
             }
             self.note(robot, "joint_limit", time, past, what);
         }
+        // A position far from the origin cannot hold a small step: each
+        // step's v h is rounded to the spacing of the numbers there, so the
+        // robot drifts or stands still while its velocity is right (what the
+        // energy watch cannot see).
+        if r.speed >= self.spec.precision_speed_mps {
+            let moved = r.speed * self.step_s;
+            let ulp = spacing(r.reach);
+            let ratio = ulp / moved;
+            if ratio > self.spec.precision_ratio {
+                let what = format!(
+                    "position {:.0} m from the origin holds {ulp:.3e} m, {:.2e} of the \
+                     {moved:.3e} m it moves per integration step at {:.3} m/s \
+                     (limit {:.0e}): its path is rounded; move the terrain's origin \
+                     near the robots",
+                    r.reach, ratio, r.speed, self.spec.precision_ratio
+                );
+                self.note(robot, "precision", time, ratio, what);
+            }
+        }
         Ok(())
     }
 }
@@ -186,12 +222,50 @@ mod tests {
             disturbance_work: 0.0,
             position,
             joint_excess: joint,
+            reach: position[0].abs().max(position[1].abs()),
+            speed: 0.0,
         }
     }
 
     #[test]
+    fn a_position_too_coarse_for_its_step_warns() {
+        let spec = MonitorSpec::default();
+        // 0.75 m/s in 0.25 ms / 2 iterations: 94 um per step.
+        let step = 0.25e-3 / 2.0;
+        let mut m = Monitor::new(spec, [-1e12, -1e12, 1e12, 1e12], 1, step);
+        let at = |x: f64, speed: f64| Reading {
+            reach: x,
+            speed,
+            ..reading(0.0, 0.0, [x, 0.0], 0.0)
+        };
+        // 1e6 m (UTM northings are 5e6): f64 spacing 1.2e-10 m, 1.2e-6 of the step.
+        m.watch(0, "r", 0.0, &at(1e6, 0.75)).unwrap();
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        // 1e11 m: spacing 1.5e-5 m, 0.16 of the step: rounded.
+        m.watch(0, "r", 1.0, &at(1e11, 0.75)).unwrap();
+        assert_eq!(m.warnings.len(), 1);
+        let w = &m.warnings[0];
+        assert_eq!(w.kind, "precision");
+        let expected = spacing(1e11) / (0.75 * step);
+        assert!((w.worst - expected).abs() < 1e-12 * expected, "{}", w.worst);
+        assert!((0.1..0.3).contains(&w.worst), "{}", w.worst);
+        // At rest (below precision_speed_mps) nothing is judged.
+        let mut m = Monitor::new(spec, [-1e12, -1e12, 1e12, 1e12], 1, step);
+        m.watch(0, "r", 0.0, &at(1e11, 0.01)).unwrap();
+        assert!(m.warnings.is_empty());
+    }
+
+    #[test]
+    fn spacing_is_one_ulp_of_the_bodies_numbers() {
+        // The bodies are double precision: 2^-52 relative.
+        assert_eq!(spacing(1.0), f64::EPSILON);
+        assert_eq!(spacing(-1024.0), 1024.0 * f64::EPSILON);
+        assert_eq!(spacing(1500.0), 1024.0 * f64::EPSILON);
+    }
+
+    #[test]
     fn energy_from_nothing_warns_then_stops() {
-        let mut m = Monitor::new(MonitorSpec::default(), [-10.0, -10.0, 10.0, 10.0], 1);
+        let mut m = Monitor::new(MonitorSpec::default(), [-10.0, -10.0, 10.0, 10.0], 1, 1e-3);
         // Work in explains the energy: nothing to say.
         m.watch(0, "r", 0.0, &reading(100.0, 0.0, [0.0; 2], 0.0))
             .unwrap();
@@ -212,7 +286,7 @@ mod tests {
 
     #[test]
     fn leaving_the_terrain_stops_or_warns_as_asked() {
-        let mut m = Monitor::new(MonitorSpec::default(), [-10.0, -5.0, 10.0, 5.0], 1);
+        let mut m = Monitor::new(MonitorSpec::default(), [-10.0, -5.0, 10.0, 5.0], 1, 1e-3);
         m.watch(0, "r", 0.0, &reading(0.0, 0.0, [9.9, 4.9], 0.0))
             .unwrap();
         let e = m
@@ -223,7 +297,7 @@ mod tests {
             leave_terrain: OnEvent::Warn,
             ..Default::default()
         };
-        let mut m = Monitor::new(spec, [-10.0, -5.0, 10.0, 5.0], 1);
+        let mut m = Monitor::new(spec, [-10.0, -5.0, 10.0, 5.0], 1, 1e-3);
         m.watch(0, "r", 1.0, &reading(0.0, 0.0, [0.0, -5.5], 0.0))
             .unwrap();
         m.watch(0, "r", 2.0, &reading(0.0, 0.0, [0.0, -6.0], 0.0))
@@ -234,7 +308,7 @@ mod tests {
 
     #[test]
     fn a_pivot_past_its_limit_warns_then_stops() {
-        let mut m = Monitor::new(MonitorSpec::default(), [-10.0, -10.0, 10.0, 10.0], 1);
+        let mut m = Monitor::new(MonitorSpec::default(), [-10.0, -10.0, 10.0, 10.0], 1, 1e-3);
         m.watch(
             0,
             "r",

@@ -95,41 +95,26 @@ struct BodyLoad {
 struct HubHold {
     joint: ImpulseJointHandle,
     frame: Pose,
-    max_force: f32,
+    max_force: f64,
 }
 
 /// Damping of the hub hold's velocity motor, N s/m: stiff enough that the
 /// solver treats it as a velocity constraint, so only its force cap (the
 /// compaction resistance) decides what it does.
-const HUB_HOLD_DAMPING: f32 = 1e6;
-
-/// Convert glam f32 to f64.
-pub fn to_f64(v: Vector) -> DVec3 {
-    v.as_dvec3()
-}
-
-/// Convert glam f64 to f32.
-pub fn to_f32(v: DVec3) -> Vector {
-    v.as_vec3()
-}
+const HUB_HOLD_DAMPING: f64 = 1e6;
 
 fn pose_of(fr: &Frame) -> Pose {
-    Pose::from_parts(to_f32(fr.pos), fr.rot.as_quat())
+    Pose::from_parts(fr.pos, fr.rot)
 }
 
 fn collider_for(g: &Geometry) -> Option<ColliderBuilder> {
     match g {
-        Geometry::Box(s) => Some(ColliderBuilder::cuboid(
-            s[0] as f32 / 2.0,
-            s[1] as f32 / 2.0,
-            s[2] as f32 / 2.0,
-        )),
-        Geometry::Sphere(r) => Some(ColliderBuilder::ball(*r as f32)),
+        Geometry::Box(s) => Some(ColliderBuilder::cuboid(s[0] / 2.0, s[1] / 2.0, s[2] / 2.0)),
+        Geometry::Sphere(r) => Some(ColliderBuilder::ball(*r)),
         // URDF cylinders run along z, rapier's along y: the caller rotates.
-        Geometry::Cylinder { radius, length } => Some(ColliderBuilder::cylinder(
-            *length as f32 / 2.0,
-            *radius as f32,
-        )),
+        Geometry::Cylinder { radius, length } => {
+            Some(ColliderBuilder::cylinder(*length / 2.0, *radius))
+        }
         Geometry::Mesh { .. } => None,
     }
 }
@@ -168,11 +153,7 @@ impl RobotSim {
         let mut bodies = Vec::new();
         for b in &desc.bodies {
             let fr = root.mul(&b.frame);
-            let mp = MassProperties::with_inertia_matrix(
-                to_f32(b.com),
-                b.mass as f32,
-                b.inertia.as_mat3(),
-            );
+            let mp = MassProperties::with_inertia_matrix(b.com, b.mass, b.inertia);
             let rb = RigidBodyBuilder::dynamic()
                 .pose(pose_of(&fr))
                 .additional_mass_properties(mp)
@@ -212,8 +193,8 @@ impl RobotSim {
             world.insert_collider(c, Some(bodies[w.body]));
         }
         for c in &desc.casters {
-            let cb = ColliderBuilder::ball(c.radius as f32)
-                .translation(to_f32(c.centre))
+            let cb = ColliderBuilder::ball(c.radius)
+                .translation(c.centre)
                 .density(0.0)
                 .friction(0.5)
                 .user_data(tag(Role::Wheel, index))
@@ -224,16 +205,13 @@ impl RobotSim {
         for p in &desc.pivots {
             let arc = DQuat::from_rotation_arc(DVec3::X, p.axis);
             let mut j = RevoluteJointBuilder::new(Vector::X)
-                .limits([p.limits[0] as f32, p.limits[1] as f32])
-                .motor_velocity(0.0, p.damping as f32)
+                .limits([p.limits[0], p.limits[1]])
+                .motor_velocity(0.0, p.damping)
                 .motor_model(MotorModel::ForceBased)
                 .build();
-            j.data.set_local_frame1(Pose::from_parts(
-                to_f32(p.frame.pos),
-                (p.frame.rot * arc).as_quat(),
-            ));
             j.data
-                .set_local_frame2(Pose::from_parts(Vector::ZERO, arc.as_quat()));
+                .set_local_frame1(Pose::from_parts(p.frame.pos, p.frame.rot * arc));
+            j.data.set_local_frame2(Pose::from_parts(Vector::ZERO, arc));
             world.insert_impulse_joint(bodies[p.parent], bodies[p.child], j);
         }
         // Compaction resistance holds the hub: a joint per wheel to the ground
@@ -247,7 +225,7 @@ impl RobotSim {
                 .map(|w| {
                     let rot = DQuat::from_rotation_arc(DVec3::Y, w.axis);
                     let j = GenericJointBuilder::new(JointAxesMask::empty())
-                        .local_frame1(Pose::from_parts(to_f32(w.centre), rot.as_quat()))
+                        .local_frame1(Pose::from_parts(w.centre, rot))
                         .motor_model(JointAxis::LinX, MotorModel::ForceBased)
                         .motor_velocity(JointAxis::LinX, 0.0, HUB_HOLD_DAMPING)
                         .motor_max_force(JointAxis::LinX, 0.0)
@@ -350,14 +328,14 @@ impl RobotSim {
             let h = self.bodies[wd.body];
             let rb = &bodies[h];
             let pose = rb.position();
-            let rot = pose.rotation.as_dquat();
-            let centre = to_f64(pose.translation) + rot * wd.centre;
-            let com = to_f64(rb.center_of_mass());
-            let omega_b = to_f64(rb.angvel());
+            let rot = pose.rotation;
+            let centre = pose.translation + rot * wd.centre;
+            let com = rb.center_of_mass();
+            let omega_b = rb.angvel();
             let wp = WheelPose {
                 centre,
                 axis: rot * wd.axis,
-                velocity: to_f64(rb.linvel()) + omega_b.cross(centre - com),
+                velocity: rb.linvel() + omega_b.cross(centre - com),
                 angular_velocity: omega_b,
             };
             let params = WheelParams {
@@ -377,25 +355,25 @@ impl RobotSim {
             if let Some(&jh) = self.hubs.get(k) {
                 self.pending_holds.push(HubHold {
                     joint: jh,
-                    frame: Pose::from_parts(to_f32(centre), rot.as_quat()),
-                    max_force: out.compaction as f32,
+                    frame: Pose::from_parts(centre, rot),
+                    max_force: out.compaction,
                 });
             }
             self.energy += out.power.max(0.0) * dt;
             self.work += out.power * dt;
             self.pending.push(BodyLoad {
                 body: h,
-                force: Some(to_f32(out.force)),
-                torque: to_f32(out.torque),
+                force: Some(out.force),
+                torque: out.torque,
             });
         }
         for (k, c) in self.desc.casters.iter().enumerate() {
             let h = self.bodies[c.body];
             let rb = &bodies[h];
             let pose = rb.position();
-            let centre = to_f64(pose.translation) + pose.rotation.as_dquat() * c.centre;
-            let com = to_f64(rb.center_of_mass());
-            let v = to_f64(rb.linvel()) + to_f64(rb.angvel()).cross(centre - com);
+            let centre = pose.translation + pose.rotation * c.centre;
+            let com = rb.center_of_mass();
+            let v = rb.linvel() + rb.angvel().cross(centre - com);
             let model = &self.caster_models[k];
             let last = &mut self.caster_last[k];
             let out = caster::step(c, &self.desc.tyre, centre, v, com, terrain, model, last);
@@ -404,19 +382,19 @@ impl RobotSim {
             self.caster_imprints[k] = out.imprint;
             self.pending.push(BodyLoad {
                 body: h,
-                force: Some(to_f32(out.force)),
-                torque: to_f32(out.torque),
+                force: Some(out.force),
+                torque: out.torque,
             });
         }
         if self.desc.drive.yaw_damping > 0.0 {
             let h = self.bodies[0];
             let rb = &bodies[h];
-            let z = rb.position().rotation.as_dquat() * DVec3::Z;
-            let r = to_f64(rb.angvel()).dot(z);
+            let z = rb.position().rotation * DVec3::Z;
+            let r = rb.angvel().dot(z);
             self.pending.push(BodyLoad {
                 body: h,
                 force: None,
-                torque: to_f32(-z * self.desc.drive.yaw_damping * r),
+                torque: -z * self.desc.drive.yaw_damping * r,
             });
         }
     }
@@ -456,7 +434,7 @@ impl RobotSim {
     pub fn read_holds(&mut self, joints: &ImpulseJointSet, substep: f64) {
         for (ws, &jh) in self.wheels.iter_mut().zip(&self.hubs) {
             if let Some(m) = joints.get(jh).and_then(|j| j.data.motor(JointAxis::LinX)) {
-                ws.out.fx += m.impulse as f64 / substep;
+                ws.out.fx += m.impulse / substep;
             }
         }
     }
@@ -509,8 +487,8 @@ impl RobotSim {
         let mut potential = 0.0;
         for &h in &self.bodies {
             let rb = &bodies[h];
-            kinetic += rb.kinetic_energy() as f64;
-            potential += rb.mass() as f64 * GRAVITY * rb.center_of_mass().z as f64;
+            kinetic += rb.kinetic_energy();
+            potential += rb.mass() * GRAVITY * rb.center_of_mass().z;
         }
         for (ws, wd) in self.wheels.iter().zip(&self.desc.wheels) {
             kinetic += 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega;
@@ -534,8 +512,8 @@ impl RobotSim {
             .pivots
             .iter()
             .map(|p| {
-                let q1 = bodies[self.bodies[p.parent]].rotation().as_dquat() * p.frame.rot;
-                let q2 = bodies[self.bodies[p.child]].rotation().as_dquat();
+                let q1 = bodies[self.bodies[p.parent]].rotation() * p.frame.rot;
+                let q2 = bodies[self.bodies[p.child]].rotation();
                 let rel = q1.inverse() * q2;
                 let s = DVec3::new(rel.x, rel.y, rel.z).dot(p.axis);
                 2.0 * s.atan2(rel.w)

@@ -47,7 +47,9 @@ fn default_abs() -> f64 {
     1e-9
 }
 
-/// The recordings hold f32 values: one part in 10^6 is their resolution.
+/// One part in 10^6: the recordings hold f64 values, so this is a choice of
+/// what counts as the same run (a rerun on another machine, another
+/// thread count), not a limit of the numbers.
 fn default_rel() -> f64 {
     1e-6
 }

@@ -17,17 +17,17 @@ pub fn heightfield_collider(grid: &HeightGrid) -> ColliderBuilder {
     let mut data = vec![0.0; rows * cols];
     for r in 0..rows {
         for c in 0..cols {
-            data[c * rows + r] = grid.at(rows - 1 - r, c) as Real;
+            data[c * rows + r] = grid.at(rows - 1 - r, c);
         }
     }
     let heights = rapier3d::parry::utils::Array2::new(rows, cols, data);
-    let scale = Vector::new(grid.size_x() as Real, 1.0, grid.size_y() as Real);
+    let scale = Vector::new(grid.size_x(), 1.0, grid.size_y());
     let centre = Vector::new(
-        (grid.x0 + grid.size_x() / 2.0) as Real,
-        (grid.y0 + grid.size_y() / 2.0) as Real,
+        grid.x0 + grid.size_x() / 2.0,
+        grid.y0 + grid.size_y() / 2.0,
         0.0,
     );
     ColliderBuilder::heightfield_with_flags(heights, scale, HeightFieldFlags::FIX_INTERNAL_EDGES)
         .translation(centre)
-        .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0))
+        .rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
 }

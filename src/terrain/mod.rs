@@ -4,10 +4,12 @@
 
 mod collider;
 mod error;
+mod geotiff;
 mod grid;
 mod load;
 pub mod ruts;
 mod source;
+mod spec;
 mod surface_map;
 
 pub use collider::heightfield_collider;
@@ -15,6 +17,7 @@ pub use error::TerrainError;
 pub use grid::{BlockMax, HeightGrid};
 pub use load::HeightFormat;
 pub use source::HeightSource;
+pub use spec::TerrainSpec;
 pub use surface_map::{LabelImageSpec, RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
 
 /// A built terrain: heights plus which surface lies where, and, where the

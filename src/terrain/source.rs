@@ -1,5 +1,6 @@
 //! Where a height grid comes from: generated (flat, plane, bumps, fractal,
-//! step) or loaded from a file (raw little-endian f32, 16/8-bit PNG, PGM, CSV).
+//! step) or loaded from a file (raw little-endian f32, 16/8-bit PNG, PGM,
+//! CSV, GeoTIFF).
 
 use std::path::{Path, PathBuf};
 
@@ -90,6 +91,18 @@ pub enum HeightSource {
         /// Heights [lowest, highest] the grey range maps to (PNG, PGM), m.
         #[serde(default)]
         height_range: Option<[f64; 2]>,
+    },
+    /// A GeoTIFF DEM (one band of heights in metres: 32/64-bit float or
+    /// 16/32-bit integer samples), placed where its georeferencing says, in
+    /// the map's coordinates (x easting, y northing, m).
+    Geotiff {
+        /// Path, relative to the scenario file.
+        path: PathBuf,
+        /// The part to use, [x_min, y_min, x_max, y_max] in map
+        /// coordinates, m (default: the whole file). Nodata samples inside it
+        /// are refused.
+        #[serde(default)]
+        window: Option<[f64; 4]>,
     },
 }
 
@@ -319,19 +332,25 @@ impl HeightSource {
                 let file = base.parent().unwrap_or(Path::new(".")).join(path);
                 super::load::load(&file, *format, *size, *shape, *height_range, base)
             }
+            Self::Geotiff { path, window } => {
+                if let Some(w) = window
+                    && !(w.iter().all(|v| v.is_finite()) && w[0] < w[2] && w[1] < w[3])
+                {
+                    return Err(field_err(
+                        base,
+                        "terrain.window",
+                        format!("[x_min, y_min, x_max, y_max] in m with min < max, got {w:?}"),
+                    ));
+                }
+                let file = base.parent().unwrap_or(Path::new(".")).join(path);
+                super::geotiff::load(&file, *window, base)
+            }
         }
     }
 
-    /// Extent [x, y] of the terrain, m.
-    pub fn size(&self) -> [f64; 2] {
-        match self {
-            Self::Flat { size }
-            | Self::Plane { size, .. }
-            | Self::Bumps { size, .. }
-            | Self::Fractal { size, .. }
-            | Self::Step { size, .. }
-            | Self::Ramp { size, .. }
-            | Self::File { size, .. } => *size,
-        }
+    /// Whether the source places itself (a GeoTIFF's georeferencing), so
+    /// that `terrain.origin` has no say.
+    pub fn georeferenced(&self) -> bool {
+        matches!(self, Self::Geotiff { .. })
     }
 }

@@ -780,7 +780,7 @@ mod tests {
         for n in [1, 10, 100, 1000, 4000] {
             let s = scenario(Case::E(n), true, 20.0, Path::new("."));
             assert_eq!(s.robot.len(), n);
-            let crate::terrain::HeightSource::Flat { size } = s.terrain else {
+            let crate::terrain::HeightSource::Flat { size } = s.terrain.heights else {
                 panic!("case e is flat");
             };
             // Every start, and 15 m on along x (10 rad/s x 0.075 m x 20 s),

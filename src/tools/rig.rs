@@ -187,7 +187,7 @@ pub fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
             {
                 let rb = &mut w.physics.bodies[h];
                 let v = rb.linvel();
-                rb.set_linvel(Vector::new(req.speed as f32, 0.0, v.z), true);
+                rb.set_linvel(Vector::new(req.speed, 0.0, v.z), true);
             }
             w.step()?;
             if (from..to).contains(&k) {

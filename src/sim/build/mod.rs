@@ -256,12 +256,15 @@ impl World {
         }
         let g = &c.terrain.grid;
         let extent = [g.x0, g.y0, g.x0 + g.size_x(), g.y0 + g.size_y()];
-        let mut monitor = Monitor::new(s.monitor, extent, robots.len());
-        monitor.warnings.extend(c.warnings);
         // A tick longer than the stable step is split into substeps; the
         // controllers, sensors and recorder still run per tick.
         let substeps = (s.dt / c.stable_step.dt).ceil().clamp(1.0, 1e6) as u32;
-        physics.integration_parameters.dt = (s.dt / substeps as f64) as f32;
+        physics.integration_parameters.dt = s.dt / substeps as f64;
+        // rapier moves the bodies once per solver iteration of a substep.
+        let position_step = physics.integration_parameters.dt
+            / physics.integration_parameters.num_solver_iterations.max(1) as f64;
+        let mut monitor = Monitor::new(s.monitor, extent, robots.len(), position_step);
+        monitor.warnings.extend(c.warnings);
         let hooks = ContactFilter {
             terrain: BlockMax::new(g),
             grid: g.clone(),
@@ -297,8 +300,8 @@ impl World {
 /// terrain's heightfield on a fixed ground body (returned).
 fn physics(s: &Scenario, terrain: &Terrain) -> (PhysicsWorld, RigidBodyHandle) {
     let mut physics = PhysicsWorld::new();
-    physics.gravity = Vector::new(0.0, 0.0, -GRAVITY as f32);
-    physics.integration_parameters.dt = s.dt as f32;
+    physics.gravity = Vector::new(0.0, 0.0, -GRAVITY);
+    physics.integration_parameters.dt = s.dt;
     physics.integration_parameters.num_solver_iterations = s.solver_iterations;
     let ground = physics.insert_body(RigidBodyBuilder::fixed());
     physics.insert_collider(
@@ -314,21 +317,19 @@ fn physics(s: &Scenario, terrain: &Terrain) -> (PhysicsWorld, RigidBodyHandle) {
 /// A static obstacle standing on the terrain.
 fn insert_obstacle(o: &ObstacleSpec, terrain: &Terrain, physics: &mut PhysicsWorld) {
     let shape = match o {
-        ObstacleSpec::Box { size, .. } => ColliderBuilder::cuboid(
-            size[0] as f32 / 2.0,
-            size[1] as f32 / 2.0,
-            size[2] as f32 / 2.0,
-        ),
+        ObstacleSpec::Box { size, .. } => {
+            ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)
+        }
         ObstacleSpec::Cylinder { radius, height, .. } => ColliderBuilder::cylinder(
-            *height as f32 / 2.0,
-            *radius as f32,
+            *height / 2.0,
+            *radius,
         )
-        .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
+        .rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
     };
     let (c, yaw) = o.placement(|x, y| terrain.grid.height(x, y));
     let body = physics.insert_body(RigidBodyBuilder::fixed().pose(Pose::from_parts(
-        Vector::new(c[0] as f32, c[1] as f32, c[2] as f32),
-        DQuat::from_rotation_z(yaw).as_quat(),
+        Vector::new(c[0], c[1], c[2]),
+        DQuat::from_rotation_z(yaw),
     )));
     physics.insert_collider(
         shape.friction(0.5).user_data(hooks::tag(Role::Obstacle, 0)),
