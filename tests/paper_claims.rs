@@ -346,11 +346,11 @@ fn mean_over_starts(name: &'static str, f: impl Fn(&FormationMetrics) -> f64) ->
 fn paper_tuning_slip_control_shortens_high_adhesion_settling() {
     // Table III: "a decrease in settling time for each vehicle" (flanking
     // 32 -> 19 s, centre 18 -> 16 s). Over the eight starts: the formation's
-    // settling (its last robot's) shortens by at least 15 % (measured 29.1
-    // -> 21.3 s, 27 %), every robot settles from every start with slip
-    // control (measured 8 of 8), and no robot's mean lengthens (measured
-    // left 24.8 -> 19.0, centre 20.1 -> 18.5, right 28.0 -> 17.1 s: the
-    // centre's gain is within the scatter).
+    // settling (its last robot's) shortens by at least 15 % (measured on
+    // the f64 plant 24.8 -> 20.5 s, 17 %), every robot settles from every
+    // start with slip control (measured 8 of 8), and no robot's mean
+    // lengthens (measured left 20.0 -> 17.4, centre 20.1 -> 17.4, right
+    // 21.0 -> 19.2 s).
     let last = |m: &FormationMetrics| {
         ["left", "centre", "right"]
             .iter()
@@ -378,11 +378,11 @@ fn paper_tuning_slip_control_shortens_high_adhesion_settling() {
 fn paper_tuning_slip_control_modestly_cuts_the_centre_overshoot_on_low_adhesion() {
     // Table III: a modest improvement in the centre robot's overshoot, 15.7
     // -> 12.5 m on low adhesion (20 %). Over the eight starts the mean cut
-    // must be at least 5 % and at most 60 % ("modest"; measured 30.6 ->
-    // 18.4 m, 40 %). Over the 16-run sweep the same tuning gives 24.7 ->
-    // 25.8 m: on this lightly damped loop the cut depends on the starts
-    // (README). On high adhesion the paper's 8.8 -> 5.0 m is reached only
-    // as 13.3 -> 10.3 m over the sweep (README).
+    // must be at least 5 % and at most 60 % ("modest"; measured on the
+    // f64 plant 31.0 -> 26.2 m, 15 %). Over the 16-run sweep the same
+    // tuning gives 31.5 -> 36.4 m: on this lightly damped loop the cut
+    // depends on the starts (README). On high adhesion the paper's 8.8 -> 5.0 m
+    // is reached only as 15.7 -> 9.7 m over the sweep (README).
     let centre = |m: &FormationMetrics| {
         m.robots
             .iter()
@@ -404,7 +404,7 @@ fn paper_tuning_flanking_robots_keep_directional_control_only_with_slip_control(
     // flanking robots never arrive; with it all three settle (flanking 22
     // s). Over the eight starts: without slip control a flanking robot
     // never settles from at least 7 (measured 8 of 8); with it all three
-    // settle from at least 6 (measured 7 of 8).
+    // settle from at least 6 (measured 8 of 8).
     let failed = shifted("fig10_off")
         .iter()
         .filter(|m| {
@@ -472,10 +472,10 @@ fn fig10_with_the_estimator_in_the_loop_puts_all_three_in_the_ring() {
     // velocities, yaw rates, slips and set-points from each robot's filter
     // (odometry-aided at low torque), positions dead-reckoned on them
     // between RTK-grade fixes. The bundled run settles all three; over
-    // sensor-noise seeds 1-6 all three settle in at least 4 (measured 5: in
-    // the sixth two robots end 1.0 and 1.7 m out, pushed by their
-    // neighbours while the ring spreads), where the truth-fed fig10_on
-    // settles from 7 of 8 starts.
+    // sensor-noise seeds 1-6 all three settle in at least 4 (measured 6
+    // with slip mode from 4 m/s; from 4.5 or 5 m/s 3, the ring ending
+    // 1.2-1.7 m wide of the well, pushed by the neighbours while it
+    // spreads), where the truth-fed fig10_on settles from 8 of 8 starts.
     for r in &metrics("fig10_on_ekbf").robots {
         assert!(r.settling_s.is_some(), "{r:?}");
     }
