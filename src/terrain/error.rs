@@ -1,7 +1,7 @@
 //! What can go wrong building a terrain: a file that cannot be read, or a
 //! value (in a scenario or a heightmap) that is not what was expected.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Errors building a height grid.
 #[derive(Debug, thiserror::Error)]
@@ -19,4 +19,22 @@ pub enum TerrainError {
     /// or the part of the heightmap at fault).
     #[error(transparent)]
     Field(#[from] crate::input::FieldError),
+}
+
+/// A heightmap `file` that could not be read, and why.
+pub(crate) fn read_err(file: &Path, message: impl Into<String>) -> TerrainError {
+    TerrainError::Read {
+        file: file.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// A `field` of `file` (a terrain field of the scenario, or the part of a
+/// heightmap at fault) that is not what was `expected`.
+pub(crate) fn field_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
+    TerrainError::Field(crate::input::FieldError {
+        file: file.to_path_buf(),
+        field: field.into(),
+        expected: expected.into(),
+    })
 }

@@ -10,18 +10,7 @@ use tiff::decoder::{Decoder, DecodingResult, Limits};
 use tiff::tags::Tag;
 
 use super::HeightGrid;
-use super::error::TerrainError;
-
-fn read_err(file: &Path, message: impl Into<String>) -> TerrainError {
-    TerrainError::Read {
-        file: file.to_path_buf(),
-        message: message.into(),
-    }
-}
-
-fn field_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
-    TerrainError::Field(crate::input::Check::new(file).err(field, expected))
-}
+use super::error::{TerrainError, field_err, read_err};
 
 /// GeoKey 1025 (GTRasterTypeGeoKey): where a pixel's value lies.
 const RASTER_TYPE_KEY: u16 = 1025;

@@ -5,7 +5,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::HeightGrid;
-use super::error::TerrainError;
+use super::error::{TerrainError, field_err, read_err};
 
 /// Heightmap file formats.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -23,21 +23,6 @@ pub enum HeightFormat {
     Csv,
 }
 
-fn read_err(file: &Path, message: impl Into<String>) -> TerrainError {
-    TerrainError::Read {
-        file: file.to_path_buf(),
-        message: message.into(),
-    }
-}
-
-fn content_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
-    TerrainError::Field(crate::input::FieldError {
-        file: file.to_path_buf(),
-        field: field.into(),
-        expected: expected.into(),
-    })
-}
-
 /// Load a heightmap file into a grid centred on the origin.
 pub fn load(
     file: &Path,
@@ -51,7 +36,7 @@ pub fn load(
     let bytes = crate::input::read_bytes(file, "heightmap", crate::budget::limit())
         .map_err(|e| read_err(file, e.reason()))?;
     if let (HeightFormat::RawF32 | HeightFormat::Csv, Some(r)) = (format, height_range) {
-        return Err(content_err(
+        return Err(field_err(
             scenario,
             "terrain.height_range",
             format!(
@@ -67,7 +52,7 @@ pub fn load(
     let (rows, cols, heights) = match format {
         HeightFormat::RawF32 => {
             let [rows, cols] = shape.ok_or_else(|| {
-                content_err(
+                field_err(
                     scenario,
                     "terrain.shape",
                     "[rows, cols] for a raw_f32 heightmap",
@@ -76,7 +61,7 @@ pub fn load(
             crate::budget::check_grid(scenario, "terrain.shape", rows, cols)?;
             let want = crate::budget::samples(rows, cols).and_then(|n| n.checked_mul(4));
             if want != Some(bytes.len() as u64) {
-                return Err(content_err(
+                return Err(field_err(
                     file,
                     "size",
                     format!(
@@ -113,12 +98,12 @@ pub fn load(
                 let vals: Result<Vec<f64>, _> =
                     line.split(',').map(|v| v.trim().parse::<f64>()).collect();
                 let vals = vals.map_err(|_| {
-                    content_err(file, &format!("line {}", ln + 1), "comma-separated numbers")
+                    field_err(file, &format!("line {}", ln + 1), "comma-separated numbers")
                 })?;
                 if rows == 0 {
                     cols = vals.len();
                 } else if vals.len() != cols {
-                    return Err(content_err(
+                    return Err(field_err(
                         file,
                         &format!("line {}", ln + 1),
                         format!("{cols} values like line 1, found {}", vals.len()),
@@ -147,7 +132,7 @@ pub fn load(
         }
     };
     if rows < 2 || cols < 2 {
-        return Err(content_err(
+        return Err(field_err(
             file,
             "shape",
             format!("at least 2 x 2 samples, found {rows} x {cols}"),
@@ -156,14 +141,14 @@ pub fn load(
     if let Some([r, c]) = shape
         && (r != rows || c != cols)
     {
-        return Err(content_err(
+        return Err(field_err(
             file,
             "shape",
             format!("{r} x {c} samples (terrain.shape), found {rows} x {cols}"),
         ));
     }
     if let Some(k) = heights.iter().position(|h| !h.is_finite()) {
-        return Err(content_err(
+        return Err(field_err(
             file,
             &format!("sample {} (row {}, col {})", k, k / cols, k % cols),
             "a finite height",
@@ -183,7 +168,7 @@ fn map_grey(
     cols: usize,
 ) -> Result<Vec<f64>, TerrainError> {
     let [lo, hi] = range.ok_or_else(|| {
-        content_err(
+        field_err(
             scenario,
             "terrain.height_range",
             format!(
@@ -193,7 +178,7 @@ fn map_grey(
         )
     })?;
     if !(lo.is_finite() && hi.is_finite() && hi >= lo) {
-        return Err(content_err(
+        return Err(field_err(
             scenario,
             "terrain.height_range",
             format!("finite [lowest, highest] with lowest <= highest, got [{lo}, {hi}]"),
@@ -219,7 +204,7 @@ fn decode_png(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
     let info = reader.info();
     let (w, h) = (info.width as usize, info.height as usize);
     if info.color_type != png::ColorType::Grayscale {
-        return Err(content_err(
+        return Err(field_err(
             file,
             "colour type",
             format!("a greyscale PNG, found {:?}", info.color_type),
@@ -239,7 +224,7 @@ fn decode_png(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
             .collect(),
         png::BitDepth::Eight => buf.iter().take(w * h).map(|&b| b as f64 / 255.0).collect(),
         d => {
-            return Err(content_err(
+            return Err(field_err(
                 file,
                 "bit depth",
                 format!("8 or 16 bits, found {d:?}"),
@@ -253,7 +238,7 @@ fn decode_png(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
 /// naming its sample.
 fn grey_levels(file: &Path, levels: Vec<u32>, max: usize) -> Result<Vec<f64>, TerrainError> {
     if let Some(k) = levels.iter().position(|&g| g as usize > max) {
-        return Err(content_err(
+        return Err(field_err(
             file,
             &format!("sample {k}"),
             format!(
@@ -286,7 +271,7 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
         tokens.push(String::from_utf8_lossy(&bytes[start..pos]).to_string());
     }
     if tokens.len() < 4 || (tokens[0] != "P2" && tokens[0] != "P5") {
-        return Err(content_err(
+        return Err(field_err(
             file,
             "header",
             "a PGM header 'P2|P5 width height maxval'",
@@ -294,7 +279,7 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
     }
     let num = |k: usize, what: &str| {
         tokens[k].parse::<usize>().map_err(|_| {
-            content_err(
+            field_err(
                 file,
                 "header",
                 format!("an integer {what}, found `{}`", tokens[k]),
@@ -303,11 +288,7 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
     };
     let (w, h, max) = (num(1, "width")?, num(2, "height")?, num(3, "maxval")?);
     if max == 0 || max > 65535 {
-        return Err(content_err(
-            file,
-            "maxval",
-            format!("1..=65535, found {max}"),
-        ));
+        return Err(field_err(file, "maxval", format!("1..=65535, found {max}")));
     }
     crate::budget::check_grid(file, "header", h, w)?;
     let n = w * h;
@@ -315,7 +296,7 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
         let data = &bytes[(pos + 1).min(bytes.len())..];
         let bpp = if max > 255 { 2 } else { 1 };
         if data.len() != n * bpp {
-            return Err(content_err(
+            return Err(field_err(
                 file,
                 "data",
                 format!(
@@ -346,7 +327,7 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
             .map(|t| t.parse::<u32>())
             .collect();
         let levels = levels.map_err(|_| {
-            content_err(
+            field_err(
                 file,
                 "data",
                 "integer grey levels 0..=maxval, whitespace-separated",
@@ -354,7 +335,7 @@ fn decode_pgm(file: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Ter
         })?;
         let vals = grey_levels(file, levels, max)?;
         if vals.len() != n {
-            return Err(content_err(
+            return Err(field_err(
                 file,
                 "data",
                 format!("{n} samples ({w} x {h}), found {}", vals.len()),

@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 use super::HeightGrid;
-use super::error::TerrainError;
+use super::error::{TerrainError, field_err};
 use super::load::HeightFormat;
 
 /// Description of a terrain's height grid, as written in a scenario's `[terrain]` table.
@@ -107,14 +107,6 @@ pub enum HeightSource {
 }
 
 crate::input::deserialize_by_tag!(HeightSource, "kind");
-
-fn field_err(file: &Path, field: &str, expected: impl Into<String>) -> TerrainError {
-    TerrainError::Field(crate::input::FieldError {
-        file: file.to_path_buf(),
-        field: field.into(),
-        expected: expected.into(),
-    })
-}
 
 fn check_size(size: [f64; 2], file: &Path) -> Result<(), TerrainError> {
     if size.iter().all(|s| s.is_finite() && *s > 0.0) {

@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::HeightGrid;
-use super::error::TerrainError;
+use super::error::{TerrainError, field_err};
 use super::source::HeightSource;
 
 /// The `[terrain]` table.
@@ -58,9 +58,7 @@ impl TerrainSpec {
     pub fn build(&self, base: &Path) -> Result<HeightGrid, TerrainError> {
         let mut grid = self.heights.build(base)?;
         if let Some(o) = self.origin {
-            let field = |expected: String| {
-                TerrainError::Field(crate::input::Check::new(base).err("terrain.origin", expected))
-            };
+            let field = |expected: String| field_err(base, "terrain.origin", expected);
             if self.heights.georeferenced() {
                 return Err(field(
                     "no origin with kind = \"geotiff\": the file's georeferencing places it".into(),
