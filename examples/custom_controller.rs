@@ -7,12 +7,15 @@
 //!
 //!     cargo run --release --example custom_controller
 
+use std::sync::Arc;
+
 use terrasim::control::{Controller, Observation, wrap_angle};
-use terrasim::scenario::Scenario;
-use terrasim::sim::World;
+use terrasim::sim::{Model, Sim};
 
 /// Go to `goal`: T = kd * distance - kv * forward speed (capped), split by
-/// kb * bearing error - kr * yaw rate.
+/// kb * bearing error - kr * yaw rate. `Clone`, as every controller: a
+/// snapshot of the run copies it.
+#[derive(Clone)]
 struct GoTo {
     goal: [f64; 2],
     /// Torque per metre left, N m/m.
@@ -58,11 +61,12 @@ impl Controller for GoTo {
 /// final position and the goal.
 fn drive(seconds: f64, print_every: u64) -> anyhow::Result<([f64; 2], [f64; 2])> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/straight_dry.toml");
-    let mut s = Scenario::load(&path)?;
-    s.duration = seconds;
-    let mut world = World::build(&s)?;
-    let goal = [world.root_pose(0).0.x + 10.0, world.root_pose(0).0.y + 5.0];
-    world.set_controller(
+    let duration = format!("duration={seconds}");
+    let model = Arc::new(Model::load(&path, &[&duration])?);
+    let mut sim = Sim::new(model.clone(), None)?;
+    let start = sim.robot(0).position();
+    let goal = [start[0] + 10.0, start[1] + 5.0];
+    sim.set_controller(
         0,
         Box::new(GoTo {
             goal,
@@ -73,20 +77,20 @@ fn drive(seconds: f64, print_every: u64) -> anyhow::Result<([f64; 2], [f64; 2])>
             cap: 0.6,
         }),
     );
-    for k in 0..s.ticks() {
-        world.step()?;
+    for k in 0..model.ticks() {
+        sim.step()?;
         if k % print_every == 0 {
-            let (p, _) = world.root_pose(0);
+            let p = sim.robot(0).position();
             println!(
                 "t = {:5.1} s: at ({:6.2}, {:6.2}) m",
-                world.time(),
-                p.x,
-                p.y
+                sim.time(),
+                p[0],
+                p[1]
             );
         }
     }
-    let (p, _) = world.root_pose(0);
-    Ok(([p.x, p.y], goal))
+    let p = sim.robot(0).position();
+    Ok(([p[0], p[1]], goal))
 }
 
 fn main() -> anyhow::Result<()> {

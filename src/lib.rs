@@ -8,6 +8,13 @@
 
 #![warn(missing_docs)]
 
+// The unit tests in `src/tests/` and the helpers they share with `tests/`
+// name the crate as the integration tests do.
+#[cfg(test)]
+extern crate self as terrasim;
+#[cfg(test)]
+mod tests;
+
 /// Standard gravity, m/s^2, along the world's -z. The one value every model
 /// (body weight, static wheel loads, the accelerometer, energy) uses.
 pub const GRAVITY: f64 = 9.81;
@@ -50,6 +57,7 @@ pub mod plot_table3;
 pub mod plot_terrain;
 pub mod record;
 pub mod run;
+pub mod sink;
 pub mod table_cache;
 
 // Many runs (studies) and the tools around the simulator (bench, rig,

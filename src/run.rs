@@ -2,14 +2,25 @@
 //! other front ends run exactly the same code).
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use crate::metrics::{History, RunMetrics, RunSummary, SummaryTracker};
-use crate::out_dir::partial;
-use crate::record::{CsvWriter, LiveOptions, Recorder};
+use crate::metrics::{History, RunSummary};
+use crate::record::LiveOptions;
 use crate::robot::RobotDesc;
 use crate::scenario::{Override, Scenario};
-use crate::sim::{SimError, World};
+use crate::sim::{Model, Sim, SimError};
+use crate::sink::{CsvSink, PlotSink, RecordSink, Sink, SummarySink};
+
+/// A flag a signal handler sets to stop a run at the current tick: the
+/// signal's number (0: run on).
+pub type Interrupt = Arc<AtomicUsize>;
+
+/// The signal an interrupt flag holds (0: none, or no flag).
+pub(crate) fn signalled(flag: Option<&Interrupt>) -> usize {
+    flag.map_or(0, |f| f.load(Ordering::Relaxed))
+}
 
 /// Options of `terrasim run`.
 #[derive(Clone, Debug, Default)]
@@ -29,10 +40,9 @@ pub struct RunOptions {
     /// Serve the run live over the Foxglove WebSocket protocol, paced.
     pub live: Option<LiveOptions>,
     /// Set (by a signal handler, say) to stop the run at the current tick:
-    /// the outputs are closed and written, and summary.json says when. The
-    /// value is the signal's number (0: run on).
-    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
-    /// Threads the simulation steps on (`None`: [`World::default_threads`]
+    /// the outputs are closed and written, and summary.json says when.
+    pub interrupt: Option<Interrupt>,
+    /// Threads the simulation steps on (`None`: [`Sim::default_threads`]
     /// for the team's size). The outputs are the same for every count.
     pub threads: Option<usize>,
 }
@@ -63,6 +73,14 @@ pub enum RunError {
     /// The output folder is in use or cannot be made.
     #[error(transparent)]
     Out(#[from] crate::out_dir::OutError),
+    /// An output of code that embeds terrasim (a [`Sink`] of its own) failed.
+    #[error("output `{name}`: {message}")]
+    Output {
+        /// The output.
+        name: String,
+        /// What went wrong.
+        message: String,
+    },
     /// The simulation diverged; outputs up to that point were written.
     #[error("{error} (outputs so far are in {out})")]
     Diverged {
@@ -78,13 +96,6 @@ pub enum RunError {
 impl From<SimError> for RunError {
     fn from(e: SimError) -> Self {
         Self::Sim(Box::new(e))
-    }
-}
-
-fn io(file: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        file: file.to_path_buf(),
-        source,
     }
 }
 
@@ -109,104 +120,109 @@ pub fn run_with_history(
     scenario: &Scenario,
     opts: &RunOptions,
 ) -> Result<(RunSummary, History, Option<Box<SimError>>), RunError> {
-    let mut s = scenario.clone();
-    if let Some(seed) = opts.seed {
-        s.seed = seed;
-    }
     // One run per folder at a time; what an earlier run left is removed,
     // and every output is written under a temporary name until complete.
     let _lock = crate::out_dir::OutLock::take(&opts.out)?;
-    let mut world = World::build(&s)?;
-    world.set_threads(
+    let model = Arc::new(Model::compile(scenario)?);
+    let mut sim = Sim::new(model, opts.seed)?;
+    sim.set_threads(
         opts.threads
-            .unwrap_or_else(|| World::default_threads(world.robots.len())),
+            .unwrap_or_else(|| Sim::default_threads(sim.robot_count())),
     )?;
-    crate::out_dir::clear_outputs(&opts.out).map_err(io(&opts.out))?;
-    let mcap_path = opts.out.join("run.mcap");
-    let mcap_part = partial(&mcap_path);
-    let mut rec = if opts.mcap || opts.live.is_some() {
-        let r = Recorder::create(
-            opts.mcap.then_some(mcap_part.as_path()),
+    crate::out_dir::clear_outputs(&opts.out).map_err(crate::sink::io(&opts.out))?;
+    let mut record = if opts.mcap || opts.live.is_some() {
+        Some(RecordSink::create(
+            &sim,
+            &opts.out,
+            opts.mcap,
             opts.live.as_ref(),
-            &world,
-            &s,
-        )?;
-        r.describe_run(&s)?;
-        Some(r)
+            opts.interrupt.clone(),
+        )?)
     } else {
         None
     };
-    if rec.is_some() {
-        let lp = opts.out.join("layout.json");
-        let text =
-            serde_json::to_string_pretty(&crate::record::layout::layout(&world, &s)).expect("json");
-        std::fs::write(partial(&lp), text).map_err(io(&lp))?;
-        crate::out_dir::publish(&lp).map_err(io(&lp))?;
-    }
-    let stopped = || {
-        opts.interrupt
-            .as_ref()
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed) != 0)
+    let mut csv = match opts.csv {
+        true => Some(CsvSink::create(&sim, &opts.out)?),
+        false => None,
     };
-    if let Some(live) = rec.as_mut().and_then(Recorder::live) {
-        eprintln!("live: open {} in Foxglove", live.url());
-        if opts.live.as_ref().is_some_and(|o| o.wait) {
-            eprintln!("live: waiting for a client to subscribe (Ctrl-C to stop)");
-            live.wait_for_client(&stopped);
-        }
+    let mut plots = PlotSink::new(&sim, opts.plots.then_some(opts.out.as_path()));
+    let mut summary = SummarySink::new(&opts.out);
+    let mut sinks: Vec<&mut dyn Sink> = Vec::new();
+    if let Some(r) = &mut record {
+        sinks.push(r);
     }
-    let csv_path = opts.out.join("timeseries.csv");
-    let mut csv = if opts.csv {
-        Some(CsvWriter::create(&partial(&csv_path), &world).map_err(io(&csv_path))?)
-    } else {
-        None
-    };
-    let every = s.record_every();
-    let ticks = s.ticks();
+    if let Some(c) = &mut csv {
+        sinks.push(c);
+    }
+    sinks.push(&mut plots);
+    sinks.push(&mut summary);
+    let ticks = sim.model().ticks();
     let bar = opts
         .progress
-        .then(|| progress_bar(ticks, &s.name, "{percent}% sim"));
-    let mut tracker = SummaryTracker::new(&world);
+        .then(|| progress_bar(ticks, sim.model().name(), "{percent}% sim"));
+    let end = run_sinks(
+        &mut sim,
+        &mut sinks,
+        ticks,
+        opts.interrupt.as_ref(),
+        bar.as_ref(),
+    )?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok((end.summary, plots.history, end.diverged.map(Box::new)))
+}
+
+/// How a run through [`run_sinks`] ended.
+pub struct RunEnd {
+    /// Its summary (as the sinks left it).
+    pub summary: RunSummary,
+    /// Its divergence or monitor stop, if it had one (the outputs up to it
+    /// are written).
+    pub diverged: Option<SimError>,
+}
+
+/// Step `sim` `ticks` ticks (or until it diverges, or `interrupt` is set),
+/// telling every sink: `begin`, `tick` at the start and at every record
+/// tick, `end` in order (so `summary.json` last sees what the others
+/// added). `bar` shows progress.
+pub fn run_sinks(
+    sim: &mut Sim,
+    sinks: &mut [&mut dyn Sink],
+    ticks: u64,
+    interrupt: Option<&Interrupt>,
+    bar: Option<&indicatif::ProgressBar>,
+) -> Result<RunEnd, RunError> {
+    for s in sinks.iter_mut() {
+        s.begin(sim)?;
+    }
+    for s in sinks.iter_mut() {
+        s.tick(sim)?;
+    }
+    let every = sim.model().record_every();
     let t0 = Instant::now();
     let mut diverged = None;
-    let mut metrics = RunMetrics::new(&s, &world);
-    let record = |w: &World,
-                  rec: &mut Option<Recorder>,
-                  csv: &mut Option<CsvWriter>,
-                  metrics: &mut RunMetrics|
-     -> Result<(), RunError> {
-        metrics.record(w);
-        if let Some(r) = rec {
-            r.record(w)?;
-        }
-        if let Some(c) = csv {
-            c.record(w).map_err(io(&csv_path))?;
-        }
-        Ok(())
-    };
-    record(&world, &mut rec, &mut csv, &mut metrics)?;
-    // The whole loop on the world's step pool: no hand-over per tick.
-    let interrupted = world.on_pool(|world| -> Result<_, RunError> {
+    // The whole loop on the run's step pool: no hand-over per tick.
+    let interrupted = sim.on_pool(|sim| -> Result<_, RunError> {
         for k in 0..ticks {
-            if let Some(flag) = &opts.interrupt {
-                let signal = flag.load(std::sync::atomic::Ordering::Relaxed);
-                if signal != 0 {
-                    return Ok(Some(crate::metrics::Interrupted {
-                        time_s: world.time(),
-                        ticks: world.tick,
-                        signal: signal as i32,
-                    }));
-                }
+            let signal = signalled(interrupt);
+            if signal != 0 {
+                return Ok(Some(crate::metrics::Interrupted {
+                    time_s: sim.time(),
+                    ticks: sim.tick(),
+                    signal: signal as i32,
+                }));
             }
-            if let Err(e) = world.step() {
+            if let Err(e) = sim.step() {
                 diverged = Some(e);
                 break;
             }
-            tracker.update(world);
-            if world.tick.is_multiple_of(every) {
-                record(world, &mut rec, &mut csv, &mut metrics)?;
+            if sim.tick().is_multiple_of(every) {
+                for s in sinks.iter_mut() {
+                    s.tick(sim)?;
+                }
             }
-            if let Some(b) = &bar
+            if let Some(b) = bar
                 && k % 256 == 0
             {
                 b.set_position(k);
@@ -214,69 +230,16 @@ pub fn run_with_history(
         }
         Ok(None)
     })?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
     let wall = t0.elapsed().as_secs_f64();
-    let mcap_bytes = match rec {
-        Some(mut r) => {
-            r.record_end(&world)?;
-            let n = r.finish()?;
-            if opts.mcap {
-                crate::out_dir::publish(&mcap_path).map_err(io(&mcap_path))?;
-            }
-            n
-        }
-        None => 0,
-    };
-    if let Some(c) = csv {
-        c.finish().map_err(io(&csv_path))?;
-        crate::out_dir::publish(&csv_path).map_err(io(&csv_path))?;
-        let wheels = crate::record::wheels_path(&csv_path);
-        crate::out_dir::publish(&wheels).map_err(io(&wheels))?;
+    let mut summary = sim.summary();
+    summary.wall_s = wall;
+    summary.realtime_factor = sim.time() / wall.max(1e-9);
+    summary.interrupted = interrupted;
+    summary.diverged = diverged.as_ref().map(|e: &SimError| e.to_string());
+    for s in sinks.iter_mut() {
+        s.end(sim, &mut summary)?;
     }
-    let formation = metrics.formation();
-    let history = &metrics.history;
-    if opts.plots {
-        crate::plot::run_plots(history, &s.name, &opts.out)?;
-        crate::plot_terrain::terrain_plot(&world.terrain, history, &s.name, &opts.out)?;
-        if let Some(ruts) = &world.terrain.ruts {
-            crate::plot_ruts::ruts_plot(ruts, history, &s.name, &opts.out)?;
-        }
-        crate::plot::estimation_plots(history, &s.name, &opts.out)?;
-        if let (Some(f), Some(m)) = (&s.formation, &formation) {
-            let obstacles: Vec<_> = s.obstacle.iter().map(|o| o.footprint()).collect();
-            crate::plot::formation_plots(history, f, m, &obstacles, &s.name, &opts.out)?;
-        }
-    }
-    let summary = RunSummary {
-        scenario: s.name.clone(),
-        seed: s.seed,
-        overrides: s.overrides.clone(),
-        simulated_s: world.time(),
-        ticks: world.tick,
-        wall_s: wall,
-        realtime_factor: world.time() / wall.max(1e-9),
-        mcap_bytes,
-        diverged: diverged.as_ref().map(|e| e.to_string()),
-        robots: tracker.finish(&world),
-        formation,
-        estimation: metrics.estimation(),
-        physics_substeps: world.substeps,
-        stable_step_s: world.stable_step.dt,
-        stable_step_element: world.stable_step.element.clone(),
-        warnings: world.monitor.warnings.clone(),
-        interrupted,
-        ruts: world.terrain.ruts.as_ref().map(|m| m.stats()),
-    };
-    let sp = opts.out.join("summary.json");
-    std::fs::write(
-        partial(&sp),
-        serde_json::to_string_pretty(&summary).expect("json"),
-    )
-    .map_err(io(&sp))?;
-    crate::out_dir::publish(&sp).map_err(io(&sp))?;
-    Ok((summary, metrics.history, diverged.map(Box::new)))
+    Ok(RunEnd { summary, diverged })
 }
 
 /// A progress bar over `len` steps labelled `msg`, showing `what` (an
@@ -328,7 +291,7 @@ pub fn check_with(path: &Path, overrides: &[Override]) -> Result<Checked, RunErr
         let s = Scenario::load_with(path, overrides)?;
         // The compile step reads and checks every file the run would; it
         // builds no rapier world.
-        crate::sim::compile(&s)?;
+        Model::compile(&s)?;
         Ok(Checked::Scenario(Box::new(s)))
     }
 }

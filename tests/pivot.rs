@@ -4,18 +4,18 @@
 mod common;
 
 use terrasim::scenario::Scenario;
-use terrasim::sim::World;
+use terrasim::sim::Sim;
 
 #[test]
 fn pivot_follows_the_terrain_twist_and_keeps_all_wheels_loaded() {
     let s = Scenario::load(&common::repo("scenarios/pivot_twist.toml")).unwrap();
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     let tw = 0.44;
-    let roll = |w: &World, a: usize, b: usize| {
+    let roll = |w: &Sim, a: usize, b: usize| {
         // Cross-slope of an axle from the terrain under its two wheels (left up positive).
-        let pl = w.robots[0].wheels[a].out.point;
-        let pr = w.robots[0].wheels[b].out.point;
-        let g = &w.terrain.grid;
+        let pl = w.robot(0).wheel(a).contact_point();
+        let pr = w.robot(0).wheel(b).contact_point();
+        let g = w.model();
         ((g.height(pl[0], pl[1]) - g.height(pr[0], pr[1])) / tw).atan()
     };
     let mut worst: f64 = 0.0;
@@ -30,8 +30,8 @@ fn pivot_follows_the_terrain_twist_and_keeps_all_wheels_loaded() {
         let pivot = w.pivot_angles(0)[0];
         worst = worst.max((pivot - expected).abs());
         max_twist = max_twist.max(expected.abs());
-        for x in &w.robots[0].wheels {
-            min_load = min_load.min(x.out.fz);
+        for x in w.robot(0).wheels() {
+            min_load = min_load.min(x.fz());
         }
     }
     println!(
@@ -84,7 +84,7 @@ fn pivot_stops_at_its_60_degree_limit() {
         "pivot_limit",
         &common::flat_text("pivot_limit", "robot_dry", 20.0, 3.0, 1e-3, 4, &rest),
     );
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     let mut peak: f64 = 0.0;
     for _ in 0..s.ticks() {
         w.step().unwrap();

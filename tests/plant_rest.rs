@@ -26,7 +26,7 @@ fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
     let mut worst_drift: f64 = 0.0;
     for _ in 0..10_000 {
         w.step().unwrap();
-        let sum: f64 = w.robots[0].wheels.iter().map(|x| x.out.fz).sum();
+        let sum: f64 = w.robot(0).wheels().map(|x| x.fz()).sum();
         worst_load = worst_load.max((sum - mg).abs() / mg);
         worst_pivot = worst_pivot.max(w.pivot_angles(0)[0].abs().to_degrees());
         worst_drift = worst_drift.max((w.root_pose(0).0 - p0).length());
@@ -47,11 +47,11 @@ fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
     // Symmetric robot with CoM at mid wheelbase: each wheel carries m g / 4
     // (measured within 3e-5 of it, the tyre springs' settling; a CoM moved 1 cm
     // along the 0.35 m wheelbase would move 5.7 % of a wheel's load).
-    for x in &w.robots[0].wheels {
+    for x in w.robot(0).wheels() {
         assert!(
-            (x.out.fz - mg / 4.0).abs() / (mg / 4.0) < 1e-3,
+            (x.fz() - mg / 4.0).abs() / (mg / 4.0) < 1e-3,
             "wheel load {}",
-            x.out.fz
+            x.fz()
         );
     }
 }

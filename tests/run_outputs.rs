@@ -125,14 +125,13 @@ fn torques_beyond_the_motor_are_reported_once_not_clamped_silently() {
         1e-3,
         4,
     );
-    let w = terrasim::sim::World::build(&s).unwrap();
+    let w = terrasim::sim::Sim::build(&s).unwrap();
     let beyond: Vec<_> = w
-        .monitor
-        .warnings
+        .warnings()
         .iter()
         .filter(|x| x.kind == "drive_beyond_motor")
         .collect();
-    assert_eq!(beyond.len(), 1, "{:?}", w.monitor.warnings);
+    assert_eq!(beyond.len(), 1, "{:?}", w.warnings());
     assert_eq!(beyond[0].worst, 1000.0);
     assert!(
         beyond[0].detail.contains("robot[0].drive.torque") && beyond[0].detail.contains("1.946"),
@@ -141,8 +140,8 @@ fn torques_beyond_the_motor_are_reported_once_not_clamped_silently() {
     );
     // Within the limit: no word.
     let s = scenario();
-    let w = terrasim::sim::World::build(&s).unwrap();
-    assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
+    let w = terrasim::sim::Sim::build(&s).unwrap();
+    assert!(w.warnings().is_empty(), "{:?}", w.warnings());
 }
 
 #[test]

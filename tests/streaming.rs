@@ -37,7 +37,7 @@ fn streamed_scores_equal_the_scores_of_the_whole_history() {
     full.record(&w);
     for _ in 0..s.ticks() {
         w.step().unwrap();
-        if w.tick.is_multiple_of(s.record_every()) {
+        if w.tick().is_multiple_of(s.record_every()) {
             full.record(&w);
         }
     }

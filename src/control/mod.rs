@@ -48,10 +48,12 @@ pub struct Observation {
 
 /// A controller: observation in, one torque per driven wheel out (N m).
 /// Implement it to plug your own controller into terrasim
-/// (`World::set_controller`; see `examples/custom_controller.rs`). The
+/// (`Sim::set_controller`; see `examples/custom_controller.rs`). The
 /// robots' controllers of a world stepped on several threads
-/// (`World::set_threads`) run side by side, so a controller is `Send + Sync`.
-pub trait Controller: Send + Sync {
+/// (`Sim::set_threads`) run side by side, so a controller is `Send + Sync`;
+/// a snapshot of a run copies its controllers, so a controller is `Clone`
+/// (derive it: [`CloneController`] then comes for free).
+pub trait Controller: Send + Sync + CloneController {
     /// Torques for this control tick of length `dt` (s).
     fn command(&mut self, obs: &Observation, dt: f64) -> Vec<f64>;
 
@@ -59,6 +61,19 @@ pub trait Controller: Send + Sync {
     /// `/NAME/control`).
     fn trace(&self) -> Option<&ControlTrace> {
         None
+    }
+}
+
+/// A boxed copy of a controller, for a run's snapshot: implemented for
+/// every `Clone` controller.
+pub trait CloneController {
+    /// A copy of it, in its current state.
+    fn clone_box(&self) -> Box<dyn Controller + Send>;
+}
+
+impl<T: Controller + Clone + 'static> CloneController for T {
+    fn clone_box(&self) -> Box<dyn Controller + Send> {
+        Box::new(self.clone())
     }
 }
 

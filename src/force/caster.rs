@@ -4,7 +4,7 @@
 use crate::math::DVec3;
 
 use crate::robot::{CasterDesc, TyreData};
-use crate::terrain::Terrain;
+use crate::terrain::Ground;
 use crate::tyre::{TyreContact, TyreModel};
 
 /// The result of one caster step, world frame.
@@ -34,18 +34,18 @@ pub fn step(
     centre: DVec3,
     velocity: DVec3,
     com: DVec3,
-    terrain: &Terrain,
+    ground: Ground,
     soil: &[Option<std::sync::Arc<dyn TyreModel>>],
     last: &mut Option<[f64; 2]>,
 ) -> CasterStep {
-    let (hgt, gx, gy) = terrain.grid.height_and_gradient(centre.x, centre.y);
+    let (hgt, gx, gy) = ground.terrain.grid.height_and_gradient(centre.x, centre.y);
     let n = DVec3::new(-gx, -gy, 1.0).normalize();
     let depth = c.radius - (centre.z - hgt) * n.z;
     // On soil the ball sinks as a wheel does (the tyre spring and the
     // soil in series) and bulldozes: its compaction resistance at
     // zero slip (a swivelling ball rolls free) adds to its rolling
     // resistance.
-    let soil = soil[terrain.surfaces.surface_at(centre.x, centre.y) as usize].as_ref();
+    let soil = soil[ground.terrain.surfaces.surface_at(centre.x, centre.y) as usize].as_ref();
     let vt = velocity - n * velocity.dot(n);
     let vs = vt.length();
     // The ball's footprint is as wide as its chord at the penetration.
@@ -53,7 +53,7 @@ pub fn step(
     let bottom = centre - n * c.radius;
     let heading = if vs > 1e-9 { vt / vs } else { DVec3::X };
     let lateral = n.cross(heading);
-    let ruts = terrain.ruts.as_ref().filter(|_| soil.is_some());
+    let ruts = ground.ruts.filter(|_| soil.is_some());
     let rut = match ruts {
         Some(m) => super::wheel::rut_ahead(m, bottom, heading, lateral, depth, c.radius, footprint),
         None => Default::default(),

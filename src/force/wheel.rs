@@ -10,7 +10,7 @@ use crate::math::DVec3;
 use super::contact::{self, RadialTyre, WheelPose};
 use crate::drive::{DriveCommand, Motor, Spin};
 use crate::robot::{TyreData, WheelDesc};
-use crate::terrain::Terrain;
+use crate::terrain::Ground;
 use crate::terrain::ruts::{Imprint, RutMap};
 use crate::tyre::memory::Rut;
 use crate::tyre::slip::SlipParams;
@@ -159,13 +159,18 @@ pub fn step(
     p: &WheelParams,
     pose: &WheelPose,
     com: DVec3,
-    terrain: &Terrain,
+    ground: Ground,
     models: &[std::sync::Arc<dyn TyreModel>],
     cmd: DriveCommand,
     dt: f64,
 ) -> WheelStep {
     let (wd, tyre) = (p.wheel, p.tyre);
-    let cp = contact::patch(&terrain.grid, &terrain.surfaces, pose, p.radial);
+    let cp = contact::patch(
+        &ground.terrain.grid,
+        &ground.terrain.surfaces,
+        pose,
+        p.radial,
+    );
     let wr = state.spin.omega * wd.radius;
     state.slip.update(p.slip, cp.v_long, cp.v_lat, wr, dt);
     let model = &models[cp.surface as usize];
@@ -183,7 +188,7 @@ pub fn step(
         travel,
         rut: Rut::default(),
     };
-    let ruts = terrain.ruts.as_ref().filter(|_| model.deformable());
+    let ruts = ground.ruts.filter(|_| model.deformable());
     if let Some(m) = ruts {
         let ahead = cp.forward * input.direction();
         let (d, r, b) = (cp.penetration, wd.radius, wd.width);

@@ -90,10 +90,11 @@ impl History {
     /// Empty history for a world's robots, thinned to stay within
     /// [`ROBOT_SAMPLE_LIMIT`].
     pub fn new(w: &World) -> Self {
-        let n = w.robots.len().max(1);
+        let n = w.robot_count().max(1);
         Self {
             t: Vec::new(),
             robots: w
+                .model
                 .robots
                 .iter()
                 .map(|r| RobotHistory {
@@ -149,7 +150,7 @@ impl History {
                 h.estimate.push(pair);
                 h.estimate_t.push(now);
             }
-            for (wh, ws) in h.wheels.iter_mut().zip(&w.robots[k].wheels) {
+            for (wh, ws) in h.wheels.iter_mut().zip(&w.state.robots[k].wheels) {
                 wh.slip.push(ws.out.slip);
                 wh.fx.push(ws.out.fx);
                 wh.fz.push(ws.out.fz);

@@ -17,7 +17,7 @@ pub use formation::{
 pub use history::{
     History, MAX_SAMPLES, MIN_SAMPLES, ROBOT_SAMPLE_LIMIT, RobotHistory, WheelHistory,
 };
-pub use streams::RunMetrics;
+pub use streams::Scores;
 pub use summary::{Interrupted, RobotSummary, RunSummary, SummaryTracker};
 
 use rapier3d::glamx::{DQuat, DVec3};
@@ -49,7 +49,7 @@ impl BodyState {
         let v = w.robot_velocity(k);
         let vb = q.inverse() * v;
         let (yaw, pitch, roll) = q.to_euler(rapier3d::glamx::EulerRot::ZYX);
-        let rb = &w.physics.bodies[w.robots[k].bodies[0]];
+        let rb = &w.state.physics.bodies[w.state.robots[k].bodies[0]];
         let om = rb.angvel();
         Self {
             position: p.to_array(),

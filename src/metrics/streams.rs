@@ -1,57 +1,64 @@
-//! Everything a run measures at its record ticks, in one place: the
-//! bounded history for the plots and the streamed formation and estimation
+//! The run's scores, kept in its state: the summary's figures tick by
+//! tick, and at its record ticks the streamed formation and estimation
 //! scores for `summary.json`. Memory does not grow with run length.
 
-use super::{EstimationSummary, EstimationTracker, FormationMetrics, FormationTracker, History};
-use crate::scenario::{DriveSpec, Scenario};
-use crate::sim::World;
+use super::{
+    EstimationSummary, EstimationTracker, FormationMetrics, FormationTracker, RobotSummary,
+    SummaryTracker,
+};
+use crate::sim::Sim;
 
-/// The record-tick measurements of one run.
-#[derive(Clone, Debug)]
-pub struct RunMetrics {
-    /// What the plots are drawn from (thinned as the run grows).
-    pub history: History,
+/// What a run has scored so far (part of its [`crate::sim::State`], so a
+/// restored run scores on from where it was).
+#[derive(Clone, Debug, Default)]
+pub struct Scores {
+    tracker: SummaryTracker,
     formation: Option<FormationTracker>,
-    /// Per world robot with an estimator: its scores and whether any
-    /// sample had an estimate.
+    /// Per robot with an estimator: its scores and whether any sample had
+    /// an estimate.
     estimation: Vec<Option<(EstimationTracker, bool)>>,
     xy: Vec<[f64; 2]>,
     speed: Vec<f64>,
 }
 
-impl RunMetrics {
-    /// Measure scenario `s`'s run in world `w`.
-    pub fn new(s: &Scenario, w: &World) -> Self {
-        let names: Vec<String> = w.robots.iter().map(|r| r.name.clone()).collect();
-        let formation = s.formation.as_ref().map(|f| {
-            let team: Vec<usize> = (0..s.robot.len())
-                .filter(|&k| matches!(s.robot[k].drive, DriveSpec::Formation {}))
-                .collect();
-            FormationTracker::new(f, &s.metrics, &team, &names)
-        });
+impl Scores {
+    /// Scores of run `w` from where it is.
+    pub fn new(w: &Sim) -> Self {
+        let m = w.model();
+        let names: Vec<String> = m.robot_names().map(str::to_string).collect();
+        let formation = m
+            .formation
+            .as_ref()
+            .map(|f| FormationTracker::new(f, &m.metrics, &m.team, &names));
         let estimation = w
+            .state
             .robots
             .iter()
-            .map(|r| {
+            .zip(&names)
+            .map(|(r, name)| {
                 r.estimator
                     .as_ref()
-                    .map(|_| (EstimationTracker::new(&r.name), false))
+                    .map(|_| (EstimationTracker::new(name), false))
             })
             .collect();
         Self {
-            history: History::new(w),
+            tracker: SummaryTracker::new(w),
             formation,
             estimation,
-            xy: vec![[0.0; 2]; w.robots.len()],
-            speed: vec![0.0; w.robots.len()],
+            xy: vec![[0.0; 2]; names.len()],
+            speed: vec![0.0; names.len()],
         }
     }
 
-    /// Take the world's current state as a record sample.
-    pub fn record(&mut self, w: &World) {
-        self.history.record(w);
+    /// After a tick.
+    pub fn update(&mut self, w: &Sim) {
+        self.tracker.update(w);
+    }
+
+    /// Take the run's current state as a record sample.
+    pub fn record(&mut self, w: &Sim) {
         if let Some(f) = &mut self.formation {
-            for k in 0..w.robots.len() {
+            for k in 0..self.xy.len() {
                 let p = w.root_pose(k).0;
                 self.xy[k] = [p.x, p.y];
                 self.speed[k] = w.robot_velocity(k).truncate().length();
@@ -64,6 +71,11 @@ impl RunMetrics {
                 *seen = true;
             }
         }
+    }
+
+    /// Each robot's summary figures so far.
+    pub fn robots(&self, w: &Sim) -> Vec<RobotSummary> {
+        self.tracker.finish(w)
     }
 
     /// The formation scores (with a `[formation]` table).

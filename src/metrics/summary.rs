@@ -86,7 +86,7 @@ pub struct Interrupted {
 }
 
 /// Accumulates [`RobotSummary`]s tick by tick.
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct SummaryTracker {
     robots: Vec<RobotSummary>,
     last_xy: Vec<[f64; 2]>,
@@ -96,14 +96,14 @@ impl SummaryTracker {
     /// Start tracking a world's robots.
     pub fn new(w: &World) -> Self {
         let robots = w
-            .robots
-            .iter()
-            .map(|r| RobotSummary {
-                name: r.name.clone(),
+            .model()
+            .robot_names()
+            .map(|name| RobotSummary {
+                name: name.to_string(),
                 ..Default::default()
             })
             .collect();
-        let last_xy = (0..w.robots.len())
+        let last_xy = (0..w.robot_count())
             .map(|k| {
                 let p = w.root_pose(k).0;
                 [p.x, p.y]
@@ -124,20 +124,21 @@ impl SummaryTracker {
             for a in w.pivot_angles(k) {
                 s.max_abs_pivot_deg = s.max_abs_pivot_deg.max(a.abs().to_degrees());
             }
-            if w.robots[k].wheels.iter().any(|x| x.out.fz <= 0.0) {
-                s.wheel_unloaded_s += w.dt;
+            if w.state.robots[k].wheels.iter().any(|x| x.out.fz <= 0.0) {
+                s.wheel_unloaded_s += w.dt();
             }
         }
     }
 
     /// Final figures.
-    pub fn finish(mut self, w: &World) -> Vec<RobotSummary> {
-        for (k, s) in self.robots.iter_mut().enumerate() {
+    pub fn finish(&self, w: &World) -> Vec<RobotSummary> {
+        let mut robots = self.robots.clone();
+        for (k, s) in robots.iter_mut().enumerate() {
             let b = BodyState::of(w, k);
             s.final_position_m = b.position;
             s.final_yaw_deg = b.rpy[2].to_degrees();
-            s.energy_j = w.robots[k].energy;
+            s.energy_j = w.state.robots[k].energy;
         }
-        self.robots
+        robots
     }
 }

@@ -60,18 +60,19 @@ impl CsvWriter {
             body,
             wheels,
             links: w
+                .model
                 .robots
                 .iter()
                 .map(|r| r.desc.wheels.iter().map(|d| field(&d.link)).collect())
                 .collect(),
-            names: w.robots.iter().map(|r| field(&r.name)).collect(),
+            names: w.model.robots.iter().map(|r| field(&r.name)).collect(),
         })
     }
 
     /// Write the rows of the current tick.
     pub fn record(&mut self, w: &World) -> std::io::Result<()> {
         let t = w.time();
-        for (k, r) in w.robots.iter().enumerate() {
+        for (k, r) in w.state.robots.iter().enumerate() {
             let b = BodyState::of(w, k);
             let name = &self.names[k];
             writeln!(
@@ -102,7 +103,7 @@ impl CsvWriter {
                     o.sinkage,
                     o.torque,
                     o.omega,
-                    field(&w.terrain.surfaces.names[o.surface as usize])
+                    field(&w.model.terrain.surfaces.names[o.surface as usize])
                 )?;
             }
         }

@@ -6,7 +6,6 @@
 
 use serde_json::{Value, json};
 
-use crate::scenario::Scenario;
 use crate::sim::World;
 
 /// Robots whose speed the speed plot shows (more would be unreadable).
@@ -50,7 +49,7 @@ fn column(ids: &[String]) -> Value {
 }
 
 /// The layout of a run of `s` in `w`, as Foxglove imports it.
-pub fn layout(w: &World, s: &Scenario) -> Value {
+pub fn layout(w: &World) -> Value {
     let mut config = serde_json::Map::new();
     let mut plots = Vec::new();
     let mut add = |id: &str, title: &str, lines: Vec<Value>| {
@@ -62,13 +61,14 @@ pub fn layout(w: &World, s: &Scenario) -> Value {
     add(
         "Plot!speed",
         "Ground speed, m/s",
-        w.robots
+        w.model
+            .robots
             .iter()
             .take(SPEED_PLOT_ROBOTS)
             .map(|r| line(format!("/{}/state.speed", r.name), &r.name))
             .collect(),
     );
-    if let Some(r) = w.robots.first() {
+    if let Some(r) = w.model.robots.first() {
         let wheels = |field: &str| -> Vec<Value> {
             r.desc
                 .wheels
@@ -105,7 +105,7 @@ pub fn layout(w: &World, s: &Scenario) -> Value {
                     line(format!("/{}/control.sides[1]", r.name), "right"),
                 ],
             );
-            let slip_control = s.formation.as_ref().is_some_and(|f| f.slip_control);
+            let slip_control = w.model.formation.as_ref().is_some_and(|f| f.slip_control);
             if let (true, Some(wd)) = (slip_control, r.desc.wheels.first()) {
                 add(
                     "Plot!set_point",
@@ -129,13 +129,14 @@ pub fn layout(w: &World, s: &Scenario) -> Value {
         }
     }
     let follow = w
+        .model
         .robots
         .first()
         .map(|r| format!("{}/{}", r.name, r.desc.bodies[0].name))
         .unwrap_or_else(|| "world".into());
     let mut topics = serde_json::Map::new();
     topics.insert(super::scene::TOPIC.into(), json!({ "visible": true }));
-    if w.terrain.ruts.is_some() {
+    if w.state.ruts.is_some() {
         topics.insert(super::ruts::TOPIC.into(), json!({ "visible": true }));
     }
     config.insert(

@@ -27,8 +27,12 @@ pub struct Input {
     pub data: Vec<u8>,
 }
 
-/// The metadata and attachments describing a run of `s` (seed `s.seed`).
-pub fn describe(s: &Scenario) -> std::io::Result<(BTreeMap<String, String>, Vec<Input>)> {
+/// The metadata and attachments describing a run of the model compiled
+/// from `s`, seeded `seed`.
+pub fn describe(
+    s: &crate::sim::Source,
+    seed: u64,
+) -> std::io::Result<(BTreeMap<String, String>, Vec<Input>)> {
     // A scenario built in code (the benchmarks) has no file to attach.
     let mut inputs: Vec<Input> = crate::input::read_bytes(&s.file, "scenario", ATTACH_LIMIT)
         .ok()
@@ -40,10 +44,9 @@ pub fn describe(s: &Scenario) -> std::io::Result<(BTreeMap<String, String>, Vec<
         .into_iter()
         .collect();
     let mut skipped = Vec::new();
-    for p in s.inputs() {
-        let full = s.resolve(&p);
+    for (p, full) in &s.inputs {
         let name = p.to_string_lossy().into_owned();
-        if std::fs::metadata(&full)?.len() > ATTACH_LIMIT {
+        if std::fs::metadata(full)?.len() > ATTACH_LIMIT {
             skipped.push(name);
             continue;
         }
@@ -58,7 +61,7 @@ pub fn describe(s: &Scenario) -> std::io::Result<(BTreeMap<String, String>, Vec<
         inputs.push(Input {
             name,
             media_type,
-            data: crate::input::read_bytes(&full, "input", ATTACH_LIMIT)
+            data: crate::input::read_bytes(full, "input", ATTACH_LIMIT)
                 .map_err(|e| std::io::Error::other(e.to_string()))?,
         });
     }
@@ -72,7 +75,7 @@ pub fn describe(s: &Scenario) -> std::io::Result<(BTreeMap<String, String>, Vec<
         ("terrasim_version".into(), env!("CARGO_PKG_VERSION").into()),
         ("scenario".into(), s.name.clone()),
         ("scenario_file".into(), file_name),
-        ("seed".into(), s.seed.to_string()),
+        ("seed".into(), seed.to_string()),
         ("dt".into(), s.dt.to_string()),
         ("duration".into(), s.duration.to_string()),
         ("overrides".into(), json(&s.overrides)),

@@ -24,7 +24,6 @@ use super::scene::{quat, scene_update, stamp, v3};
 use super::schemas;
 use crate::control::Leader;
 use crate::metrics::BodyState;
-use crate::scenario::Scenario;
 use crate::sim::World;
 
 /// A recording failure.
@@ -112,7 +111,7 @@ pub struct Recorder {
 
 /// The world's simulation time as a timestamp, ns from t = 0.
 fn sim_ns(w: &World) -> u64 {
-    w.tick * (w.dt * 1e9).round() as u64
+    w.state.tick * (w.model.dt * 1e9).round() as u64
 }
 
 fn record_err<E: std::error::Error + 'static>(file: &Path, e: E) -> RecordError {
@@ -174,10 +173,12 @@ pub fn chunk_size(channels: usize) -> u64 {
 /// appear in one chunk only, so they cost the chunk indexes nothing.
 pub fn channel_count(w: &World) -> usize {
     2 + w
+        .model
         .robots
         .iter()
-        .map(|r| {
-            1 + r.desc.wheels.len()
+        .zip(&w.state.robots)
+        .map(|(m, r)| {
+            1 + m.desc.wheels.len()
                 + 4 * usize::from(r.estimator.is_some())
                 + usize::from(r.drive.trace().is_some())
         })
@@ -191,7 +192,6 @@ impl Recorder {
         mcap: Option<&Path>,
         live: Option<&LiveOptions>,
         w: &World,
-        s: &Scenario,
     ) -> Result<Self, RecordError> {
         let file = mcap.map_or_else(|| PathBuf::from("(live view)"), Path::to_path_buf);
         let err = |message: String| RecordError::Write {
@@ -234,8 +234,8 @@ impl Recorder {
                 .map_err(|e| err(e.to_string()))
         };
         let mut robots = Vec::new();
-        for r in &w.robots {
-            let n = &r.name;
+        for (m, r) in w.model.robots.iter().zip(&w.state.robots) {
+            let n = &m.name;
             let estimated = r.estimator.is_some();
             let estimate = if estimated {
                 Some((
@@ -246,7 +246,7 @@ impl Recorder {
                 None
             };
             let state = raw(format!("/{n}/state"), &schemas::STATE)?;
-            let wheels = r
+            let wheels = m
                 .desc
                 .wheels
                 .iter()
@@ -273,16 +273,13 @@ impl Recorder {
                 last_fix: f64::NEG_INFINITY,
             });
         }
-        let scene_msg = scene_update(w, s);
+        let scene_msg = scene_update(w);
         scene
             .log(&scene_msg, 0, None)
             .map_err(|e| err(describe(&e)))?;
-        for r in &w.robots {
-            let Some(spec) = s.robot.iter().find(|x| x.name == r.name) else {
-                continue;
-            };
-            let path = s.resolve(&spec.urdf);
-            let urdf = crate::input::read_text(&path, "URDF").map_err(|e| {
+        for r in &w.model.robots {
+            let path = &r.desc.file;
+            let urdf = crate::input::read_text(path, "URDF").map_err(|e| {
                 err(format!(
                     "{}: cannot read the URDF for /robot_description: {}",
                     path.display(),
@@ -299,6 +296,7 @@ impl Recorder {
         // The tree of the URDF: a body hangs off the body its joint (the
         // pivot) attaches it to, the root off the world.
         let parents: Vec<Vec<Option<usize>>> = w
+            .model
             .robots
             .iter()
             .map(|r| {
@@ -314,7 +312,7 @@ impl Recorder {
             })
             .collect();
         let mut transforms = Vec::new();
-        for (r, parents) in w.robots.iter().zip(&parents) {
+        for (r, parents) in w.model.robots.iter().zip(&parents) {
             for (bd, parent) in r.desc.bodies.iter().zip(parents) {
                 transforms.push(FrameTransform {
                     parent_frame_id: match parent {
@@ -334,7 +332,8 @@ impl Recorder {
                 });
             }
         }
-        let leaders = s
+        let leaders = w
+            .model
             .formation
             .as_ref()
             .map(|f| f.leaders())
@@ -347,7 +346,7 @@ impl Recorder {
                 ..Default::default()
             });
         }
-        let ruts = w.terrain.ruts.as_ref().map(|_| {
+        let ruts = w.state.ruts.as_ref().map(|_| {
             (
                 ProtoChannel::new(&ctx, super::ruts::TOPIC),
                 std::collections::HashMap::new(),
@@ -392,7 +391,7 @@ impl Recorder {
             }
         }
         let mut tf = self.tf_msg.transforms.iter_mut();
-        for (k, r) in w.robots.iter().enumerate() {
+        for (k, (m, r)) in w.model.robots.iter().zip(&w.state.robots).enumerate() {
             for (b, parent) in self.parents[k].iter().enumerate() {
                 let (mut p, mut q) = w.body_pose(k, b);
                 if let Some(pb) = parent {
@@ -405,7 +404,7 @@ impl Recorder {
                 t.translation = Some(v3(p));
                 t.rotation = Some(quat(q));
             }
-            for (wd, ws) in r.desc.wheels.iter().zip(&r.wheels) {
+            for (wd, ws) in m.desc.wheels.iter().zip(&r.wheels) {
                 let t = tf.next().expect("one transform per wheel");
                 t.timestamp = ts;
                 t.rotation = Some(quat(DQuat::from_axis_angle(wd.axis, ws.spin.angle)));
@@ -435,7 +434,7 @@ impl Recorder {
                     sinkage: o.sinkage,
                     torque: o.torque,
                     omega: o.omega,
-                    surface: &w.terrain.surfaces.names[o.surface as usize],
+                    surface: &w.model.terrain.surfaces.names[o.surface as usize],
                 };
                 self.buf.clear();
                 serde_json::to_writer(&mut self.buf, &m).map_err(|e| record_err(&self.file, e))?;
@@ -479,7 +478,7 @@ impl Recorder {
         for (l, tr) in self.leaders.iter().zip(tf) {
             let [x, y] = l.position(t);
             tr.timestamp = ts;
-            tr.translation = Some(v3(DVec3::new(x, y, w.terrain.grid.height(x, y))));
+            tr.translation = Some(v3(DVec3::new(x, y, w.model.terrain.grid.height(x, y))));
         }
         self.tf
             .log(&self.tf_msg, ns, None)
@@ -504,7 +503,7 @@ impl Recorder {
     /// `/ruts` at `ns`: the tiles changed since the last update, if any.
     fn send_ruts(&mut self, w: &World, ns: u64) -> Result<(), RecordError> {
         if let Some((ch, seen)) = &mut self.ruts
-            && let Some(u) = super::ruts::update(&w.terrain, seen)
+            && let Some(u) = super::ruts::update(&w.model.terrain, w.state.ruts.as_ref(), seen)
         {
             ch.log(&u, ns, None)
                 .map_err(|e| record_err(&self.file, e))?;
@@ -519,11 +518,12 @@ impl Recorder {
     /// Write what made this run into the file: the `terrasim` metadata
     /// record and the scenario and its inputs as attachments
     /// ([`super::provenance`]). Nothing without a file.
-    pub fn describe_run(&self, s: &crate::scenario::Scenario) -> Result<(), RecordError> {
+    pub fn describe_run(&self, w: &World) -> Result<(), RecordError> {
         let Some(m) = self.mcap.as_ref() else {
             return Ok(());
         };
-        let (meta, inputs) = super::provenance::describe(s).map_err(|e| self.err(e))?;
+        let (meta, inputs) =
+            super::provenance::describe(&w.model.source, w.state.seed).map_err(|e| self.err(e))?;
         m.write_metadata(super::provenance::METADATA, meta);
         for i in inputs {
             m.attach(i.name, i.media_type.into(), i.data);

@@ -80,8 +80,8 @@ fn tile_entity(t: &Terrain, ruts: &RutMap, key: TileKey) -> SceneEntity {
 }
 
 /// The update of the tiles changed since `seen`; None when none did.
-pub fn update(t: &Terrain, seen: &mut Sent) -> Option<SceneUpdate> {
-    let ruts = t.ruts.as_ref()?;
+pub fn update(t: &Terrain, ruts: Option<&RutMap>, seen: &mut Sent) -> Option<SceneUpdate> {
+    let ruts = ruts?;
     let changed = ruts.changed(seen);
     if changed.is_empty() {
         return None;

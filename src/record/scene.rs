@@ -14,7 +14,7 @@ use rapier3d::glamx::{DQuat, DVec3};
 
 use crate::robot::Frame;
 use crate::robot::urdf::Geometry;
-use crate::scenario::{ObstacleSpec, Scenario};
+use crate::scenario::ObstacleSpec;
 use crate::sim::World;
 
 /// The scene's topic.
@@ -154,13 +154,14 @@ pub fn leader_frame(k: usize) -> String {
 }
 
 /// Obstacles, in the world frame where the physics places them.
-fn obstacles(w: &World, s: &Scenario) -> Vec<SceneEntity> {
+fn obstacles(w: &World) -> Vec<SceneEntity> {
     let c = colour(0.45, 0.35, 0.3);
-    s.obstacle
+    w.model
+        .obstacles
         .iter()
         .enumerate()
         .map(|(k, o)| {
-            let (centre, yaw) = o.placement(|x, y| w.terrain.grid.height(x, y));
+            let (centre, yaw) = o.placement(|x, y| w.model.terrain.grid.height(x, y));
             let f = Frame {
                 pos: DVec3::from_array(centre),
                 rot: DQuat::from_rotation_z(yaw),
@@ -201,7 +202,7 @@ fn ground_line(w: &World, xy: &[[f64; 2]], lift: f64, closed: bool, c: Color) ->
             .map(|p| Point3 {
                 x: p[0],
                 y: p[1],
-                z: w.terrain.grid.height(p[0], p[1]) + lift,
+                z: w.model.terrain.grid.height(p[0], p[1]) + lift,
             })
             .collect(),
         color: Some(c),
@@ -213,8 +214,8 @@ fn ground_line(w: &World, xy: &[[f64; 2]], lift: f64, closed: bool, c: Color) ->
 /// world frame, its path and the ring at the leader well's rest distance
 /// h0 around the path's last vertex (where the team settles); each team
 /// robot's pair-well ring.
-fn leaders(w: &World, s: &Scenario) -> Vec<SceneEntity> {
-    let Some(f) = &s.formation else {
+fn leaders(w: &World) -> Vec<SceneEntity> {
+    let Some(f) = &w.model.formation else {
         return Vec::new();
     };
     let red = colour(0.85, 0.15, 0.15);
@@ -267,7 +268,13 @@ fn leaders(w: &World, s: &Scenario) -> Vec<SceneEntity> {
             }
         })
         .collect();
-    for r in w.robots.iter().filter(|r| r.drive.trace().is_some()) {
+    for (r, _) in w
+        .model
+        .robots
+        .iter()
+        .zip(&w.state.robots)
+        .filter(|(_, s)| s.drive.trace().is_some())
+    {
         let root = format!("{}/{}", r.name, r.desc.bodies[0].name);
         out.push(SceneEntity {
             id: format!("{}/pair_well", r.name),
@@ -290,11 +297,11 @@ fn leaders(w: &World, s: &Scenario) -> Vec<SceneEntity> {
 
 /// The static scene: terrain mesh (coloured by surface), obstacles, every
 /// robot's shapes and the formation's leaders.
-pub(super) fn scene_update(w: &World, s: &Scenario) -> SceneUpdate {
+pub(super) fn scene_update(w: &World) -> SceneUpdate {
     let mut entities = Vec::new();
-    let g = &w.terrain.grid;
+    let g = &w.model.terrain.grid;
     let palette = SURFACE_PALETTE.map(|[r, g, b]| colour(r, g, b));
-    let several = w.terrain.surfaces.names.len() > 1;
+    let several = w.model.terrain.surfaces.names.len() > 1;
     let (xs, ys) = (
         mesh_axis(g.x0, g.dx, g.cols, several),
         mesh_axis(g.y0, g.dy, g.rows, several),
@@ -309,7 +316,9 @@ pub(super) fn scene_update(w: &World, s: &Scenario) -> SceneUpdate {
                 z: g.height(x, y),
             });
             if several {
-                colors.push(palette[w.terrain.surfaces.surface_at(x, y) as usize % palette.len()]);
+                colors.push(
+                    palette[w.model.terrain.surfaces.surface_at(x, y) as usize % palette.len()],
+                );
             }
         }
     }
@@ -335,7 +344,7 @@ pub(super) fn scene_update(w: &World, s: &Scenario) -> SceneUpdate {
         }],
         ..Default::default()
     });
-    for r in &w.robots {
+    for r in &w.model.robots {
         for b in &r.desc.bodies {
             let mut e = SceneEntity {
                 frame_id: format!("{}/{}", r.name, b.name),
@@ -388,8 +397,8 @@ pub(super) fn scene_update(w: &World, s: &Scenario) -> SceneUpdate {
             entities.push(e);
         }
     }
-    entities.extend(obstacles(w, s));
-    entities.extend(leaders(w, s));
+    entities.extend(obstacles(w));
+    entities.extend(leaders(w));
     SceneUpdate {
         deletions: vec![],
         entities,

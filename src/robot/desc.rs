@@ -177,6 +177,18 @@ pub struct DriveData {
     pub viscous_damping: f64,
     /// Yaw damping Mres of the paper's eq. 3, N m s/rad.
     pub yaw_damping: f64,
+    /// The robot's own wheel-speed loop (`<speed_loop kp ki/>`, optional):
+    /// what speed targets set from code or a ROS command are tracked with.
+    pub speed_loop: Option<SpeedLoop>,
+}
+
+/// A PI wheel-speed loop, torque capped at the motor's limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedLoop {
+    /// Proportional gain, N m s/rad.
+    pub kp: f64,
+    /// Integral gain, N m/rad.
+    pub ki: f64,
 }
 
 /// Everything terrasim needs to simulate a robot.
@@ -911,6 +923,22 @@ impl<'a> Builder<'a> {
                 non_negative,
                 "a damping >= 0 in N m s/rad",
             )?,
+            speed_loop: match self.ext.all("speed_loop").as_slice() {
+                [] => None,
+                [e] => Some(SpeedLoop {
+                    kp: self.ext.num(e, "kp", positive, "a gain > 0 in N m s/rad")?,
+                    ki: self
+                        .ext
+                        .num(e, "ki", non_negative, "a gain >= 0 in N m/rad")?,
+                }),
+                [_, second, ..] => {
+                    return Err(self.ext.err(
+                        second.line,
+                        "terrasim > speed_loop",
+                        "appears twice",
+                    ));
+                }
+            },
         })
     }
 }

@@ -36,6 +36,30 @@ pub enum Drive {
     },
 }
 
+impl Clone for Drive {
+    fn clone(&self) -> Self {
+        match self {
+            Self::Torque(t) => Self::Torque(t.clone()),
+            Self::Schedule(p) => Self::Schedule(p.clone()),
+            Self::Speed {
+                target,
+                kp,
+                ki,
+                cap,
+            } => Self::Speed {
+                target: target.clone(),
+                kp: *kp,
+                ki: *ki,
+                cap: *cap,
+            },
+            Self::Controller { controller, torque } => Self::Controller {
+                controller: controller.clone_box(),
+                torque: torque.clone(),
+            },
+        }
+    }
+}
+
 impl std::fmt::Debug for Drive {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

@@ -16,19 +16,49 @@ use crate::force::{RadialTyre, WheelPose, caster};
 pub use crate::force::{WheelOutput, WheelSim};
 use crate::robot::urdf::Geometry;
 use crate::robot::{Frame, RobotDesc};
-use crate::terrain::Terrain;
+use crate::terrain::Ground;
 use crate::tyre::slip::SlipParams;
 use crate::tyre::{TyreContact, TyreModel};
 
 pub use crate::GRAVITY;
 
-/// A robot instance.
+/// One robot of a [`super::Model`]: everything compile derived for it,
+/// never changed by a run (its description, its start, its ground laws and
+/// the tables built from them, its motor and its initial drive).
 #[derive(Debug)]
-pub struct RobotSim {
+pub struct RobotModel {
     /// Name (frame and topic prefix).
     pub name: String,
     /// Description.
     pub desc: Arc<RobotDesc>,
+    /// Its root frame at the start, on the terrain.
+    pub root: Frame,
+    /// Tyre model per surface index, for this robot's wheel size.
+    pub(crate) models: Vec<Arc<dyn TyreModel>>,
+    /// Per caster, per surface: the soil's law for the caster ball (a
+    /// Wong-Reece wheel of the ball's radius and equivalent width), `None`
+    /// on hard ground.
+    pub(crate) caster_models: Vec<Vec<Option<Arc<dyn TyreModel>>>>,
+    /// Per surface, on deformable ground: rows [load N, slip, torque N m] of
+    /// the maximum-efficiency operating point, tabulated over 0.25-3x the
+    /// static load at compile (a scan costs ~0.2 ms: too much per tick).
+    efficiency: Vec<Option<Vec<[f64; 3]>>>,
+    motor: Motor,
+    slip_params: SlipParams,
+    radial: Vec<RadialTyre>,
+    /// Static load per ground contact (for load-scaled damping), N.
+    static_load: f64,
+    /// How its driven wheels are commanded at the start.
+    pub(crate) drive: Drive,
+    /// Its filter model and gain file (scenarios with an `[estimator]`).
+    pub(crate) estimator: Option<(crate::estimate::Model, crate::estimate::GainFile)>,
+}
+
+/// One robot's part of a run's [`super::State`]: its rapier handles, wheel
+/// spins and slip states, caster contacts, held motor commands, drive and
+/// estimator state and energy counters.
+#[derive(Clone, Debug)]
+pub struct RobotState {
     /// Rapier bodies, in `desc.bodies` order.
     pub bodies: Vec<RigidBodyHandle>,
     /// Wheel states, in `desc.wheels` order.
@@ -39,30 +69,15 @@ pub struct RobotSim {
     pub caster_sinkage: Vec<f64>,
     /// What each caster pressed into deformable soil this tick, for the
     /// world to apply with the wheels' imprints.
-    pub caster_imprints: Vec<Option<crate::terrain::ruts::Imprint>>,
+    pub(crate) caster_imprints: Vec<Option<crate::terrain::ruts::Imprint>>,
     /// Each caster ball's lowest point on soil last tick [x, y], m.
     caster_last: Vec<Option<[f64; 2]>>,
-    /// Per caster, per surface: the soil's law for the caster ball (a
-    /// Wong-Reece wheel of the ball's radius and equivalent width), `None`
-    /// on hard ground.
-    caster_models: Vec<Vec<Option<Arc<dyn TyreModel>>>>,
     /// How its driven wheels are commanded.
     pub drive: Drive,
     /// Its sensors and state estimator (scenarios with an `[estimator]`).
     pub estimator: Option<RobotEstimator>,
-    /// Tyre model per surface index, for this robot's wheel size.
-    models: Vec<Arc<dyn TyreModel>>,
     /// Motor command per wheel, held between control ticks.
     held: Vec<DriveCommand>,
-    motor: Motor,
-    slip_params: SlipParams,
-    radial: Vec<RadialTyre>,
-    /// Static load per ground contact (for load-scaled damping), N.
-    static_load: f64,
-    /// Per surface, on deformable ground: rows [load N, slip, torque N m] of
-    /// the maximum-efficiency operating point, tabulated over 0.25-3x the
-    /// static load at insertion (a scan costs ~0.2 ms: too much per tick).
-    efficiency: Vec<Option<Vec<[f64; 3]>>>,
     /// Mechanical energy the motors delivered, J.
     pub energy: f64,
     /// Net mechanical work of the motors (delivered minus taken back), J.
@@ -80,7 +95,7 @@ pub struct RobotSim {
 }
 
 /// A force (N) and torque (N m) on one body, world frame, computed by
-/// [`RobotSim::compute_forces`] for [`RobotSim::write_forces`]. A torque
+/// [`RobotState::compute_forces`] for [`RobotState::write_forces`]. A torque
 /// alone (the yaw damping) adds no force: not even a zero one, whose sum
 /// could turn a -0.0 into +0.0.
 #[derive(Clone, Copy, Debug)]
@@ -130,26 +145,126 @@ fn shape_frame(fr: &Frame, g: &Geometry) -> Frame {
     }
 }
 
-impl RobotSim {
-    /// Insert robot `index` of a compiled scenario into the world at its
-    /// start frame, with its drive and estimator; `ground` is the fixed body
-    /// its hub holds (on soil) are jointed to.
-    pub fn insert(
-        index: u32,
-        name: &str,
-        plan: super::RobotPlan,
-        drive: Drive,
-        estimator: Option<RobotEstimator>,
-        ground: RigidBodyHandle,
-        world: &mut PhysicsWorld,
-    ) -> Self {
+impl RobotModel {
+    /// Robot `plan` of a compiled scenario, named `name`, starting with
+    /// `drive`: its motor, slip and tyre parameters and the tables the
+    /// controllers read (the maximum-efficiency point per soil and load).
+    pub(crate) fn new(name: &str, plan: super::RobotPlan, drive: Drive) -> Self {
         let super::RobotPlan {
             desc,
             root,
             models,
             caster_models,
-            ..
+            estimator,
         } = plan;
+        let t = &desc.tyre;
+        let radial = desc
+            .wheels
+            .iter()
+            .map(|w| RadialTyre {
+                radius: w.radius,
+                width: w.width,
+                stiffness: t.radial_stiffness,
+                damping: t.radial_damping,
+                slices: t.slices,
+            })
+            .collect();
+        let static_load = desc.static_contact_load();
+        let radius = desc.wheels.first().map_or(0.0, |w| w.radius);
+        let efficiency = models
+            .iter()
+            .map(|m| {
+                let rows: Vec<[f64; 3]> = (1..=12)
+                    .filter_map(|k| {
+                        let load = 0.25 * k as f64 * static_load;
+                        m.efficiency_point(load, radius).map(|(s, t)| [load, s, t])
+                    })
+                    .collect();
+                (!rows.is_empty()).then_some(rows)
+            })
+            .collect();
+        Self {
+            name: name.to_string(),
+            motor: Motor {
+                stall_torque: desc.drive.stall_torque,
+                no_load_speed: desc.drive.no_load_speed,
+                torque_limit: desc.drive.torque_limit,
+            },
+            slip_params: SlipParams {
+                sigma_long: t.relaxation_length,
+                sigma_lat: t.lateral_relaxation_length,
+                v_floor: t.slip_speed_floor,
+            },
+            static_load,
+            efficiency,
+            caster_models,
+            radial,
+            root,
+            desc,
+            drive,
+            estimator,
+            models,
+        }
+    }
+
+    /// Whether any surface of the run is deformable for this robot's wheels
+    /// (so its hubs get their compaction holds).
+    fn meets_soil(&self) -> bool {
+        self.models.iter().any(|m| m.deformable())
+    }
+
+    /// For wheel `k` in state `w`, from the ground under it at its current
+    /// load: the torque beyond which slip control engages (N m) and the slip
+    /// set-point (-). On hard ground: the torque transmitted at the force
+    /// peak and `fraction` x the slip of the peak (just below it); on soil,
+    /// which has no peak: the torque and slip of maximum tractive
+    /// efficiency. Infinite torque (never engage) off the ground.
+    pub fn ground_limits(&self, w: &WheelSim, k: usize, fraction: f64) -> (f64, f64) {
+        let o = &w.out;
+        let wd = &self.desc.wheels[k];
+        let m = &self.models[o.surface as usize];
+        if o.fz <= 0.0 {
+            return (f64::INFINITY, 1.0);
+        }
+        if let Some(s) = m.peak_slip(o.fz) {
+            let f = m.forces(&TyreContact {
+                slip: s,
+                normal_load: o.fz,
+                radius: wd.radius,
+                width: wd.width,
+                ..Default::default()
+            });
+            return (f.fx * wd.radius, fraction * s);
+        }
+        match &self.efficiency[o.surface as usize] {
+            Some(rows) => {
+                let i = rows
+                    .partition_point(|r| r[0] < o.fz)
+                    .clamp(1, rows.len().max(2) - 1);
+                if rows.len() == 1 {
+                    return (rows[0][2], rows[0][1]);
+                }
+                let (a, b) = (rows[i - 1], rows[i]);
+                let t = ((o.fz - a[0]) / (b[0] - a[0])).clamp(0.0, 1.0);
+                (a[2] + t * (b[2] - a[2]), a[1] + t * (b[1] - a[1]))
+            }
+            None => (f64::INFINITY, 1.0),
+        }
+    }
+}
+
+impl RobotState {
+    /// Insert robot `index` of a model into a rapier world at its start
+    /// frame, with its drive and `estimator`; `ground` is the fixed body its
+    /// hub holds (on soil) are jointed to.
+    pub(crate) fn insert(
+        index: u32,
+        m: &RobotModel,
+        estimator: Option<RobotEstimator>,
+        ground: RigidBodyHandle,
+        world: &mut PhysicsWorld,
+    ) -> Self {
+        let (desc, root) = (&m.desc, &m.root);
         let mut bodies = Vec::new();
         for b in &desc.bodies {
             let fr = root.mul(&b.frame);
@@ -219,7 +334,7 @@ impl RobotSim {
         // heading, so rapier's solver applies it implicitly (static at rest,
         // -Rc sgn(v) in travel, never a push). Its ground frame is moved to
         // the wheel every tick (rapier applies a free axis's force at it).
-        let hubs = if models.iter().any(|m| m.deformable()) {
+        let hubs = if m.meets_soil() {
             desc.wheels
                 .iter()
                 .map(|w| {
@@ -239,59 +354,16 @@ impl RobotSim {
         } else {
             Vec::new()
         };
-        let t = &desc.tyre;
-        let radial = desc
-            .wheels
-            .iter()
-            .map(|w| RadialTyre {
-                radius: w.radius,
-                width: w.width,
-                stiffness: t.radial_stiffness,
-                damping: t.radial_damping,
-                slices: t.slices,
-            })
-            .collect();
-        let static_load = desc.static_contact_load();
-        let radius = desc.wheels.first().map_or(0.0, |w| w.radius);
-        let efficiency = models
-            .iter()
-            .map(|m| {
-                let rows: Vec<[f64; 3]> = (1..=12)
-                    .filter_map(|k| {
-                        let load = 0.25 * k as f64 * static_load;
-                        m.efficiency_point(load, radius).map(|(s, t)| [load, s, t])
-                    })
-                    .collect();
-                (!rows.is_empty()).then_some(rows)
-            })
-            .collect();
         Self {
-            name: name.to_string(),
-            motor: Motor {
-                stall_torque: desc.drive.stall_torque,
-                no_load_speed: desc.drive.no_load_speed,
-                torque_limit: desc.drive.torque_limit,
-            },
-            slip_params: SlipParams {
-                sigma_long: t.relaxation_length,
-                sigma_lat: t.lateral_relaxation_length,
-                v_floor: t.slip_speed_floor,
-            },
-            static_load,
-            efficiency,
             wheels: vec![WheelSim::default(); desc.wheels.len()],
             held: vec![DriveCommand::Torque(0.0); desc.wheels.len()],
             caster_loads: vec![0.0; desc.casters.len()],
             caster_sinkage: vec![0.0; desc.casters.len()],
             caster_imprints: vec![None; desc.casters.len()],
             caster_last: vec![None; desc.casters.len()],
-            caster_models,
-            radial,
             bodies,
-            desc,
-            drive,
+            drive: m.drive.clone(),
             estimator,
-            models,
             energy: 0.0,
             work: 0.0,
             disturbance_work: 0.0,
@@ -303,10 +375,10 @@ impl RobotSim {
 
     /// Control tick at time `t` (s): sample the drive for every driven wheel
     /// and hold it until the next control tick.
-    pub fn control(&mut self, t: f64) {
+    pub fn control(&mut self, m: &RobotModel, t: f64) {
         let mut driven = 0;
-        for k in 0..self.desc.wheels.len() {
-            self.held[k] = if self.desc.wheels[k].driven {
+        for k in 0..m.desc.wheels.len() {
+            self.held[k] = if m.desc.wheels[k].driven {
                 driven += 1;
                 self.drive.command(driven - 1, t)
             } else {
@@ -318,13 +390,19 @@ impl RobotSim {
     /// Compute every wheel and caster force of this tick and advance wheel
     /// spins and slip states, reading rapier's body states into plain poses
     /// (the force element, [`crate::force`], computes); nothing is written
-    /// to rapier: [`RobotSim::write_forces`] does that. Robots compute
+    /// to rapier: [`RobotState::write_forces`] does that. Robots compute
     /// side by side on threads (they share nothing writable), and write in
     /// a fixed order, so the bits do not depend on the thread count.
-    pub fn compute_forces(&mut self, bodies: &RigidBodySet, terrain: &Terrain, dt: f64) {
+    pub fn compute_forces(
+        &mut self,
+        m: &RobotModel,
+        bodies: &RigidBodySet,
+        ground: Ground,
+        dt: f64,
+    ) {
         self.pending.clear();
         self.pending_holds.clear();
-        for (k, wd) in self.desc.wheels.iter().enumerate() {
+        for (k, wd) in m.desc.wheels.iter().enumerate() {
             let h = self.bodies[wd.body];
             let rb = &bodies[h];
             let pose = rb.position();
@@ -340,16 +418,16 @@ impl RobotSim {
             };
             let params = WheelParams {
                 wheel: wd,
-                tyre: &self.desc.tyre,
-                radial: &self.radial[k],
-                slip: &self.slip_params,
-                motor: &self.motor,
-                viscous_damping: self.desc.drive.viscous_damping,
-                static_load: self.static_load,
+                tyre: &m.desc.tyre,
+                radial: &m.radial[k],
+                slip: &m.slip_params,
+                motor: &m.motor,
+                viscous_damping: m.desc.drive.viscous_damping,
+                static_load: m.static_load,
             };
             let cmd = self.held[k];
             let ws = &mut self.wheels[k];
-            let out = wheel::step(ws, &params, &wp, com, terrain, &self.models, cmd, dt);
+            let out = wheel::step(ws, &params, &wp, com, ground, &m.models, cmd, dt);
             // Soil: the compaction resistance, through the hub hold (an
             // implicit Coulomb resistance on the hub's travel).
             if let Some(&jh) = self.hubs.get(k) {
@@ -367,16 +445,16 @@ impl RobotSim {
                 torque: out.torque,
             });
         }
-        for (k, c) in self.desc.casters.iter().enumerate() {
+        for (k, c) in m.desc.casters.iter().enumerate() {
             let h = self.bodies[c.body];
             let rb = &bodies[h];
             let pose = rb.position();
             let centre = pose.translation + pose.rotation * c.centre;
             let com = rb.center_of_mass();
             let v = rb.linvel() + rb.angvel().cross(centre - com);
-            let model = &self.caster_models[k];
+            let model = &m.caster_models[k];
             let last = &mut self.caster_last[k];
-            let out = caster::step(c, &self.desc.tyre, centre, v, com, terrain, model, last);
+            let out = caster::step(c, &m.desc.tyre, centre, v, com, ground, model, last);
             self.caster_loads[k] = out.load;
             self.caster_sinkage[k] = out.sinkage;
             self.caster_imprints[k] = out.imprint;
@@ -386,7 +464,7 @@ impl RobotSim {
                 torque: out.torque,
             });
         }
-        if self.desc.drive.yaw_damping > 0.0 {
+        if m.desc.drive.yaw_damping > 0.0 {
             let h = self.bodies[0];
             let rb = &bodies[h];
             let z = rb.position().rotation * DVec3::Z;
@@ -394,12 +472,12 @@ impl RobotSim {
             self.pending.push(BodyLoad {
                 body: h,
                 force: None,
-                torque: -z * self.desc.drive.yaw_damping * r,
+                torque: -z * m.desc.drive.yaw_damping * r,
             });
         }
     }
 
-    /// Write what [`RobotSim::compute_forces`] computed into rapier: the
+    /// Write what [`RobotState::compute_forces`] computed into rapier: the
     /// bodies' forces of the last tick cleared, this tick's added in the
     /// order they were computed (wheels, casters, yaw damping), the hub
     /// holds moved to their wheels and capped at the compaction resistance.
@@ -439,50 +517,11 @@ impl RobotSim {
         }
     }
 
-    /// For wheel `k`, from the ground under it at its current load: the
-    /// torque beyond which slip control engages (N m) and the slip set-point
-    /// (-). On hard ground: the torque transmitted at the force peak and
-    /// `fraction` x the slip of the peak (just below it); on soil, which has
-    /// no peak: the torque and slip of maximum tractive efficiency. Infinite
-    /// torque (never engage) off the ground.
-    pub fn ground_limits(&self, k: usize, fraction: f64) -> (f64, f64) {
-        let o = &self.wheels[k].out;
-        let wd = &self.desc.wheels[k];
-        let m = &self.models[o.surface as usize];
-        if o.fz <= 0.0 {
-            return (f64::INFINITY, 1.0);
-        }
-        if let Some(s) = m.peak_slip(o.fz) {
-            let f = m.forces(&TyreContact {
-                slip: s,
-                normal_load: o.fz,
-                radius: wd.radius,
-                width: wd.width,
-                ..Default::default()
-            });
-            return (f.fx * wd.radius, fraction * s);
-        }
-        match &self.efficiency[o.surface as usize] {
-            Some(rows) => {
-                let i = rows
-                    .partition_point(|r| r[0] < o.fz)
-                    .clamp(1, rows.len().max(2) - 1);
-                if rows.len() == 1 {
-                    return (rows[0][2], rows[0][1]);
-                }
-                let (a, b) = (rows[i - 1], rows[i]);
-                let t = ((o.fz - a[0]) / (b[0] - a[0])).clamp(0.0, 1.0);
-                (a[2] + t * (b[2] - a[2]), a[1] + t * (b[1] - a[1]))
-            }
-            None => (f64::INFINITY, 1.0),
-        }
-    }
-
     /// Mechanical energy of the robot: its bodies' kinetic and potential
     /// energy (m g z of the centre of mass) and its wheels' spin energy, and
     /// the kinetic part alone, J. Rapier fills in body masses at the first
     /// step: before it, both read 0.
-    pub fn mechanical_energy(&self, bodies: &RigidBodySet) -> (f64, f64) {
+    pub fn mechanical_energy(&self, m: &RobotModel, bodies: &RigidBodySet) -> (f64, f64) {
         let mut kinetic = 0.0;
         let mut potential = 0.0;
         for &h in &self.bodies {
@@ -490,7 +529,7 @@ impl RobotSim {
             kinetic += rb.kinetic_energy();
             potential += rb.mass() * GRAVITY * rb.center_of_mass().z;
         }
-        for (ws, wd) in self.wheels.iter().zip(&self.desc.wheels) {
+        for (ws, wd) in self.wheels.iter().zip(&m.desc.wheels) {
             kinetic += 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega;
         }
         (kinetic + potential, kinetic)
@@ -498,17 +537,17 @@ impl RobotSim {
 
     /// How far the pivot furthest past its limit is past it, rad (<= 0
     /// while every pivot is within its limits; -inf without pivots).
-    pub fn joint_excess(&self, bodies: &RigidBodySet) -> f64 {
-        self.pivot_angles(bodies)
+    pub fn joint_excess(&self, m: &RobotModel, bodies: &RigidBodySet) -> f64 {
+        self.pivot_angles(m, bodies)
             .iter()
-            .zip(&self.desc.pivots)
+            .zip(&m.desc.pivots)
             .map(|(a, p)| (p.limits[0] - a).max(a - p.limits[1]))
             .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Angle of each pivot (child relative to parent about the pivot axis), rad.
-    pub fn pivot_angles(&self, bodies: &RigidBodySet) -> Vec<f64> {
-        self.desc
+    pub fn pivot_angles(&self, m: &RobotModel, bodies: &RigidBodySet) -> Vec<f64> {
+        m.desc
             .pivots
             .iter()
             .map(|p| {

@@ -20,14 +20,22 @@ pub use source::HeightSource;
 pub use spec::TerrainSpec;
 pub use surface_map::{LabelImageSpec, RegionShape, RegionSpec, SurfaceMap, SurfaceMapSpec};
 
-/// A built terrain: heights plus which surface lies where, and, where the
-/// scenario makes the soil deformable, what it remembers.
+/// A built terrain: heights plus which surface lies where (what a run
+/// presses into deformable soil is the run's, [`Ground::ruts`]).
 #[derive(Clone, Debug)]
 pub struct Terrain {
     /// Height grid.
     pub grid: HeightGrid,
     /// Surface map.
     pub surfaces: SurfaceMap,
-    /// The deformation layer (`[deformation] enabled = true`), else None.
-    pub ruts: Option<ruts::RutMap>,
+}
+
+/// The ground one tick's contacts read: the model's terrain and the run's
+/// deformation layer (`[deformation] enabled = true`; else None).
+#[derive(Clone, Copy, Debug)]
+pub struct Ground<'a> {
+    /// Heights and surfaces.
+    pub terrain: &'a Terrain,
+    /// What the run has pressed into the soil so far.
+    pub ruts: Option<&'a ruts::RutMap>,
 }

@@ -255,11 +255,11 @@ pub fn run_case(
     for k in 0..runs.max(1) {
         let mut w = World::build(&s)?;
         w.set_threads(threads)?;
-        let x0: Vec<f64> = (0..w.robots.len()).map(|i| w.root_pose(i).0.x).collect();
+        let x0: Vec<f64> = (0..w.robot_count()).map(|i| w.root_pose(i).0.x).collect();
         let path = scratch.join(format!("bench_{}_{k}.mcap", case.letter()));
         let _ = std::fs::remove_file(&path);
         let mut rec = if recording {
-            Some(Recorder::create(Some(&path), None, &w, &s)?)
+            Some(Recorder::create(Some(&path), None, &w)?)
         } else {
             None
         };
@@ -271,7 +271,7 @@ pub fn run_case(
             for _ in 0..ticks {
                 w.step()?;
                 if let Some(r) = &mut rec
-                    && w.tick.is_multiple_of(every)
+                    && w.state.tick.is_multiple_of(every)
                 {
                     let t = Instant::now();
                     r.record(w)?;
@@ -288,16 +288,16 @@ pub fn run_case(
         shares.push(recording_s / (wall - recording_s));
         let _ = std::fs::remove_file(&path);
         rtfs.push(w.time() / wall);
-        let dist = (0..w.robots.len())
+        let dist = (0..w.robot_count())
             .map(|i| w.root_pose(i).0.x - x0[i])
             .sum::<f64>()
-            / w.robots.len() as f64;
+            / w.robot_count() as f64;
         last = Some((
             w.profile,
             dist,
-            w.robots.iter().map(|r| r.wheels.len()).sum::<usize>(),
-            w.robots.len(),
-            w.tick,
+            w.state.robots.iter().map(|r| r.wheels.len()).sum::<usize>(),
+            w.robot_count(),
+            w.state.tick,
         ));
     }
     let (profile, dist, wheels, robots, ticks) = last.expect("one run");

@@ -64,7 +64,7 @@ pub fn measure(
             wall[k] = t0.elapsed().as_secs_f64();
             rtf[k].push(w.time() / wall[k]);
             if k == 1 {
-                last = w.terrain.ruts.as_ref().map(|m| (m.stats(), m.spacing()));
+                last = w.state.ruts.as_ref().map(|m| (m.stats(), m.spacing()));
             }
         }
         ratio.push(wall[1] / wall[0]);

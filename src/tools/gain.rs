@@ -77,7 +77,7 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
         r.drive = e.calibration.drive.clone();
     }
     let mut world = World::build(&c)?;
-    let desc = world.robots[0].desc.clone();
+    let desc = world.model.robots[0].desc.clone();
     let model = Model {
         p: planar_params(&desc),
         formulation: e.formulation,
@@ -90,14 +90,14 @@ pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
     let every = c.sensor_every();
     let mut data = Vec::new();
     for _ in 0..c.ticks() {
-        if world.tick.is_multiple_of(every) {
+        if world.state.tick.is_multiple_of(every) {
             let truth = world.truth(0);
             let m = sensors.measure(&truth);
             // Calibration signs the GPS speed with the true heading.
             let heading = crate::estimate::robot::heading(&truth);
             let t: Vec<f64> = wheels
                 .iter()
-                .map(|&k| world.robots[0].wheels[k].out.torque)
+                .map(|&k| world.state.robots[0].wheels[k].out.torque)
                 .collect();
             data.push((t, measurement_vector(&m, &wheels, heading)));
         }

@@ -147,15 +147,15 @@ pub fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
     let mut w = World::build(&s)?;
     // The carriage stays level and on its lane; it moves at the set speed
     // and is free to sink.
-    let h = w.robots[0].bodies[0];
+    let h = w.state.robots[0].bodies[0];
     {
-        let rb = &mut w.physics.bodies[h];
+        let rb = &mut w.state.physics.bodies[h];
         rb.set_locked_axes(
             LockedAxes::ROTATION_LOCKED | LockedAxes::TRANSLATION_LOCKED_Y,
             true,
         );
     }
-    let start = w.physics.bodies[h].translation();
+    let start = w.state.physics.bodies[h].translation();
     let ticks = s.ticks();
     // Averaged over the last quarter of a pass; with several, over the
     // third, so that a later pass's wheel (which reads the soil ahead of
@@ -172,11 +172,11 @@ pub fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
         if pass > 0 {
             // Back to the start of the lane, at rest in height: the next
             // pass runs over the ruts of the ones before.
-            let rb = &mut w.physics.bodies[h];
+            let rb = &mut w.state.physics.bodies[h];
             let z = rb.translation().z;
             rb.set_translation(Vector::new(start.x, start.y, z.max(start.z)), true);
             if let (Some(slip), crate::sim::Drive::Speed { target, .. }) =
-                (req.then_slip, &mut w.robots[0].drive)
+                (req.then_slip, &mut w.state.robots[0].drive)
             {
                 target[0] = omega(slip);
             }
@@ -185,13 +185,13 @@ pub fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
         let mut n = 0.0;
         for k in 0..ticks {
             {
-                let rb = &mut w.physics.bodies[h];
+                let rb = &mut w.state.physics.bodies[h];
                 let v = rb.linvel();
                 rb.set_linvel(Vector::new(req.speed, 0.0, v.z), true);
             }
             w.step()?;
             if (from..to).contains(&k) {
-                let o = &w.robots[0].wheels[0].out;
+                let o = &w.state.robots[0].wheels[0].out;
                 for (a, v) in acc
                     .iter_mut()
                     .zip([o.fz, o.slip, o.fx, o.torque, o.sinkage])

@@ -102,9 +102,10 @@ pub fn load_heightmap(
 
 /// A fresh, empty folder `group/name` under the tests' temporary folder.
 pub fn sandbox(group: &str, name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join(group)
-        .join(name);
+    // Cargo gives integration tests a folder of their own; the crate's unit
+    // tests (src/tests/, which share these helpers) use the same place.
+    let tmp = option_env!("CARGO_TARGET_TMPDIR").map_or_else(|| repo("target/tmp"), PathBuf::from);
+    let d = tmp.join(group).join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -117,7 +118,12 @@ pub fn terrasim_in(
     args: &[&str],
     env: &[(&str, &std::ffi::OsStr)],
 ) -> std::process::Output {
-    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_terrasim"));
+    // Only the integration tests (tests/) have the binary; the unit tests
+    // that share these helpers never call this.
+    let Some(exe) = option_env!("CARGO_BIN_EXE_terrasim") else {
+        unreachable!("the command line runs from the integration tests in tests/")
+    };
+    let mut c = std::process::Command::new(exe);
     c.current_dir(cwd).env("RUST_BACKTRACE", "0").args(args);
     for (k, v) in env {
         c.env(k, v);

@@ -26,10 +26,11 @@ pub(super) fn gain(
     Ok((model, gain))
 }
 
-/// Robot `k`'s sensors and filter, not started (the filter starts at the
-/// first sample, from its measurements).
+/// Robot `k`'s sensors and filter in a run seeded `seed`, not started (the
+/// filter starts at the first sample, from its measurements).
 pub(super) fn estimator(
-    s: &Scenario,
+    s: &super::Model,
+    seed: u64,
     k: usize,
     desc: &RobotDesc,
     model: &Model,
@@ -43,7 +44,7 @@ pub(super) fn estimator(
         sensors: Sensors::new(
             s.sensors,
             desc.wheels.len(),
-            s.seed.wrapping_add(1000 + k as u64),
+            seed.wrapping_add(1000 + k as u64),
         ),
         filter: None,
         gains: gain.matrices(),

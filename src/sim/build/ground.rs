@@ -47,18 +47,7 @@ pub(super) fn ground(s: &Scenario) -> Result<(Terrain, Vec<SurfaceKind>), SimErr
             ))),
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let ruts = s
-        .deformation
-        .enabled
-        .then(|| crate::terrain::ruts::RutMap::new(s.deformation.spacing));
-    Ok((
-        Terrain {
-            grid,
-            surfaces,
-            ruts,
-        },
-        kinds,
-    ))
+    Ok((Terrain { grid, surfaces }, kinds))
 }
 
 /// A soil model built for one wheel size: (soil name, radius, width, model).

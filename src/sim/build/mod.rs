@@ -2,9 +2,10 @@
 //! model before it makes its data: [`compile`] reads every file the scenario
 //! names (heights, the surface and soil libraries, the URDFs, the gain
 //! files) and checks the scenario against them, with no rapier state; it is
-//! all `terrasim check` runs, so `check` accepts exactly what `run` accepts.
-//! [`World::build`] then inserts the ground, the robots (each with its drive
-//! and estimator), the obstacles and the disturbances into a rapier world.
+//! all `terrasim check` runs, so `check` accepts exactly what `run` accepts,
+//! and returns the immutable [`Model`]. [`State::new`] then inserts the
+//! ground, the robots (each with its drive and seeded estimator) and the
+//! obstacles into a new rapier world.
 
 mod controllers;
 mod estimators;
@@ -19,37 +20,20 @@ use rapier3d::prelude::*;
 
 pub use ground::CasterModels;
 
-use super::hooks::{self, ContactFilter, Role};
-use super::{Monitor, RobotSim, SimError, StableStep, StepProfile, SurfaceKind, World, stability};
+use super::hooks::{self, Role};
+use super::model::{Model, ModelParts};
+use super::state::{Physics, State};
+use super::{Monitor, RobotModel, RobotState, SimError, StableStep, stability};
 use crate::GRAVITY;
-use crate::estimate::{GainFile, Model};
+use crate::estimate::{GainFile, Model as EstimatorModel};
 use crate::input::{Check, FieldError};
 use crate::robot::{Frame, RobotDesc};
 use crate::scenario::{DriveSpec, ObstacleSpec, RobotSpec, Scenario};
-use crate::terrain::{BlockMax, Terrain, heightfield_collider};
+use crate::terrain::{Terrain, heightfield_collider};
 use crate::tyre::TyreModel;
 
-/// A scenario compiled against the files it names: everything a world is
-/// built from, every cross-file check passed.
-pub struct Compiled {
-    /// The terrain.
-    pub terrain: Terrain,
-    /// What each surface index of the terrain is.
-    pub surfaces: Vec<SurfaceKind>,
-    /// Each robot, in scenario order.
-    pub robots: Vec<RobotPlan>,
-    /// The disturbances, resolved to robot and body indices.
-    pub disturbances: Vec<Disturbance>,
-    /// The smallest stable step over the robots, and what sets it.
-    pub stable_step: StableStep,
-    /// What the scenario asks that the robots cannot do (open-loop torques
-    /// beyond a motor's limit, clamped to it), reported with the run's
-    /// monitor warnings.
-    pub warnings: Vec<super::Warning>,
-}
-
 /// One robot, compiled: its description, start and ground laws.
-pub struct RobotPlan {
+pub(crate) struct RobotPlan {
     /// Its description (shared between robots of one URDF).
     pub desc: Arc<RobotDesc>,
     /// Its root frame at the start, on the terrain.
@@ -59,7 +43,7 @@ pub struct RobotPlan {
     /// Per caster, per surface: the caster ball's soil law (`None` on hard ground).
     pub caster_models: CasterModels,
     /// Its filter model and gain file (scenarios with an `[estimator]`).
-    pub estimator: Option<(Model, GainFile)>,
+    pub estimator: Option<(EstimatorModel, GainFile)>,
 }
 
 /// A constant torque on one body of a robot over a window of ticks.
@@ -77,8 +61,9 @@ pub struct Disturbance {
     pub off: u64,
 }
 
-/// Read every file `s` names and check the scenario against them.
-pub fn compile(s: &Scenario) -> Result<Compiled, SimError> {
+/// Read every file `s` names, check the scenario against them and derive
+/// the model ([`Model::compile`]).
+pub(crate) fn compile(s: &Scenario) -> Result<Model, SimError> {
     let (terrain, surfaces) = ground::ground(s)?;
     let mut soil_cache = Vec::new();
     // Per URDF, once: the description and its casters' soil laws (the
@@ -128,14 +113,24 @@ pub fn compile(s: &Scenario) -> Result<Compiled, SimError> {
             p.estimator = Some(estimators::gain(s, e, &p.desc)?);
         }
     }
-    Ok(Compiled {
-        terrain,
-        surfaces,
-        robots,
-        disturbances,
-        stable_step,
-        warnings,
-    })
+    let robots = robots
+        .into_iter()
+        .zip(&s.robot)
+        .map(|(plan, spec)| {
+            let drive = controllers::drive(s, &spec.drive, &plan.desc);
+            RobotModel::new(&spec.name, plan, drive)
+        })
+        .collect();
+    Ok(Model::assemble(
+        s,
+        ModelParts {
+            terrain,
+            robots,
+            disturbances,
+            stable_step,
+            warnings,
+        },
+    ))
 }
 
 /// An open-loop drive asking more torque than the motor gives: the motor
@@ -219,99 +214,57 @@ fn disturbances(s: &Scenario, robots: &[RobotPlan]) -> Result<Vec<Disturbance>, 
     Ok(out)
 }
 
-impl World {
-    /// Build the world a scenario describes: [`compile`], then [`World::from_compiled`].
-    pub fn build(s: &Scenario) -> Result<Self, SimError> {
-        Self::from_compiled(s, compile(s)?)
-    }
-
-    /// Insert a compiled scenario into a new rapier world, stepped on one
-    /// thread ([`World::set_threads`] for more).
-    pub fn from_compiled(s: &Scenario, c: Compiled) -> Result<Self, SimError> {
-        let (mut physics, ground) = physics(s, &c.terrain);
-        let robots: Vec<RobotSim> = c
-            .robots
-            .into_iter()
-            .enumerate()
-            .map(|(k, plan)| {
-                let spec = &s.robot[k];
-                let drive = controllers::drive(s, &spec.drive, &plan.desc);
-                let estimator = plan
-                    .estimator
-                    .as_ref()
-                    .map(|(model, gain)| estimators::estimator(s, k, &plan.desc, model, gain));
-                RobotSim::insert(
-                    k as u32,
-                    &spec.name,
-                    plan,
-                    drive,
-                    estimator,
-                    ground,
-                    &mut physics,
-                )
-            })
-            .collect();
-        for o in &s.obstacle {
-            insert_obstacle(o, &c.terrain, &mut physics);
+impl State {
+    /// The state of model `m` at its start, its random streams from `seed`:
+    /// a new rapier world with the terrain's heightfield on a fixed ground
+    /// body, each robot (with its drive and estimator) at its start frame,
+    /// the obstacles; tick 0.
+    pub fn new(m: &Model, seed: u64) -> Self {
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -GRAVITY);
+        physics.integration_parameters.num_solver_iterations = m.solver_iterations;
+        physics.integration_parameters.dt = m.dt / m.substeps as f64;
+        let ground = physics.insert_body(RigidBodyBuilder::fixed());
+        physics.insert_collider(
+            heightfield_collider(&m.terrain.grid)
+                .friction(0.5)
+                .user_data(hooks::tag(Role::Terrain, 0))
+                .collision_groups(hooks::TERRAIN_GROUPS),
+            Some(ground),
+        );
+        let robots: Vec<RobotState> =
+            m.robots
+                .iter()
+                .enumerate()
+                .map(|(k, r)| {
+                    let estimator = r.estimator.as_ref().map(|(model, gain)| {
+                        estimators::estimator(m, seed, k, &r.desc, model, gain)
+                    });
+                    RobotState::insert(k as u32, r, estimator, ground, &mut physics)
+                })
+                .collect();
+        for o in &m.obstacles {
+            insert_obstacle(o, &m.terrain, &mut physics);
         }
-        let g = &c.terrain.grid;
+        let g = &m.terrain.grid;
         let extent = [g.x0, g.y0, g.x0 + g.size_x(), g.y0 + g.size_y()];
-        // A tick longer than the stable step is split into substeps; the
-        // controllers, sensors and recorder still run per tick.
-        let substeps = (s.dt / c.stable_step.dt).ceil().clamp(1.0, 1e6) as u32;
-        physics.integration_parameters.dt = s.dt / substeps as f64;
         // rapier moves the bodies once per solver iteration of a substep.
         let position_step = physics.integration_parameters.dt
             / physics.integration_parameters.num_solver_iterations.max(1) as f64;
-        let mut monitor = Monitor::new(s.monitor, extent, robots.len(), position_step);
-        monitor.warnings.extend(c.warnings);
-        let hooks = ContactFilter {
-            terrain: BlockMax::new(g),
-            grid: g.clone(),
-        };
-        let formation = s.formation.as_ref();
-        let mut world = Self {
-            physics,
-            terrain: c.terrain,
-            surfaces: c.surfaces,
+        let mut monitor = Monitor::new(m.monitor, extent, robots.len(), position_step);
+        monitor.warnings.extend(m.warnings.iter().cloned());
+        Self {
+            model_id: m.id,
+            physics: Physics(physics),
             robots,
-            dt: s.dt,
+            ruts: m.ruts_spacing.map(crate::terrain::ruts::RutMap::new),
             tick: 0,
-            control_every: s.control_every(),
-            disturbances: c.disturbances,
-            hooks,
-            profile: StepProfile::default(),
-            set_point_fraction: formation.map_or(0.9, |f| f.set_point_fraction),
-            slip_min_speed: formation.map_or(0.0, |f| f.slip_min_speed),
-            sensor_every: s.sensor_every(),
-            feed: formation.map_or(Default::default(), |f| f.estimator),
-            neighbour_range: formation.map_or(f64::INFINITY, |f| f.pair_well.range),
+            seed,
             monitor,
-            substeps,
-            stable_step: c.stable_step,
-            pool: None,
-        };
-        world.set_threads(1)?;
-        Ok(world)
+            scores: Default::default(),
+            halted: None,
+        }
     }
-}
-
-/// A rapier world with the scenario's gravity, step and solver, and the
-/// terrain's heightfield on a fixed ground body (returned).
-fn physics(s: &Scenario, terrain: &Terrain) -> (PhysicsWorld, RigidBodyHandle) {
-    let mut physics = PhysicsWorld::new();
-    physics.gravity = Vector::new(0.0, 0.0, -GRAVITY);
-    physics.integration_parameters.dt = s.dt;
-    physics.integration_parameters.num_solver_iterations = s.solver_iterations;
-    let ground = physics.insert_body(RigidBodyBuilder::fixed());
-    physics.insert_collider(
-        heightfield_collider(&terrain.grid)
-            .friction(0.5)
-            .user_data(hooks::tag(Role::Terrain, 0))
-            .collision_groups(hooks::TERRAIN_GROUPS),
-        Some(ground),
-    );
-    (physics, ground)
 }
 
 /// A static obstacle standing on the terrain.

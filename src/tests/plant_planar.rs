@@ -4,7 +4,7 @@
 //! rolling resistance, drivetrain and motor envelope, plus quasi-static load
 //! transfer (the 3D model pitches and rolls; the planar one cannot).
 
-mod common;
+use super::common;
 
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -220,15 +220,15 @@ fn run_3d(torque: [f64; 4], t_end: f64, dt: f64) -> Vec<[f64; 5]> {
     let sample = |w: &World| {
         let (_, q) = w.root_pose(0);
         let v = q.inverse() * w.robot_velocity(0);
-        let rb = &w.physics.bodies[w.robots[0].bodies[0]];
+        let rb = &w.state.physics.bodies[w.state.robots[0].bodies[0]];
         let r = rb.angvel().z;
-        let o = &w.robots[0].wheels[0].out;
+        let o = &w.state.robots[0].wheels[0].out;
         [v.x, v.y, r, o.omega, o.slip]
     };
     let mut out = vec![sample(&w)];
     for _ in 0..s.ticks() {
         w.step().unwrap();
-        if w.tick.is_multiple_of(every) {
+        if w.state.tick.is_multiple_of(every) {
             out.push(sample(&w));
         }
     }

@@ -23,7 +23,7 @@
 //! symmetry, so the smallest asymmetry (a rounding difference between the
 //! left and the right wheel) grows by a factor e every 1/lambda s.
 
-mod common;
+use super::common;
 
 use rapier3d::math::Vector;
 use terrasim::robot::RobotDesc;
@@ -56,20 +56,21 @@ drive = {{ mode = "torque", torque = [{torques}] }}
     );
     let s = common::scenario("stability", &text);
     let mut w = World::build(&s).unwrap();
-    let r = &mut w.robots[0];
+    let desc = &w.model.robots[0].desc;
+    let r = &mut w.state.robots[0];
     for &h in &r.bodies {
-        let b = &mut w.physics.bodies[h];
+        let b = &mut w.state.physics.bodies[h];
         b.set_linvel(Vector::new(u, 0.0, 0.0), true);
         b.set_angvel(Vector::new(0.0, 0.0, r0), true);
     }
-    for (ws, wd) in r.wheels.iter_mut().zip(&r.desc.wheels) {
+    for (ws, wd) in r.wheels.iter_mut().zip(&desc.wheels) {
         ws.spin.omega = u / wd.radius;
     }
-    let ticks = (duration / w.dt).round() as usize;
+    let ticks = (duration / w.model.dt).round() as usize;
     let (mut yaw_rate, mut speed) = (Vec::new(), Vec::new());
     for _ in 0..ticks {
         w.step().unwrap();
-        let rb = &w.physics.bodies[w.robots[0].bodies[0]];
+        let rb = &w.state.physics.bodies[w.state.robots[0].bodies[0]];
         yaw_rate.push(rb.angvel().z as f64);
         speed.push(w.robot_velocity(0).truncate().length());
     }

@@ -7,7 +7,7 @@
 //! soil with rebound parameters is run a second time with `[deformation]`
 //! on (its ruts kept), where each of these must hold as well.
 
-mod common;
+use super::common;
 
 use rapier3d::prelude::Vector;
 use terrasim::scenario::Scenario;
@@ -113,12 +113,12 @@ drive = {{ mode = "torque", torque = [{torques}] }}
 /// Mechanical energy of robot 0: bodies' kinetic and potential energy plus
 /// the wheels' spin energy, J.
 fn energy(w: &World) -> f64 {
-    let r = &w.robots[0];
+    let r = &w.state.robots[0];
     let potential: f64 = r
         .bodies
         .iter()
         .map(|&h| {
-            let rb = &w.physics.bodies[h];
+            let rb = &w.state.physics.bodies[h];
             rb.mass() * GRAVITY * rb.center_of_mass().z
         })
         .sum();
@@ -128,16 +128,17 @@ fn energy(w: &World) -> f64 {
 /// Kinetic energy of robot 0: every body's translation and rotation, and
 /// every wheel's spin, J.
 fn kinetic(w: &World) -> f64 {
-    let r = &w.robots[0];
+    let desc = &w.model.robots[0].desc;
+    let r = &w.state.robots[0];
     let bodies: f64 = r
         .bodies
         .iter()
-        .map(|&h| w.physics.bodies[h].kinetic_energy())
+        .map(|&h| w.state.physics.bodies[h].kinetic_energy())
         .sum();
     let spin: f64 = r
         .wheels
         .iter()
-        .zip(&r.desc.wheels)
+        .zip(&desc.wheels)
         .map(|(ws, wd)| 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega)
         .sum();
     bodies + spin
@@ -150,15 +151,16 @@ fn kinetic(w: &World) -> f64 {
 /// itself). Pitch and heave (a caster bulldozing, the tyre springs) are
 /// left out; the energy balance covers them.
 fn planar_speed(w: &World) -> f64 {
-    let r = &w.robots[0];
+    let desc = &w.model.robots[0].desc;
+    let r = &w.state.robots[0];
     let (mut k, mut m) = (0.0, 0.0);
-    for (&h, b) in r.bodies.iter().zip(&r.desc.bodies) {
-        let rb = &w.physics.bodies[h];
+    for (&h, b) in r.bodies.iter().zip(&desc.bodies) {
+        let rb = &w.state.physics.bodies[h];
         let (u, wz) = (rb.linvel(), rb.angvel().z);
         k += 0.5 * b.mass * (u.x * u.x + u.y * u.y) + 0.5 * b.inertia.z_axis.z * wz * wz;
         m += b.mass;
     }
-    for (ws, wd) in r.wheels.iter().zip(&r.desc.wheels) {
+    for (ws, wd) in r.wheels.iter().zip(&desc.wheels) {
         k += 0.5 * wd.spin_inertia * ws.spin.omega * ws.spin.omega;
         m += wd.spin_inertia / (wd.radius * wd.radius);
     }
@@ -168,11 +170,12 @@ fn planar_speed(w: &World) -> f64 {
 /// Give every body of robot 0 the forward speed `v` (m/s) along x, and
 /// every wheel the matching spin.
 fn launch(w: &mut World, v: f64) {
-    let r = &mut w.robots[0];
+    let desc = &w.model.robots[0].desc;
+    let r = &mut w.state.robots[0];
     for &h in &r.bodies {
-        w.physics.bodies[h].set_linvel(Vector::new(v, 0.0, 0.0), true);
+        w.state.physics.bodies[h].set_linvel(Vector::new(v, 0.0, 0.0), true);
     }
-    for (ws, wd) in r.wheels.iter_mut().zip(&r.desc.wheels) {
+    for (ws, wd) in r.wheels.iter_mut().zip(&desc.wheels) {
         ws.spin.omega = v / wd.radius;
     }
 }
@@ -215,10 +218,10 @@ fn run_robot(urdf: &str, ground: Ground, grade: f64, torque: f64, v0: f64, durat
     launch(&mut w, v0);
     w.step().unwrap();
     let e0 = energy(&w);
-    let work0 = w.robots[0].work;
+    let work0 = w.state.robots[0].work;
     let ke0 = 0.5 * 10.0 * v0 * v0;
     let mut last = (e0, 0.0);
-    let ticks = (duration / w.dt).round() as usize;
+    let ticks = (duration / w.model.dt).round() as usize;
     let mut t = Trace {
         v: Vec::with_capacity(ticks),
         x: Vec::with_capacity(ticks),
@@ -237,7 +240,7 @@ fn run_robot(urdf: &str, ground: Ground, grade: f64, torque: f64, v0: f64, durat
         t.x.push(p.x);
         t.speed.push(planar_speed(&w));
         t.xy.push([p.x, p.y]);
-        let work = w.robots[0].work - work0;
+        let work = w.state.robots[0].work - work0;
         let e = energy(&w);
         t.excess = t.excess.max(e - e0 - work);
         t.made += (e - last.0 - (work - last.1)).max(0.0);
@@ -245,8 +248,8 @@ fn run_robot(urdf: &str, ground: Ground, grade: f64, torque: f64, v0: f64, durat
         let yaw = w.root_pose(0).1.to_euler(rapier3d::glamx::EulerRot::ZYX).0;
         t.turned = t.turned.max(yaw.abs());
     }
-    t.scale += w.robots[0].energy;
-    t.warnings = w.monitor.warnings.clone();
+    t.scale += w.state.robots[0].energy;
+    t.warnings = w.state.monitor.warnings.clone();
     t
 }
 
@@ -410,11 +413,11 @@ fn a_robot_spinning_out_on_ice_makes_no_energy() {
     let s = scenario("robot_2wd.urdf", Ground::Hard("ice"), 0.0, 0.0, 12.0);
     let mut w = World::build(&s).unwrap();
     launch(&mut w, 3.0);
-    let root = w.robots[0].bodies[0];
-    w.physics.bodies[root].set_angvel(Vector::new(0.0, 0.0, 0.05), true);
+    let root = w.state.robots[0].bodies[0];
+    w.state.physics.bodies[root].set_angvel(Vector::new(0.0, 0.0, 0.05), true);
     w.step().unwrap();
     let (mut last, mut made) = (energy(&w), 0.0);
-    let ticks = (12.0 / w.dt).round() as usize;
+    let ticks = (12.0 / w.model.dt).round() as usize;
     for _ in 0..ticks {
         w.step().unwrap();
         let e = energy(&w);

@@ -1,6 +1,6 @@
 //! Soil inside the 3D simulation: the tyre spring and the soil in series.
 
-mod common;
+use super::common;
 
 use terrasim::sim::World;
 
@@ -32,12 +32,12 @@ fn resting_sinkage_matches_the_direct_wong_reece_solution() {
     // Reference: the independent Wong-Reece of tests/common (the soil's
     // units converted there, plain Simpson).
     let raw = common::wong_reece::soil("lean_clay_robot");
-    let total: f64 = w.robots[0].wheels.iter().map(|x| x.out.fz).sum();
+    let total: f64 = w.state.robots[0].wheels.iter().map(|x| x.out.fz).sum();
     assert!(
         (total - 10.0 * 9.81).abs() / (10.0 * 9.81) < 0.005,
         "loads sum to m g: {total}"
     );
-    for x in &w.robots[0].wheels {
+    for x in &w.state.robots[0].wheels {
         let z = common::wong_reece::sinkage(&raw, 0.075, 0.076, x.out.fz, x.out.slip);
         assert!(
             (x.out.sinkage - z).abs() / z < 0.01,
@@ -46,7 +46,7 @@ fn resting_sinkage_matches_the_direct_wong_reece_solution() {
             x.out.fz
         );
         assert_eq!(
-            w.terrain.surfaces.names[x.out.surface as usize],
+            w.model.terrain.surfaces.names[x.out.surface as usize],
             "lean_clay_robot"
         );
     }
@@ -69,8 +69,8 @@ fn clay_strip_raises_slip_and_slows_the_robot() {
         }
         if (-29.0..-27.0).contains(&x) {
             v_clay = v;
-            s_clay = s_clay.max(w.robots[0].wheels[0].out.slip);
-            z_clay = z_clay.max(w.robots[0].wheels[0].out.sinkage);
+            s_clay = s_clay.max(w.state.robots[0].wheels[0].out.slip);
+            z_clay = z_clay.max(w.state.robots[0].wheels[0].out.sinkage);
         }
     }
     assert!(v_clay < 0.98 * v_dry, "clay {v_clay} vs dry {v_dry}");
@@ -79,7 +79,7 @@ fn clay_strip_raises_slip_and_slows_the_robot() {
         "slip {s_clay}, sinkage {z_clay}"
     );
     // Back on hard ground the sinkage is zero again.
-    assert_eq!(w.robots[0].wheels[0].out.sinkage, 0.0);
+    assert_eq!(w.state.robots[0].wheels[0].out.sinkage, 0.0);
 }
 
 #[test]
@@ -112,7 +112,7 @@ drive = { mode = "torque", torque = [0.0, 0.0] }
     for _ in 0..s.ticks() {
         w.step().unwrap();
     }
-    let r = &w.robots[0];
+    let r = &w.state.robots[0];
     let (load, sinkage) = (r.caster_loads[0], r.caster_sinkage[0]);
     let total: f64 = r.wheels.iter().map(|x| x.out.fz).sum::<f64>() + load;
     assert!((total - 98.1).abs() / 98.1 < 0.005, "loads sum to {total}");

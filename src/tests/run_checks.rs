@@ -3,7 +3,7 @@
 //! terrain, the monitor's energy and joint watch, starts off the terrain or
 //! inside an obstacle, and a `dt` beyond the force element's stable step.
 
-mod common;
+use super::common;
 
 use terrasim::scenario::Scenario;
 use terrasim::sim::{SimError, World};
@@ -100,7 +100,7 @@ fn leaving_the_terrain_stops_the_run_or_warns_as_the_scenario_says() {
     );
     let (w, e) = run(&scenario(&warn));
     assert!(e.is_none(), "{e:?}");
-    let ws = &w.monitor.warnings;
+    let ws = &w.state.monitor.warnings;
     assert_eq!(ws.len(), 1, "{ws:?}");
     assert_eq!(ws[0].kind, "left_terrain");
     assert!(ws[0].worst > 1.0, "{ws:?}");
@@ -155,8 +155,16 @@ fn a_large_dt_is_substepped_to_the_stable_step_and_matches_the_1ms_run() {
         .unwrap();
         let (w, e) = run(&s);
         assert!(e.is_none(), "dt {dt}: {e:?}");
-        assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
-        (w.root_pose(0).0, w.substeps, w.stable_step.clone())
+        assert!(
+            w.state.monitor.warnings.is_empty(),
+            "{:?}",
+            w.state.monitor.warnings
+        );
+        (
+            w.root_pose(0).0,
+            w.model.substeps,
+            w.model.stable_step.clone(),
+        )
     };
     let (p1, n1, stable) = at(0.001);
     let (p10, n10, _) = at(0.01);
@@ -183,22 +191,21 @@ fn the_stable_step_is_within_a_factor_three_of_the_real_limit() {
             .replace("dt = 0.001", &format!("dt = {dt}"))
             .replace("duration = 10.0", "duration = 3.0");
         let s = Scenario::parse(&text, &common::repo("scenarios/straight_dry.toml")).unwrap();
-        let mut w = World::build(&s).unwrap();
-        w.substeps = 1;
-        w.physics.integration_parameters.dt = dt;
+        let mut w = unsplit(&s);
+        assert_eq!(w.state.physics.integration_parameters.dt, dt);
         let (mut err, mut unloaded) = (None, 0usize);
         for _ in 0..s.ticks() {
             if let Err(e) = w.step() {
                 err = Some(e);
                 break;
             }
-            unloaded += usize::from(w.robots[0].wheels.iter().any(|x| x.out.fz <= 0.0));
+            unloaded += usize::from(w.state.robots[0].wheels.iter().any(|x| x.out.fz <= 0.0));
         }
         (
             w.root_pose(0).0,
             err,
             unloaded as f64 / s.ticks() as f64,
-            w.stable_step.dt,
+            w.model.stable_step.dt,
         )
     };
     let (p1, _, _, stable) = with(0.001);
@@ -229,9 +236,7 @@ fn energy_from_nothing_stops_a_run_with_a_report() {
         &common::repo("scenarios/straight_dry.toml"),
     )
     .unwrap();
-    let mut w = World::build(&s).unwrap();
-    w.substeps = 1;
-    w.physics.integration_parameters.dt = 0.01;
+    let mut w = unsplit(&s);
     let mut err = None;
     for _ in 0..s.ticks() {
         if let Err(e) = w.step() {
@@ -247,9 +252,13 @@ fn energy_from_nothing_stops_a_run_with_a_report() {
         other => panic!("expected the monitor to stop it, got {other:?}"),
     }
     assert!(
-        w.monitor.warnings.iter().any(|x| x.kind == "energy_gain"),
+        w.state
+            .monitor
+            .warnings
+            .iter()
+            .any(|x| x.kind == "energy_gain"),
         "{:?}",
-        w.monitor.warnings
+        w.state.monitor.warnings
     );
 }
 
@@ -276,4 +285,12 @@ fn monitor_thresholds_are_validated() {
             Scenario::parse(&text, &common::repo("scenarios/checks.toml")).expect_err("an error");
         assert!(e.to_string().contains(field), "{table}: {e}");
     }
+}
+
+/// A run of `s` whose ticks are not split into substeps whatever the stable
+/// step (to see what an unstable step does).
+fn unsplit(s: &Scenario) -> World {
+    let mut m = terrasim::sim::Model::compile(s).unwrap();
+    m.substeps = 1;
+    World::new(std::sync::Arc::new(m), None).unwrap()
 }

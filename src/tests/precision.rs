@@ -8,7 +8,7 @@
 //! position is the time integral of the velocity; a consistent integrator's
 //! answers converge as the step halves.
 
-mod common;
+use super::common;
 
 use std::path::Path;
 
@@ -78,7 +78,7 @@ struct Outcome {
 }
 
 fn root_speed(w: &World) -> f64 {
-    let rb = &w.physics.bodies[w.robots[0].bodies[0]];
+    let rb = &w.state.physics.bodies[w.state.robots[0].bodies[0]];
     // The root frame's own velocity (rapier's linvel is the centre of mass's).
     rb.velocity_at_point(rb.translation()).truncate().length()
 }
@@ -198,9 +198,10 @@ fn every_body_weighs_what_the_urdf_says() {
         let s = common::scenario("masses", &text);
         let mut w = World::build(&s).unwrap();
         w.step().unwrap();
-        let r = &w.robots[0];
-        for (&h, b) in r.bodies.iter().zip(&r.desc.bodies) {
-            let rb = &w.physics.bodies[h];
+        let desc = &w.model.robots[0].desc;
+        let r = &w.state.robots[0];
+        for (&h, b) in r.bodies.iter().zip(&desc.bodies) {
+            let rb = &w.state.physics.bodies[h];
             assert_eq!(rb.mass(), b.mass, "{urdf}: a body's mass");
             let inertia = rb
                 .mass_properties()
@@ -236,7 +237,8 @@ fn a_run_far_beyond_any_map_says_its_precision_is_gone() {
         for _ in 0..1000 {
             w.step().unwrap();
         }
-        w.monitor
+        w.state
+            .monitor
             .warnings
             .iter()
             .filter(|x| x.kind == "precision")

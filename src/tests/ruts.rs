@@ -4,7 +4,7 @@
 //! analytic multi-pass compaction resistance, and what deformation must
 //! not change (soils without rebound parameters, determinism).
 
-mod common;
+use super::common;
 
 use terrasim::scenario::{Override, Scenario};
 use terrasim::sim::World;
@@ -32,20 +32,20 @@ fn sand() -> terrasim::tyre::Soil {
 fn drive(s: &Scenario) -> (World, Vec<(String, f64, f64)>) {
     let mut w = World::build(s).unwrap();
     let n = s.ticks();
-    let wheels = w.robots[0].wheels.len();
+    let wheels = w.state.robots[0].wheels.len();
     let mut acc = vec![(0.0, 0.0); wheels];
     let mut count = 0;
     for k in 0..n {
         w.step().unwrap();
         if k >= n / 2 {
-            for (a, ws) in acc.iter_mut().zip(&w.robots[0].wheels) {
+            for (a, ws) in acc.iter_mut().zip(&w.state.robots[0].wheels) {
                 a.0 += ws.out.fz;
                 a.1 += ws.out.resistive_torque;
             }
             count += 1;
         }
     }
-    let names: Vec<String> = w.robots[0]
+    let names: Vec<String> = w.model.robots[0]
         .desc
         .wheels
         .iter()
@@ -63,15 +63,15 @@ fn drive(s: &Scenario) -> (World, Vec<(String, f64, f64)>) {
 fn a_straight_pass_leaves_ruts_the_wheels_wide_and_as_deep_as_bekker_says() {
     let s = ruts_4wd(&["duration=3.0"]);
     let (w, means) = drive(&s);
-    let ruts = w.terrain.ruts.as_ref().expect("deformation is on");
+    let ruts = w.state.ruts.as_ref().expect("deformation is on");
     let h = ruts.spacing();
     let soil = sand();
     let k0 = soil.rebound.expect("dry_sand_robot has a rebound").k0;
     // The robot started at x = -15 and has passed x = -14 well before the
     // end; each left wheel's track is at its contact's y.
     let x = -14.0;
-    for (k, wd) in w.robots[0].desc.wheels.iter().enumerate() {
-        let y = w.robots[0].wheels[k].out.point[1];
+    for (k, wd) in w.model.robots[0].desc.wheels.iter().enumerate() {
+        let y = w.state.robots[0].wheels[k].out.point[1];
         // Across the track: the pressed nodes span the wheel's width, 7
         // or 8 nodes of 1 cm for 76 mm depending on where the edges fall.
         let pressed = (-15..=15)
@@ -95,13 +95,13 @@ fn a_straight_pass_leaves_ruts_the_wheels_wide_and_as_deep_as_bekker_says() {
     // the peak forward (c1, c2) and the wheel runs at a small slip.
     let (n, kc, kphi) = (soil.n, soil.kc, soil.kphi);
     for (name, fz, _) in means.iter().filter(|m| m.0.starts_with("rear")) {
-        let k = w.robots[0]
+        let k = w.model.robots[0]
             .desc
             .wheels
             .iter()
             .position(|d| &d.link == name)
             .unwrap();
-        let y = w.robots[0].wheels[k].out.point[1];
+        let y = w.state.robots[0].wheels[k].out.point[1];
         let z0 = (3.0 * fz / ((3.0 - n) * (kc + B * kphi) * (2.0 * R).sqrt()))
             .powf(2.0 / (2.0 * n + 1.0));
         let rebound = (kc / B + kphi) * z0.powf(n) / k0;
@@ -202,15 +202,15 @@ fn soils_without_rebound_and_runs_without_deformation_are_unchanged() {
     off.push("deformation.enabled=false");
     let (b, _) = drive(&ruts_4wd(&off));
     assert_eq!(a.root_pose(0).0, b.root_pose(0).0);
-    assert_eq!(a.terrain.ruts.as_ref().unwrap().stats().touched_nodes, 0);
-    assert!(b.terrain.ruts.is_none());
+    assert_eq!(a.state.ruts.as_ref().unwrap().stats().touched_nodes, 0);
+    assert!(b.state.ruts.is_none());
     // And deformation on is reproducible to the bit.
     let (c, _) = drive(&ruts_4wd(&["duration=1.0"]));
     let (d, _) = drive(&ruts_4wd(&["duration=1.0"]));
     assert_eq!(c.root_pose(0), d.root_pose(0));
     assert_eq!(
-        c.terrain.ruts.as_ref().unwrap().nodes(),
-        d.terrain.ruts.as_ref().unwrap().nodes()
+        c.state.ruts.as_ref().unwrap().nodes(),
+        d.state.ruts.as_ref().unwrap().nodes()
     );
 }
 
@@ -243,7 +243,7 @@ fn the_recording_shows_the_ruts_growing_tile_by_tile() {
     for _ in 0..s.ticks() {
         w.step().unwrap();
     }
-    let nodes = w.terrain.ruts.as_ref().unwrap().nodes();
+    let nodes = w.state.ruts.as_ref().unwrap().nodes();
     let vertices: usize = latest.values().map(|e| e.triangles[0].points.len()).sum();
     assert_eq!(vertices, nodes.len());
     // Deeper is darker: the deepest node's colour against a shallow one's.
@@ -290,11 +290,12 @@ fn ruts_make_no_energy_from_nothing_coasting_or_driving_back_through_them() {
     for v0 in [3.0f64, -3.0] {
         let s = sand_run("{ mode = \"torque\", torque = [0.0, 0.0, 0.0, 0.0] }", 6.0);
         let mut w = World::build(&s).unwrap();
-        for &h in &w.robots[0].bodies {
-            w.physics.bodies[h].set_linvel(rapier3d::math::Vector::new(v0, 0.0, 0.0), true);
+        for &h in &w.state.robots[0].bodies {
+            w.state.physics.bodies[h].set_linvel(rapier3d::math::Vector::new(v0, 0.0, 0.0), true);
         }
-        let r = &mut w.robots[0];
-        for (ws, wd) in r.wheels.iter_mut().zip(&r.desc.wheels) {
+        let desc = &w.model.robots[0].desc;
+        let r = &mut w.state.robots[0];
+        for (ws, wd) in r.wheels.iter_mut().zip(&desc.wheels) {
             ws.spin.omega = v0 / wd.radius;
         }
         let (mut v, mut x) = (Vec::new(), Vec::new());
@@ -323,7 +324,11 @@ fn ruts_make_no_energy_from_nothing_coasting_or_driving_back_through_them() {
             (x[n - 1] - x[n - 1001]).abs() < 1e-4,
             "from {v0}: still moving"
         );
-        assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
+        assert!(
+            w.state.monitor.warnings.is_empty(),
+            "{:?}",
+            w.state.monitor.warnings
+        );
     }
     // Forward for 2 s, then full reverse back along its own ruts.
     let s = sand_run(
@@ -339,8 +344,12 @@ fn ruts_make_no_energy_from_nothing_coasting_or_driving_back_through_them() {
     }
     assert!(far > 0.3, "went only {far} m forward");
     assert!(w.root_pose(0).0.x - x0 < 0.5 * far, "never came back");
-    assert!(w.monitor.warnings.is_empty(), "{:?}", w.monitor.warnings);
-    assert!(w.terrain.ruts.as_ref().unwrap().stats().max_depth_m > 0.005);
+    assert!(
+        w.state.monitor.warnings.is_empty(),
+        "{:?}",
+        w.state.monitor.warnings
+    );
+    assert!(w.state.ruts.as_ref().unwrap().stats().max_depth_m > 0.005);
 }
 
 #[test]
@@ -354,7 +363,7 @@ fn the_2wd_caster_leaves_its_own_rut_on_the_centre_line() {
         "robot[0].drive.target=[20.0, 20.0]",
     ]);
     let (w, _) = drive(&s);
-    let ruts = w.terrain.ruts.as_ref().unwrap();
+    let ruts = w.state.ruts.as_ref().unwrap();
     let y = w.root_pose(0).0.y;
     let across: Vec<f64> = (-30..=30)
         .map(|j| ruts.at(-14.0, y + j as f64 * 0.01).plastic)
@@ -364,5 +373,5 @@ fn the_2wd_caster_leaves_its_own_rut_on_the_centre_line() {
         (1..=8).contains(&centre),
         "caster track {centre} nodes wide: {across:?}"
     );
-    assert!(w.robots[0].caster_sinkage[0] > 0.0);
+    assert!(w.state.robots[0].caster_sinkage[0] > 0.0);
 }
