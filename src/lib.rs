@@ -57,7 +57,7 @@ pub mod plot_table3;
 pub mod plot_terrain;
 pub mod record;
 pub mod run;
-pub mod sink;
+pub use run::sink;
 pub mod table_cache;
 
 // Many runs (studies) and the tools around the simulator (bench, rig,

@@ -11,9 +11,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use terrasim::metrics::RunSummary;
-use terrasim::run::run_sinks;
+
 use terrasim::sim::{Model, Sim, SimError};
-use terrasim::sink::{RecordSink, Sink};
+use terrasim::sink::{RecordSink, Sink, run_sinks};
 
 fn model(scenario: &str, overrides: &[&str]) -> Arc<Model> {
     let path = common::repo(&format!("scenarios/{scenario}.toml"));

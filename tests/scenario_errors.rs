@@ -94,6 +94,13 @@ fn nan_and_out_of_range_values_name_the_field() {
         "[deformation]\nenable = true\n[[robot]]",
         &["bad_case.toml", "enable"],
     );
+    for bad in ["nan", "-0.1", "3.0"] {
+        check(
+            "duration = 1.0",
+            &format!("duration = 1.0\ncontact_friction = {bad}"),
+            &["bad_case.toml", "`contact_friction`"],
+        );
+    }
 }
 
 #[test]

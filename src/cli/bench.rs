@@ -87,25 +87,7 @@ impl Args {
             return soil(&repo);
         }
         if self.deformation {
-            eprintln!(
-                "  ruts_4wd, {} s simulated, {} runs each way ...",
-                self.seconds, self.runs
-            );
-            let f = terrasim::tools::deformation_bench::measure(&repo, self.runs, self.seconds)?;
-            outln!(
-                "terrasim bench --deformation: ruts_4wd (4WD on dry sand), {} s simulated, median of {}, one thread, no recording\n\
-                 deformation off {:.1}x real time, on {:.1}x; on / off wall time {:.3} (target <= 1.5)\n\
-                 {} nodes touched at {} m spacing, {:.1} bytes per touched node (tiles included)",
-                f.seconds,
-                f.runs,
-                f.rtf_off,
-                f.rtf_on,
-                f.cost_ratio,
-                f.touched_nodes,
-                f.spacing_m,
-                f.bytes_per_node
-            );
-            return Ok(());
+            return self.deformation_figures(&repo);
         }
         if let Some(spec) = &self.memory_one {
             let (robots, seconds, rec) = memory::parse_spec(spec).with_context(|| {
@@ -124,22 +106,7 @@ impl Args {
             return self.scaling_table(counts);
         }
         if self.study {
-            let scratch = terrasim::contain::scratch("terrasim-study-bench-")?;
-            let f = terrasim::tools::study_bench::measure(&repo, scratch.path(), 100, 200)
-                .map_err(anyhow::Error::msg);
-            drop(scratch);
-            let f = f?;
-            outln!(
-                "terrasim bench --study: plan of {} runs {:.3} s (target < 1 s); merge of {} results {:.3} s (target < 5 s); \
-                 per-run overhead {:.2} ms over {} one-tick runs (scenario, compile, world, outputs, result; target < 5 ms)",
-                f.runs,
-                f.plan_s,
-                f.runs,
-                f.merge_s,
-                f.overhead_ms,
-                f.overhead_runs
-            );
-            return Ok(());
+            return study_figures(&repo);
         }
         let four_wd = match self.robot.as_str() {
             "4wd" => true,
@@ -203,6 +170,29 @@ impl Args {
             }
             outln!("{}", bench::table_row(&off, &on, mujoco.as_ref()));
         }
+        Ok(())
+    }
+
+    /// `--deformation`: ruts_4wd with the deformation layer off and on.
+    fn deformation_figures(&self, repo: &std::path::Path) -> anyhow::Result<()> {
+        eprintln!(
+            "  ruts_4wd, {} s simulated, {} runs each way ...",
+            self.seconds, self.runs
+        );
+        let f = terrasim::tools::deformation_bench::measure(repo, self.runs, self.seconds)?;
+        outln!(
+            "terrasim bench --deformation: ruts_4wd (4WD on dry sand), {} s simulated, median of {}, one thread, no recording\n\
+             deformation off {:.1}x real time, on {:.1}x; on / off wall time {:.3} (target <= 1.5)\n\
+             {} nodes touched at {} m spacing, {:.1} bytes per touched node (tiles included)",
+            f.seconds,
+            f.runs,
+            f.rtf_off,
+            f.rtf_on,
+            f.cost_ratio,
+            f.touched_nodes,
+            f.spacing_m,
+            f.bytes_per_node
+        );
         Ok(())
     }
 
@@ -357,5 +347,25 @@ fn soil(repo: &std::path::Path) -> anyhow::Result<()> {
         });
     }
     bar.finish_and_clear();
+    Ok(())
+}
+
+/// `--study`: the cost of planning, merging and running studies.
+fn study_figures(repo: &std::path::Path) -> anyhow::Result<()> {
+    let scratch = terrasim::contain::scratch("terrasim-study-bench-")?;
+    let f = terrasim::tools::study_bench::measure(repo, scratch.path(), 100, 200)
+        .map_err(anyhow::Error::msg);
+    drop(scratch);
+    let f = f?;
+    outln!(
+        "terrasim bench --study: plan of {} runs {:.3} s (target < 1 s); merge of {} results {:.3} s (target < 5 s); \
+         per-run overhead {:.2} ms over {} one-tick runs (scenario, compile, world, outputs, result; target < 5 ms)",
+        f.runs,
+        f.plan_s,
+        f.runs,
+        f.merge_s,
+        f.overhead_ms,
+        f.overhead_runs
+    );
     Ok(())
 }

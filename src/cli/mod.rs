@@ -126,6 +126,17 @@ pub fn main() -> anyhow::Result<()> {
 /// The bundled data's root: the working folder if it holds robot.urdf, else
 /// the source tree the binary was built from, else the copy built into the
 /// binary ([`terrasim::bundled::root`]).
+/// A flag SIGINT and SIGTERM set to their number, so the run stops at the
+/// current tick and writes its outputs instead of dying with them half done.
+fn interrupt_flag() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUsize>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    for s in [SIGINT, SIGTERM] {
+        signal_hook::flag::register_usize(s, flag.clone(), s as usize)?;
+    }
+    Ok(flag)
+}
+
 fn repo_root() -> PathBuf {
     terrasim::bundled::root().unwrap_or_else(|e| {
         eprintln!("error: the bundled data: {e}");

@@ -116,7 +116,7 @@ impl Args {
             csv: self.csv,
             plots: !self.no_plots,
             progress: s.duration * s.robot.len() as f64 > 20.0,
-            interrupt: Some(interrupt_flag()?),
+            interrupt: Some(super::interrupt_flag()?),
             live: self.live.then(|| terrasim::record::LiveOptions {
                 host: self.host.clone(),
                 port: self.port,
@@ -140,15 +140,4 @@ impl Args {
         }
         Ok(())
     }
-}
-
-/// A flag SIGINT and SIGTERM set to their number, so the run stops at the
-/// current tick and writes its outputs instead of dying with them half done.
-pub(super) fn interrupt_flag() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUsize>> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let flag = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
-    for s in [SIGINT, SIGTERM] {
-        signal_hook::flag::register_usize(s, flag.clone(), s as usize)?;
-    }
-    Ok(flag)
 }

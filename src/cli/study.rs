@@ -56,7 +56,7 @@ pub fn run(
         shard,
         threads,
         true,
-        Some(super::run::interrupt_flag()?),
+        Some(super::interrupt_flag()?),
     )?;
     let which = shard.map_or("all runs".to_string(), |s| format!("shard {}/{}", s.k, s.n));
     outln!(

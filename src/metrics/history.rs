@@ -4,9 +4,7 @@
 //! metrics that need every sample stream them instead
 //! ([`super::FormationTracker`], [`super::EstimationTracker`]).
 
-use super::BodyState;
 use crate::estimate::PlanarSample;
-use crate::sim::World;
 
 /// Robot-samples a history keeps at most over all its robots before it
 /// thins itself (100-400 B each, the most with an estimator: at most ~50
@@ -87,83 +85,8 @@ fn halve<T>(v: &mut Vec<T>) {
 }
 
 impl History {
-    /// Empty history for a world's robots, thinned to stay within
-    /// [`ROBOT_SAMPLE_LIMIT`].
-    pub fn new(w: &World) -> Self {
-        let n = w.robot_count().max(1);
-        Self {
-            t: Vec::new(),
-            robots: w
-                .model
-                .robots
-                .iter()
-                .map(|r| RobotHistory {
-                    name: r.name.clone(),
-                    has_pivot: !r.desc.pivots.is_empty(),
-                    wheels: r
-                        .desc
-                        .wheels
-                        .iter()
-                        .map(|wd| WheelHistory {
-                            name: wd.link.clone(),
-                            ..Default::default()
-                        })
-                        .collect(),
-                    ..Default::default()
-                })
-                .collect(),
-            stride: 1,
-            // Even, so that the kept samples stay on the doubled stride.
-            capacity: (ROBOT_SAMPLE_LIMIT / n).clamp(MIN_SAMPLES, MAX_SAMPLES) & !1,
-            calls: 0,
-        }
-    }
-
-    /// Empty history for a world's robots that keeps every sample (memory
-    /// grows with the run: for tests and short studies).
-    pub fn unbounded(w: &World) -> Self {
-        Self {
-            capacity: 0,
-            ..Self::new(w)
-        }
-    }
-
-    /// Offer the world's current state: kept every `stride`-th call; when
-    /// the history is full, every other sample is dropped and the stride
-    /// doubles, so the kept samples stay evenly spaced in time.
-    pub fn record(&mut self, w: &World) {
-        let call = self.calls;
-        self.calls += 1;
-        if !call.is_multiple_of(self.stride.max(1)) {
-            return;
-        }
-        let now = w.time();
-        self.t.push(now);
-        for (k, h) in self.robots.iter_mut().enumerate() {
-            let b = BodyState::of(w, k);
-            h.x.push(b.position[0]);
-            h.y.push(b.position[1]);
-            h.speed.push(b.speed);
-            h.yaw_rate.push(b.yaw_rate);
-            h.pivot.push(b.pivot.first().copied().unwrap_or(0.0));
-            if let Some(pair) = w.estimate_pair(k) {
-                h.estimate.push(pair);
-                h.estimate_t.push(now);
-            }
-            for (wh, ws) in h.wheels.iter_mut().zip(&w.state.robots[k].wheels) {
-                wh.slip.push(ws.out.slip);
-                wh.fx.push(ws.out.fx);
-                wh.fz.push(ws.out.fz);
-                wh.omega.push(ws.out.omega);
-            }
-        }
-        if self.capacity > 0 && self.t.len() >= self.capacity {
-            self.thin();
-        }
-    }
-
     /// Drop every other sample and double the stride.
-    fn thin(&mut self) {
+    pub(crate) fn thin(&mut self) {
         halve(&mut self.t);
         for h in &mut self.robots {
             for v in [

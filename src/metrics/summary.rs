@@ -2,9 +2,6 @@
 
 use serde::Serialize;
 
-use super::BodyState;
-use crate::sim::World;
-
 /// Facts about one robot's run.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct RobotSummary {
@@ -63,7 +60,7 @@ pub struct RunSummary {
     pub stable_step_element: String,
     /// What the run's monitor saw (`[monitor]`): robots leaving the
     /// terrain, energy from nothing, pivots past their limits.
-    pub warnings: Vec<crate::sim::Warning>,
+    pub warnings: Vec<super::Warning>,
     /// Set when a signal (SIGINT, SIGTERM) stopped the run early: the
     /// outputs cover the run up to then (absent from the file otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -88,57 +85,6 @@ pub struct Interrupted {
 /// Accumulates [`RobotSummary`]s tick by tick.
 #[derive(Clone, Debug, Default)]
 pub struct SummaryTracker {
-    robots: Vec<RobotSummary>,
-    last_xy: Vec<[f64; 2]>,
-}
-
-impl SummaryTracker {
-    /// Start tracking a world's robots.
-    pub fn new(w: &World) -> Self {
-        let robots = w
-            .model()
-            .robot_names()
-            .map(|name| RobotSummary {
-                name: name.to_string(),
-                ..Default::default()
-            })
-            .collect();
-        let last_xy = (0..w.robot_count())
-            .map(|k| {
-                let p = w.root_pose(k).0;
-                [p.x, p.y]
-            })
-            .collect();
-        Self { robots, last_xy }
-    }
-
-    /// Update after a tick.
-    pub fn update(&mut self, w: &World) {
-        for (k, s) in self.robots.iter_mut().enumerate() {
-            let p = w.root_pose(k).0;
-            let last = self.last_xy[k];
-            s.distance_m += (p.x - last[0]).hypot(p.y - last[1]);
-            self.last_xy[k] = [p.x, p.y];
-            let v = w.robot_velocity(k);
-            s.peak_speed_mps = s.peak_speed_mps.max(v.truncate().length());
-            for a in w.pivot_angles(k) {
-                s.max_abs_pivot_deg = s.max_abs_pivot_deg.max(a.abs().to_degrees());
-            }
-            if w.state.robots[k].wheels.iter().any(|x| x.out.fz <= 0.0) {
-                s.wheel_unloaded_s += w.dt();
-            }
-        }
-    }
-
-    /// Final figures.
-    pub fn finish(&self, w: &World) -> Vec<RobotSummary> {
-        let mut robots = self.robots.clone();
-        for (k, s) in robots.iter_mut().enumerate() {
-            let b = BodyState::of(w, k);
-            s.final_position_m = b.position;
-            s.final_yaw_deg = b.rpy[2].to_degrees();
-            s.energy_j = w.state.robots[k].energy;
-        }
-        robots
-    }
+    pub(crate) robots: Vec<RobotSummary>,
+    pub(crate) last_xy: Vec<[f64; 2]>,
 }

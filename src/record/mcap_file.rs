@@ -95,7 +95,7 @@ pub struct McapFile {
 impl McapFile {
     /// Create `path` (which must not exist) and start its writer thread.
     pub fn create(path: &Path, options: mcap::WriteOptions) -> Result<Arc<Self>, String> {
-        let out = File::create_new(path).map_err(|e| super::recorder::describe(&e))?;
+        let out = File::create_new(path).map_err(|e| super::error::describe(&e))?;
         Self::with_writer(BufWriter::new(out), options)
     }
 
@@ -106,7 +106,7 @@ impl McapFile {
     ) -> Result<Arc<Self>, String> {
         let writer = options
             .create(out)
-            .map_err(|e| super::recorder::describe(&e))?;
+            .map_err(|e| super::error::describe(&e))?;
         let (tx, rx) = sync_channel(BATCHES_IN_FLIGHT);
         // Room for every batch there can be (in flight, being written, being
         // filled), so that handing one back never waits.
@@ -279,11 +279,11 @@ fn write_all<W: Write + Seek>(
         let _ = back.try_send(batch);
     }
     result?;
-    writer.finish().map_err(|e| super::recorder::describe(&e))?;
+    writer.finish().map_err(|e| super::error::describe(&e))?;
     writer
         .into_inner()
         .flush()
-        .map_err(|e| super::recorder::describe(&e))
+        .map_err(|e| super::error::describe(&e))
 }
 
 fn write_batch<W: Write + Seek>(
@@ -292,7 +292,7 @@ fn write_batch<W: Write + Seek>(
     ids: &mut HashMap<ChannelId, u16>,
     sequence: &mut HashMap<u16, u32>,
 ) -> Result<(), String> {
-    let err = |e: mcap::McapError| super::recorder::describe(&e);
+    let err = |e: mcap::McapError| super::error::describe(&e);
     let mut at = 0;
     for op in &batch.ops {
         match op {

@@ -5,6 +5,7 @@
 //! measured lives in [`crate::metrics`]; this module only writes it.
 
 mod csv;
+mod error;
 pub mod layout;
 pub mod live;
 mod live_gate;
@@ -19,5 +20,6 @@ pub use scene::{SURFACE_COLOUR_NAMES, SURFACE_PALETTE};
 pub mod schemas;
 
 pub use csv::{BODY_COLUMNS, CsvWriter, WHEEL_COLUMNS, field as csv_field, wheels_path};
+pub use error::RecordError;
 pub use live::{LiveError, LiveOptions, LiveSink};
-pub use recorder::{MESSAGE_INDEX_CHANNELS, RecordError, Recorder, channel_count};
+pub use recorder::{MESSAGE_INDEX_CHANNELS, Recorder, channel_count};

@@ -17,7 +17,7 @@ use foxglove::{Context, PartialMetadata, RawChannel, Schema};
 use rapier3d::glamx::{DQuat, DVec3};
 use serde::Serialize;
 
-use super::live::{LiveError, LiveOptions, LiveSink};
+use super::live::{LiveOptions, LiveSink};
 use super::mcap_file::McapFile;
 use super::proto_channel::ProtoChannel;
 use super::scene::{quat, scene_update, stamp, v3};
@@ -26,21 +26,7 @@ use crate::control::Leader;
 use crate::metrics::BodyState;
 use crate::sim::World;
 
-/// A recording failure.
-#[derive(Debug, thiserror::Error)]
-pub enum RecordError {
-    /// The MCAP file could not be written.
-    #[error("{file}: cannot write MCAP: {message}")]
-    Write {
-        /// The MCAP file.
-        file: PathBuf,
-        /// What failed.
-        message: String,
-    },
-    /// The live server could not start.
-    #[error(transparent)]
-    Live(#[from] LiveError),
-}
+use super::error::{RecordError, describe, record_err};
 
 /// Per-wheel message, in double precision as every other state.
 #[derive(Serialize)]
@@ -114,35 +100,6 @@ fn sim_ns(w: &World) -> u64 {
     w.state.tick * (w.model.dt * 1e9).round() as u64
 }
 
-fn record_err<E: std::error::Error + 'static>(file: &Path, e: E) -> RecordError {
-    RecordError::Write {
-        file: file.to_path_buf(),
-        message: describe(&e),
-    }
-}
-
-/// An error with its causes; a full disk said in words (the MCAP writer's
-/// own message is only "I/O error from writing").
-pub(super) fn describe(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut message = e.to_string();
-    let mut full = false;
-    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(e);
-    while let Some(c) = cause {
-        if !std::ptr::addr_eq(c, e) {
-            message += &format!(": {c}");
-        }
-        full |= c
-            .downcast_ref::<std::io::Error>()
-            .is_some_and(|io| io.kind() == std::io::ErrorKind::StorageFull);
-        cause = c.source();
-    }
-    if full {
-        format!("the disk is full ({message})")
-    } else {
-        message
-    }
-}
-
 /// Recordings with more channels than this are written without per-chunk
 /// message indexes. The writer keeps, for the file's summary, one chunk
 /// index per chunk (1 MiB of messages) with an entry per channel in it:
@@ -185,9 +142,163 @@ pub fn channel_count(w: &World) -> usize {
         .sum::<usize>()
 }
 
+/// Makes a JSON channel of a topic and schema.
+type RawMaker<'a> = dyn Fn(String, &schemas::Message) -> Result<Arc<RawChannel>, RecordError> + 'a;
+
+/// The MCAP writer's options for recording `w`. zstd level 1: ~2x faster
+/// than the default level for a few % more bytes. Compressed on this
+/// thread: the writer's default (a zstd worker per physical CPU) added a
+/// thread per run (a study already runs one per core) and ~1 MB, for no
+/// gain measurable on bench case b (rec 109 vs 109x real time, +-15 %
+/// noise).
+fn mcap_options(w: &World) -> foxglove::McapWriteOptions {
+    let channels = channel_count(w);
+    foxglove::McapWriteOptions::new()
+        .compression_level(1)
+        .compression_threads(0)
+        .chunk_size(Some(chunk_size(channels)))
+        .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS)
+        .library(format!(
+            "terrasim/{} {}",
+            env!("CARGO_PKG_VERSION"),
+            mcap::LIBRARY_IDENTIFIER
+        ))
+}
+
+/// Each robot's channels, robot by robot: estimate and its truth (with an
+/// estimator), state, one per wheel, the controller's trace (when it
+/// gives one), sensors and GPS (with an estimator).
+fn robot_channels(w: &World, raw: &RawMaker) -> Result<Vec<RobotChannels>, RecordError> {
+    let mut robots = Vec::new();
+    for (m, r) in w.model.robots.iter().zip(&w.state.robots) {
+        let n = &m.name;
+        let estimated = r.estimator.is_some();
+        let estimate = if estimated {
+            Some((
+                raw(format!("/{n}/estimate"), &schemas::ESTIMATE)?,
+                raw(format!("/{n}/estimate_truth"), &schemas::ESTIMATE)?,
+            ))
+        } else {
+            None
+        };
+        let state = raw(format!("/{n}/state"), &schemas::STATE)?;
+        let wheels = m
+            .desc
+            .wheels
+            .iter()
+            .map(|wd| raw(format!("/{n}/wheel/{}", wd.link), &schemas::WHEEL))
+            .collect::<Result<Vec<_>, _>>()?;
+        let control = match r.drive.trace() {
+            Some(_) => Some(raw(format!("/{n}/control"), &schemas::CONTROL)?),
+            None => None,
+        };
+        let sensors = if estimated {
+            Some((
+                raw(format!("/{n}/sensors"), &schemas::SENSORS)?,
+                raw(format!("/{n}/gps"), &schemas::GPS)?,
+            ))
+        } else {
+            None
+        };
+        robots.push(RobotChannels {
+            state,
+            wheels,
+            estimate,
+            control,
+            sensors,
+            last_fix: f64::NEG_INFINITY,
+        });
+    }
+    Ok(robots)
+}
+
+/// `/NAME/robot_description`: each robot's URDF as it is on disk, at t = 0.
+fn log_descriptions(
+    w: &World,
+    raw: &RawMaker,
+    err: &dyn Fn(String) -> RecordError,
+) -> Result<(), RecordError> {
+    for r in &w.model.robots {
+        let path = &r.desc.file;
+        let urdf = crate::input::read_text(path, "URDF").map_err(|e| {
+            err(format!(
+                "{}: cannot read the URDF for /robot_description: {}",
+                path.display(),
+                e.reason()
+            ))
+        })?;
+        let ch = raw(
+            format!("/{}/robot_description", r.name),
+            &schemas::ROBOT_DESCRIPTION,
+        )?;
+        let msg = serde_json::json!({ "data": urdf }).to_string();
+        ch.log_with_meta(msg.as_bytes(), PartialMetadata { log_time: Some(0) });
+    }
+    Ok(())
+}
+
+/// The frames of /tf: per robot and body the body its frame hangs off
+/// (None: the world: a body hangs off the body its joint, the pivot,
+/// attaches it to), the transforms (bodies, then wheels, per robot; then
+/// the leaders) and the formation's leaders.
+fn tf_tree(w: &World) -> (Vec<Vec<Option<usize>>>, Vec<FrameTransform>, Vec<Leader>) {
+    let parents: Vec<Vec<Option<usize>>> = w
+        .model
+        .robots
+        .iter()
+        .map(|r| {
+            (0..r.desc.bodies.len())
+                .map(|b| {
+                    r.desc
+                        .pivots
+                        .iter()
+                        .find(|p| p.child == b)
+                        .map(|p| p.parent)
+                })
+                .collect()
+        })
+        .collect();
+    let mut transforms = Vec::new();
+    for (r, parents) in w.model.robots.iter().zip(&parents) {
+        for (bd, parent) in r.desc.bodies.iter().zip(parents) {
+            transforms.push(FrameTransform {
+                parent_frame_id: match parent {
+                    Some(p) => format!("{}/{}", r.name, r.desc.bodies[*p].name),
+                    None => "world".into(),
+                },
+                child_frame_id: format!("{}/{}", r.name, bd.name),
+                ..Default::default()
+            });
+        }
+        for wd in &r.desc.wheels {
+            transforms.push(FrameTransform {
+                parent_frame_id: format!("{}/{}", r.name, r.desc.bodies[wd.body].name),
+                child_frame_id: format!("{}/{}", r.name, wd.link),
+                translation: Some(v3(wd.centre)),
+                ..Default::default()
+            });
+        }
+    }
+    let leaders = w
+        .model
+        .formation
+        .as_ref()
+        .map(|f| f.leaders())
+        .unwrap_or_default();
+    for k in 0..leaders.len() {
+        transforms.push(FrameTransform {
+            parent_frame_id: "world".into(),
+            child_frame_id: super::scene::leader_frame(k),
+            rotation: Some(quat(DQuat::IDENTITY)),
+            ..Default::default()
+        });
+    }
+    (parents, transforms, leaders)
+}
+
 impl Recorder {
-    /// Start recording `w`, built from `s`: into `mcap` (a file that must
-    /// not exist yet) and/or served live; the static scene goes out first.
+    /// Start recording `w`: into `mcap` (a file that must not exist yet)
+    /// and/or served live; the static scene goes out first.
     pub fn create(
         mcap: Option<&Path>,
         live: Option<&LiveOptions>,
@@ -201,29 +312,14 @@ impl Recorder {
         let ctx = Context::new();
         let mcap = match mcap {
             Some(path) => {
-                // zstd level 1: ~2x faster than the default level for a few %
-                // more bytes. Compressed on this thread: the writer's default
-                // (a zstd worker per physical CPU) added a thread per run
-                // (a study already runs one per core) and ~1 MB, for no
-                // gain measurable on bench case b (rec 109 vs 109x real
-                // time, +-15 % noise).
-                let channels = channel_count(w);
-                let options = foxglove::McapWriteOptions::new()
-                    .compression_level(1)
-                    .compression_threads(0)
-                    .chunk_size(Some(chunk_size(channels)))
-                    .emit_message_indexes(channels <= MESSAGE_INDEX_CHANNELS)
-                    .library(format!(
-                        "terrasim/{} {}",
-                        env!("CARGO_PKG_VERSION"),
-                        mcap::LIBRARY_IDENTIFIER
-                    ));
-                let sink = McapFile::create(path, options).map_err(err)?;
+                let sink = McapFile::create(path, mcap_options(w)).map_err(err)?;
                 ctx.add_sink(sink.clone());
                 Some(sink)
             }
             None => None,
         };
+        // Channels are numbered in the order they are made: /tf, /scene,
+        // each robot's, the descriptions', /ruts.
         let tf = ProtoChannel::new(&ctx, "/tf");
         let mut scene = ProtoChannel::new(&ctx, super::scene::TOPIC);
         let raw = |topic: String, m: &schemas::Message| {
@@ -233,119 +329,13 @@ impl Recorder {
                 .build_raw()
                 .map_err(|e| err(e.to_string()))
         };
-        let mut robots = Vec::new();
-        for (m, r) in w.model.robots.iter().zip(&w.state.robots) {
-            let n = &m.name;
-            let estimated = r.estimator.is_some();
-            let estimate = if estimated {
-                Some((
-                    raw(format!("/{n}/estimate"), &schemas::ESTIMATE)?,
-                    raw(format!("/{n}/estimate_truth"), &schemas::ESTIMATE)?,
-                ))
-            } else {
-                None
-            };
-            let state = raw(format!("/{n}/state"), &schemas::STATE)?;
-            let wheels = m
-                .desc
-                .wheels
-                .iter()
-                .map(|wd| raw(format!("/{n}/wheel/{}", wd.link), &schemas::WHEEL))
-                .collect::<Result<Vec<_>, _>>()?;
-            let control = match r.drive.trace() {
-                Some(_) => Some(raw(format!("/{n}/control"), &schemas::CONTROL)?),
-                None => None,
-            };
-            let sensors = if estimated {
-                Some((
-                    raw(format!("/{n}/sensors"), &schemas::SENSORS)?,
-                    raw(format!("/{n}/gps"), &schemas::GPS)?,
-                ))
-            } else {
-                None
-            };
-            robots.push(RobotChannels {
-                state,
-                wheels,
-                estimate,
-                control,
-                sensors,
-                last_fix: f64::NEG_INFINITY,
-            });
-        }
+        let robots = robot_channels(w, &raw)?;
         let scene_msg = scene_update(w);
         scene
             .log(&scene_msg, 0, None)
             .map_err(|e| err(describe(&e)))?;
-        for r in &w.model.robots {
-            let path = &r.desc.file;
-            let urdf = crate::input::read_text(path, "URDF").map_err(|e| {
-                err(format!(
-                    "{}: cannot read the URDF for /robot_description: {}",
-                    path.display(),
-                    e.reason()
-                ))
-            })?;
-            let ch = raw(
-                format!("/{}/robot_description", r.name),
-                &schemas::ROBOT_DESCRIPTION,
-            )?;
-            let msg = serde_json::json!({ "data": urdf }).to_string();
-            ch.log_with_meta(msg.as_bytes(), PartialMetadata { log_time: Some(0) });
-        }
-        // The tree of the URDF: a body hangs off the body its joint (the
-        // pivot) attaches it to, the root off the world.
-        let parents: Vec<Vec<Option<usize>>> = w
-            .model
-            .robots
-            .iter()
-            .map(|r| {
-                (0..r.desc.bodies.len())
-                    .map(|b| {
-                        r.desc
-                            .pivots
-                            .iter()
-                            .find(|p| p.child == b)
-                            .map(|p| p.parent)
-                    })
-                    .collect()
-            })
-            .collect();
-        let mut transforms = Vec::new();
-        for (r, parents) in w.model.robots.iter().zip(&parents) {
-            for (bd, parent) in r.desc.bodies.iter().zip(parents) {
-                transforms.push(FrameTransform {
-                    parent_frame_id: match parent {
-                        Some(p) => format!("{}/{}", r.name, r.desc.bodies[*p].name),
-                        None => "world".into(),
-                    },
-                    child_frame_id: format!("{}/{}", r.name, bd.name),
-                    ..Default::default()
-                });
-            }
-            for wd in &r.desc.wheels {
-                transforms.push(FrameTransform {
-                    parent_frame_id: format!("{}/{}", r.name, r.desc.bodies[wd.body].name),
-                    child_frame_id: format!("{}/{}", r.name, wd.link),
-                    translation: Some(v3(wd.centre)),
-                    ..Default::default()
-                });
-            }
-        }
-        let leaders = w
-            .model
-            .formation
-            .as_ref()
-            .map(|f| f.leaders())
-            .unwrap_or_default();
-        for k in 0..leaders.len() {
-            transforms.push(FrameTransform {
-                parent_frame_id: "world".into(),
-                child_frame_id: super::scene::leader_frame(k),
-                rotation: Some(quat(DQuat::IDENTITY)),
-                ..Default::default()
-            });
-        }
+        log_descriptions(w, &raw, &err)?;
+        let (parents, transforms, leaders) = tf_tree(w);
         let ruts = w.state.ruts.as_ref().map(|_| {
             (
                 ProtoChannel::new(&ctx, super::ruts::TOPIC),

@@ -74,6 +74,13 @@ impl Scenario {
         c.ensure((1..=64).contains(&n), "solver_iterations", || {
             format!("1..=64, got {n}")
         })?;
+        let mu = c.finite("contact_friction", self.contact_friction)?;
+        c.in_range(
+            "contact_friction",
+            mu,
+            0.0..=2.0,
+            "a friction coefficient in [0, 2]",
+        )?;
         let rate = c.finite("record.rate_hz", self.record.rate_hz)?;
         c.ensure(rate > 0.0 && rate <= 1.0 / dt, "record.rate_hz", || {
             format!("a rate in (0, {}] Hz, got {rate}", 1.0 / dt)

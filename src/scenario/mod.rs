@@ -84,6 +84,12 @@ pub struct Scenario {
     /// Rapier solver iterations per step.
     #[serde(default = "default_iterations")]
     pub solver_iterations: usize,
+    /// Coulomb friction coefficient of rapier's rigid contacts: chassis on
+    /// terrain, robots against obstacles and each other (-; default
+    /// [`DEFAULT_CONTACT_FRICTION`]). It never touches a wheel's ground
+    /// force, which the tyre and soil models give.
+    #[serde(default = "default_contact_friction")]
+    pub contact_friction: f64,
     /// Terrain heights and where the grid lies (`[terrain]`).
     pub terrain: TerrainSpec,
     /// Which surface lies where (`[surface]`).
@@ -138,6 +144,16 @@ fn default_iterations() -> usize {
     2
 }
 
+/// The rigid contacts' friction coefficient unless a scenario says
+/// (`contact_friction`): 0.5, a plastic or aluminium chassis on dry ground
+/// (sliding friction of plastics on rock and soil is 0.3-0.6), and what
+/// every bundled result was made with.
+pub const DEFAULT_CONTACT_FRICTION: f64 = 0.5;
+
+fn default_contact_friction() -> f64 {
+    DEFAULT_CONTACT_FRICTION
+}
+
 impl Scenario {
     /// A scenario built in code (benchmark, rig) with a scenario file's
     /// defaults for everything but what is given: no obstacles, formation,
@@ -162,6 +178,7 @@ impl Scenario {
             soil_library: None,
             control_rate_hz: default_control_rate(),
             solver_iterations: default_iterations(),
+            contact_friction: DEFAULT_CONTACT_FRICTION,
             terrain: terrain.into(),
             surface: SurfaceMapSpec {
                 default: default_surface.into(),

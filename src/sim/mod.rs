@@ -5,10 +5,12 @@
 pub mod build;
 mod command;
 mod hooks;
+mod measure;
 mod model;
 pub mod monitor;
 pub mod neighbours;
 mod robot;
+mod scores;
 pub mod stability;
 mod state;
 mod team;
@@ -20,11 +22,10 @@ use std::sync::Arc;
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
-pub use build::Disturbance;
 pub(crate) use build::RobotPlan;
 pub use command::Drive;
 pub use hooks::{ContactFilter, Role};
-pub use model::{Model, Source};
+pub use model::{Disturbance, Model, Source};
 pub use robot::{GRAVITY, RobotModel, RobotState, WheelOutput, WheelSim};
 pub use state::{Physics, State};
 pub use view::{RobotView, WheelView};
@@ -41,6 +42,9 @@ pub use stability::StableStep;
 /// Why a world could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
+    /// The scenario file is unusable.
+    #[error(transparent)]
+    Scenario(#[from] Box<crate::scenario::ScenarioError>),
     /// A robot URDF is unusable.
     #[error(transparent)]
     Urdf(#[from] UrdfError),
@@ -266,7 +270,7 @@ impl Sim {
 
     /// The scores' first sample (the run's start is a record tick).
     fn start_scores(&mut self) {
-        let mut scores = crate::metrics::Scores::new(self);
+        let mut scores = scores::Scores::new(self);
         scores.record(self);
         self.state.scores = scores;
     }

@@ -7,9 +7,10 @@
 //! carries are all here.
 
 use std::path::PathBuf;
+
+use rapier3d::glamx::DVec3;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use super::build::Disturbance;
 use super::hooks::ContactFilter;
 use super::robot::RobotModel;
 use super::{StableStep, Warning};
@@ -38,6 +39,8 @@ pub struct Model {
     pub(crate) substeps: u32,
     /// rapier's solver iterations per substep.
     pub(crate) solver_iterations: usize,
+    /// Coulomb friction of rapier's rigid contacts (`contact_friction`).
+    pub(crate) contact_friction: f64,
     /// Ticks per control tick, per sensor sample, per record sample.
     pub(crate) control_every: u64,
     pub(crate) sensor_every: u64,
@@ -127,17 +130,9 @@ impl Source {
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
 impl Model {
-    /// Compile scenario `s`: read every file it names (heights, the surface
-    /// and soil libraries, the URDFs, the gain files), check it against
-    /// them and derive everything a run needs. It is all `terrasim check`
-    /// runs, so `check` accepts exactly what `run` accepts.
-    pub fn compile(s: &Scenario) -> Result<Self, super::SimError> {
-        super::build::compile(s)
-    }
-
     /// [`Model::compile`] of the scenario file at `path` with `--set`-style
     /// overrides (`PATH=VALUE`).
-    pub fn load(path: &std::path::Path, overrides: &[&str]) -> Result<Self, crate::run::RunError> {
+    pub fn load(path: &std::path::Path, overrides: &[&str]) -> Result<Self, super::SimError> {
         let overrides = overrides
             .iter()
             .map(|o| {
@@ -148,9 +143,10 @@ impl Model {
                     }
                 })
             })
-            .collect::<Result<Vec<_>, _>>()?;
-        let s = Scenario::load_with(path, &overrides)?;
-        Ok(Self::compile(&s)?)
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(Box::new)?;
+        let s = Scenario::load_with(path, &overrides).map_err(Box::new)?;
+        Self::compile(&s)
     }
 
     /// Assemble a model (the compile's last step).
@@ -174,6 +170,7 @@ impl Model {
             ticks: s.ticks(),
             substeps,
             solver_iterations: s.solver_iterations,
+            contact_friction: s.contact_friction,
             control_every: s.control_every(),
             sensor_every: s.sensor_every(),
             record_every: s.record_every(),
@@ -250,6 +247,21 @@ impl Model {
     pub fn record_every(&self) -> u64 {
         self.record_every
     }
+}
+
+/// A constant torque on one body of a robot over a window of ticks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disturbance {
+    /// Robot index.
+    pub robot: usize,
+    /// Body index in the robot's description.
+    pub body: usize,
+    /// Torque in the body's own axes, N m.
+    pub torque: DVec3,
+    /// First tick it acts in.
+    pub on: u64,
+    /// First tick it no longer acts in.
+    pub off: u64,
 }
 
 /// What the compile derives before the model is assembled.

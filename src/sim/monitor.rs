@@ -4,28 +4,9 @@
 //! scenario's `[monitor]` thresholds (or on leaving the terrain, by default)
 //! it stops the run with a report, as a divergence does.
 
-use serde::Serialize;
-
 use crate::scenario::{MonitorSpec, OnEvent};
 
-/// One kind of trouble seen on one robot.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct Warning {
-    /// Robot name.
-    pub robot: String,
-    /// `left_terrain`, `energy_gain`, `joint_limit`, `precision` or
-    /// `drive_beyond_motor`.
-    pub kind: &'static str,
-    /// When it was first seen, s.
-    pub first_s: f64,
-    /// Ticks on which it was seen.
-    pub ticks: u64,
-    /// Its worst value: J of energy gained, degrees past the limit, or m
-    /// outside the terrain.
-    pub worst: f64,
-    /// What was seen first, in words.
-    pub detail: String,
-}
+pub use crate::metrics::Warning;
 
 /// What one robot's watch needs to remember.
 #[derive(Clone, Debug, Default)]

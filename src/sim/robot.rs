@@ -255,11 +255,13 @@ impl RobotModel {
 
 impl RobotState {
     /// Insert robot `index` of a model into a rapier world at its start
-    /// frame, with its drive and `estimator`; `ground` is the fixed body its
-    /// hub holds (on soil) are jointed to.
+    /// frame, with its drive and `estimator`, its colliders' rigid-contact
+    /// `friction` (-); `ground` is the fixed body its hub holds (on soil)
+    /// are jointed to.
     pub(crate) fn insert(
         index: u32,
         m: &RobotModel,
+        friction: f64,
         estimator: Option<RobotEstimator>,
         ground: RigidBodyHandle,
         world: &mut PhysicsWorld,
@@ -280,7 +282,7 @@ impl RobotState {
                     let c = c
                         .position(pose_of(&shape_frame(&s.frame, &s.geometry)))
                         .density(0.0)
-                        .friction(0.5)
+                        .friction(friction)
                         .user_data(tag(Role::Chassis, index))
                         .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
                     world.insert_collider(c, Some(h));
@@ -301,7 +303,7 @@ impl RobotState {
                 .expect("cylinder")
                 .position(pose_of(&shape_frame(&fr, &g)))
                 .density(0.0)
-                .friction(0.5)
+                .friction(friction)
                 .user_data(tag(Role::Wheel, index))
                 .collision_groups(WHEEL_GROUPS)
                 .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
@@ -311,7 +313,7 @@ impl RobotState {
             let cb = ColliderBuilder::ball(c.radius)
                 .translation(c.centre)
                 .density(0.0)
-                .friction(0.5)
+                .friction(friction)
                 .user_data(tag(Role::Wheel, index))
                 .collision_groups(WHEEL_GROUPS)
                 .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);

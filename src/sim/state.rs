@@ -10,7 +10,7 @@ use rapier3d::prelude::*;
 
 use super::RobotState;
 use super::monitor::Monitor;
-use crate::metrics::Scores;
+use super::scores::Scores;
 use crate::terrain::ruts::RutMap;
 
 /// One run's state at a tick ([`super::Sim::snapshot`] returns a copy,

@@ -7,6 +7,7 @@
 mod common;
 
 mod directional_stability;
+mod engine;
 mod passivity;
 mod plant_planar;
 mod precision;

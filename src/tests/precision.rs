@@ -258,7 +258,7 @@ fn no_single_precision_on_the_state_path() {
     // its run loop. The only f32 left are file formats (raw_f32 heightmaps,
     // the bundled grid's name) and the deformation layer's stored rut
     // depths (soil memory, kept as f32 to halve its tiles: 1e-9 m at a
-    // centimetre's depth).
+    // centimetre's depth). The tests in src/tests/ write f32 files to read.
     let allowed = [
         "src/terrain/load.rs",
         "src/terrain/ruts.rs",
@@ -270,7 +270,9 @@ fn no_single_precision_on_the_state_path() {
         for e in std::fs::read_dir(&dir).unwrap() {
             let p = e.unwrap().path();
             if p.is_dir() {
-                stack.push(p);
+                if p != common::repo("src/tests") {
+                    stack.push(p);
+                }
                 continue;
             }
             let rel = p

@@ -21,7 +21,7 @@ use rapier3d::prelude::*;
 pub use ground::CasterModels;
 
 use super::hooks::{self, Role};
-use super::model::{Model, ModelParts};
+use super::model::{Disturbance, Model, ModelParts};
 use super::state::{Physics, State};
 use super::{Monitor, RobotModel, RobotState, SimError, StableStep, stability};
 use crate::GRAVITY;
@@ -29,7 +29,7 @@ use crate::estimate::{GainFile, Model as EstimatorModel};
 use crate::input::{Check, FieldError};
 use crate::robot::{Frame, RobotDesc};
 use crate::scenario::{DriveSpec, ObstacleSpec, RobotSpec, Scenario};
-use crate::terrain::{Terrain, heightfield_collider};
+use crate::terrain::heightfield_collider;
 use crate::tyre::TyreModel;
 
 /// One robot, compiled: its description, start and ground laws.
@@ -46,24 +46,18 @@ pub(crate) struct RobotPlan {
     pub estimator: Option<(EstimatorModel, GainFile)>,
 }
 
-/// A constant torque on one body of a robot over a window of ticks.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Disturbance {
-    /// Robot index.
-    pub robot: usize,
-    /// Body index in the robot's description.
-    pub body: usize,
-    /// Torque in the body's own axes, N m.
-    pub torque: DVec3,
-    /// First tick it acts in.
-    pub on: u64,
-    /// First tick it no longer acts in.
-    pub off: u64,
+impl Model {
+    /// Compile scenario `s`: read every file it names (heights, the surface
+    /// and soil libraries, the URDFs, the gain files), check it against
+    /// them and derive everything a run needs. It is all `terrasim check`
+    /// runs, so `check` accepts exactly what `run` accepts.
+    pub fn compile(s: &Scenario) -> Result<Self, SimError> {
+        compile(s)
+    }
 }
 
-/// Read every file `s` names, check the scenario against them and derive
-/// the model ([`Model::compile`]).
-pub(crate) fn compile(s: &Scenario) -> Result<Model, SimError> {
+/// [`Model::compile`].
+fn compile(s: &Scenario) -> Result<Model, SimError> {
     let (terrain, surfaces) = ground::ground(s)?;
     let mut soil_cache = Vec::new();
     // Per URDF, once: the description and its casters' soil laws (the
@@ -227,7 +221,7 @@ impl State {
         let ground = physics.insert_body(RigidBodyBuilder::fixed());
         physics.insert_collider(
             heightfield_collider(&m.terrain.grid)
-                .friction(0.5)
+                .friction(m.contact_friction)
                 .user_data(hooks::tag(Role::Terrain, 0))
                 .collision_groups(hooks::TERRAIN_GROUPS),
             Some(ground),
@@ -240,11 +234,18 @@ impl State {
                     let estimator = r.estimator.as_ref().map(|(model, gain)| {
                         estimators::estimator(m, seed, k, &r.desc, model, gain)
                     });
-                    RobotState::insert(k as u32, r, estimator, ground, &mut physics)
+                    RobotState::insert(
+                        k as u32,
+                        r,
+                        m.contact_friction,
+                        estimator,
+                        ground,
+                        &mut physics,
+                    )
                 })
                 .collect();
         for o in &m.obstacles {
-            insert_obstacle(o, &m.terrain, &mut physics);
+            insert_obstacle(o, m, &mut physics);
         }
         let g = &m.terrain.grid;
         let extent = [g.x0, g.y0, g.x0 + g.size_x(), g.y0 + g.size_y()];
@@ -268,7 +269,8 @@ impl State {
 }
 
 /// A static obstacle standing on the terrain.
-fn insert_obstacle(o: &ObstacleSpec, terrain: &Terrain, physics: &mut PhysicsWorld) {
+fn insert_obstacle(o: &ObstacleSpec, m: &Model, physics: &mut PhysicsWorld) {
+    let terrain = &m.terrain;
     let shape = match o {
         ObstacleSpec::Box { size, .. } => {
             ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0)
@@ -285,7 +287,9 @@ fn insert_obstacle(o: &ObstacleSpec, terrain: &Terrain, physics: &mut PhysicsWor
         DQuat::from_rotation_z(yaw),
     )));
     physics.insert_collider(
-        shape.friction(0.5).user_data(hooks::tag(Role::Obstacle, 0)),
+        shape
+            .friction(m.contact_friction)
+            .user_data(hooks::tag(Role::Obstacle, 0)),
         Some(body),
     );
 }

@@ -1,17 +1,98 @@
 //! A run's outputs as sinks: each is told when the run begins, at every
 //! record tick (the start included) and when it ends (at the scenario's end,
 //! a divergence or an interrupt), and sees the run through its [`Sim`]. The
-//! run loop ([`crate::run::run_sinks`]) only iterates them; adding an output
+//! run loop ([`run_sinks`]) only iterates them; adding an output
 //! is one `impl Sink`. Here: the MCAP recording and live view, the CSV time
 //! series, the plots and `summary.json`.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
 
+use super::error::RunError;
 use crate::metrics::{History, RunSummary};
 use crate::out_dir::{partial, publish};
 use crate::record::{CsvWriter, Recorder};
-use crate::run::RunError;
-use crate::sim::Sim;
+use crate::sim::{Sim, SimError};
+
+/// A flag a signal handler sets to stop a run at the current tick: the
+/// signal's number (0: run on).
+pub type Interrupt = Arc<AtomicUsize>;
+
+/// The signal an interrupt flag holds (0: none, or no flag).
+pub(crate) fn signalled(flag: Option<&Interrupt>) -> usize {
+    flag.map_or(0, |f| f.load(Ordering::Relaxed))
+}
+
+/// How a run through [`run_sinks`] ended.
+pub struct RunEnd {
+    /// Its summary (as the sinks left it).
+    pub summary: RunSummary,
+    /// Its divergence or monitor stop, if it had one (the outputs up to it
+    /// are written).
+    pub diverged: Option<SimError>,
+}
+
+/// Step `sim` `ticks` ticks (or until it diverges, or `interrupt` is set),
+/// telling every sink: `begin`, `tick` at the start and at every record
+/// tick, `end` in order (so `summary.json` last sees what the others
+/// added). `bar` shows progress.
+pub fn run_sinks(
+    sim: &mut Sim,
+    sinks: &mut [&mut dyn Sink],
+    ticks: u64,
+    interrupt: Option<&Interrupt>,
+    bar: Option<&indicatif::ProgressBar>,
+) -> Result<RunEnd, RunError> {
+    for s in sinks.iter_mut() {
+        s.begin(sim)?;
+    }
+    for s in sinks.iter_mut() {
+        s.tick(sim)?;
+    }
+    let every = sim.model().record_every();
+    let t0 = Instant::now();
+    let mut diverged = None;
+    // The whole loop on the run's step pool: no hand-over per tick.
+    let interrupted = sim.on_pool(|sim| -> Result<_, RunError> {
+        for k in 0..ticks {
+            let signal = signalled(interrupt);
+            if signal != 0 {
+                return Ok(Some(crate::metrics::Interrupted {
+                    time_s: sim.time(),
+                    ticks: sim.tick(),
+                    signal: signal as i32,
+                }));
+            }
+            if let Err(e) = sim.step() {
+                diverged = Some(e);
+                break;
+            }
+            if sim.tick().is_multiple_of(every) {
+                for s in sinks.iter_mut() {
+                    s.tick(sim)?;
+                }
+            }
+            if let Some(b) = bar
+                && k % 256 == 0
+            {
+                b.set_position(k);
+            }
+        }
+        Ok(None)
+    })?;
+    let wall = t0.elapsed().as_secs_f64();
+    let mut summary = sim.summary();
+    summary.wall_s = wall;
+    summary.realtime_factor = sim.time() / wall.max(1e-9);
+    summary.interrupted = interrupted;
+    summary.diverged = diverged.as_ref().map(|e: &SimError| e.to_string());
+    for s in sinks.iter_mut() {
+        s.end(sim, &mut summary)?;
+    }
+    Ok(RunEnd { summary, diverged })
+}
 
 /// One output of a run.
 pub trait Sink: Send {
@@ -45,7 +126,7 @@ pub struct RecordSink {
     /// The finished file, when there is one.
     mcap: Option<PathBuf>,
     /// Set to stop waiting for a live client.
-    stop: Option<crate::run::Interrupt>,
+    stop: Option<Interrupt>,
     /// Wait for a live client before the first tick.
     wait: bool,
 }
@@ -59,7 +140,7 @@ impl RecordSink {
         out: &Path,
         mcap: bool,
         live: Option<&crate::record::LiveOptions>,
-        stop: Option<crate::run::Interrupt>,
+        stop: Option<Interrupt>,
     ) -> Result<Self, RunError> {
         let path = out.join("run.mcap");
         let part = partial(&path);
@@ -85,7 +166,7 @@ impl Sink for RecordSink {
             if self.wait {
                 eprintln!("live: waiting for a client to subscribe (Ctrl-C to stop)");
                 let stop = self.stop.clone();
-                live.wait_for_client(&|| crate::run::signalled(stop.as_ref()) != 0);
+                live.wait_for_client(&|| signalled(stop.as_ref()) != 0);
             }
         }
         Ok(())

@@ -1,26 +1,20 @@
 //! What the `terrasim` command does, as library functions (so tests and
 //! other front ends run exactly the same code).
 
+pub(crate) mod error;
+pub mod sink;
+
+pub use error::RunError;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 use crate::metrics::{History, RunSummary};
 use crate::record::LiveOptions;
 use crate::robot::RobotDesc;
 use crate::scenario::{Override, Scenario};
 use crate::sim::{Model, Sim, SimError};
-use crate::sink::{CsvSink, PlotSink, RecordSink, Sink, SummarySink};
-
-/// A flag a signal handler sets to stop a run at the current tick: the
-/// signal's number (0: run on).
-pub type Interrupt = Arc<AtomicUsize>;
-
-/// The signal an interrupt flag holds (0: none, or no flag).
-pub(crate) fn signalled(flag: Option<&Interrupt>) -> usize {
-    flag.map_or(0, |f| f.load(Ordering::Relaxed))
-}
+use sink::{CsvSink, Interrupt, PlotSink, RecordSink, Sink, SummarySink, run_sinks};
 
 /// Options of `terrasim run`.
 #[derive(Clone, Debug, Default)]
@@ -45,58 +39,6 @@ pub struct RunOptions {
     /// Threads the simulation steps on (`None`: [`Sim::default_threads`]
     /// for the team's size). The outputs are the same for every count.
     pub threads: Option<usize>,
-}
-
-/// Errors of a run.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// Bad scenario.
-    #[error(transparent)]
-    Scenario(#[from] crate::scenario::ScenarioError),
-    /// World could not be built.
-    #[error(transparent)]
-    Sim(Box<SimError>),
-    /// Recording failed.
-    #[error(transparent)]
-    Record(#[from] crate::record::RecordError),
-    /// A plot could not be written.
-    #[error(transparent)]
-    Plot(#[from] crate::plot::PlotError),
-    /// Output I/O failed.
-    #[error("{file}: {source}")]
-    Io {
-        /// File.
-        file: PathBuf,
-        /// Error.
-        source: std::io::Error,
-    },
-    /// The output folder is in use or cannot be made.
-    #[error(transparent)]
-    Out(#[from] crate::out_dir::OutError),
-    /// An output of code that embeds terrasim (a [`Sink`] of its own) failed.
-    #[error("output `{name}`: {message}")]
-    Output {
-        /// The output.
-        name: String,
-        /// What went wrong.
-        message: String,
-    },
-    /// The simulation diverged; outputs up to that point were written.
-    #[error("{error} (outputs so far are in {out})")]
-    Diverged {
-        /// The divergence.
-        error: Box<SimError>,
-        /// Output folder.
-        out: PathBuf,
-        /// Summary up to the divergence.
-        summary: Box<RunSummary>,
-    },
-}
-
-impl From<SimError> for RunError {
-    fn from(e: SimError) -> Self {
-        Self::Sim(Box::new(e))
-    }
 }
 
 /// Run a scenario to its end, writing `run.mcap` (and `layout.json`, a
@@ -129,7 +71,7 @@ pub fn run_with_history(
         opts.threads
             .unwrap_or_else(|| Sim::default_threads(sim.robot_count())),
     )?;
-    crate::out_dir::clear_outputs(&opts.out).map_err(crate::sink::io(&opts.out))?;
+    crate::out_dir::clear_outputs(&opts.out).map_err(sink::io(&opts.out))?;
     let mut record = if opts.mcap || opts.live.is_some() {
         Some(RecordSink::create(
             &sim,
@@ -171,75 +113,6 @@ pub fn run_with_history(
         b.finish_and_clear();
     }
     Ok((end.summary, plots.history, end.diverged.map(Box::new)))
-}
-
-/// How a run through [`run_sinks`] ended.
-pub struct RunEnd {
-    /// Its summary (as the sinks left it).
-    pub summary: RunSummary,
-    /// Its divergence or monitor stop, if it had one (the outputs up to it
-    /// are written).
-    pub diverged: Option<SimError>,
-}
-
-/// Step `sim` `ticks` ticks (or until it diverges, or `interrupt` is set),
-/// telling every sink: `begin`, `tick` at the start and at every record
-/// tick, `end` in order (so `summary.json` last sees what the others
-/// added). `bar` shows progress.
-pub fn run_sinks(
-    sim: &mut Sim,
-    sinks: &mut [&mut dyn Sink],
-    ticks: u64,
-    interrupt: Option<&Interrupt>,
-    bar: Option<&indicatif::ProgressBar>,
-) -> Result<RunEnd, RunError> {
-    for s in sinks.iter_mut() {
-        s.begin(sim)?;
-    }
-    for s in sinks.iter_mut() {
-        s.tick(sim)?;
-    }
-    let every = sim.model().record_every();
-    let t0 = Instant::now();
-    let mut diverged = None;
-    // The whole loop on the run's step pool: no hand-over per tick.
-    let interrupted = sim.on_pool(|sim| -> Result<_, RunError> {
-        for k in 0..ticks {
-            let signal = signalled(interrupt);
-            if signal != 0 {
-                return Ok(Some(crate::metrics::Interrupted {
-                    time_s: sim.time(),
-                    ticks: sim.tick(),
-                    signal: signal as i32,
-                }));
-            }
-            if let Err(e) = sim.step() {
-                diverged = Some(e);
-                break;
-            }
-            if sim.tick().is_multiple_of(every) {
-                for s in sinks.iter_mut() {
-                    s.tick(sim)?;
-                }
-            }
-            if let Some(b) = bar
-                && k % 256 == 0
-            {
-                b.set_position(k);
-            }
-        }
-        Ok(None)
-    })?;
-    let wall = t0.elapsed().as_secs_f64();
-    let mut summary = sim.summary();
-    summary.wall_s = wall;
-    summary.realtime_factor = sim.time() / wall.max(1e-9);
-    summary.interrupted = interrupted;
-    summary.diverged = diverged.as_ref().map(|e: &SimError| e.to_string());
-    for s in sinks.iter_mut() {
-        s.end(sim, &mut summary)?;
-    }
-    Ok(RunEnd { summary, diverged })
 }
 
 /// A progress bar over `len` steps labelled `msg`, showing `what` (an

@@ -2,13 +2,13 @@
 //! tick, and at its record ticks the streamed formation and estimation
 //! scores for `summary.json`. Memory does not grow with run length.
 
-use super::{
+use super::Sim;
+use crate::metrics::{
     EstimationSummary, EstimationTracker, FormationMetrics, FormationTracker, RobotSummary,
     SummaryTracker,
 };
-use crate::sim::Sim;
 
-/// What a run has scored so far (part of its [`crate::sim::State`], so a
+/// What a run has scored so far (part of its [`super::State`], so a
 /// restored run scores on from where it was).
 #[derive(Clone, Debug, Default)]
 pub struct Scores {
