@@ -149,6 +149,59 @@ pub struct WheelStep {
     pub power: f64,
 }
 
+/// What the wheel presses into deformable soil this tick (`deformable`:
+/// the ground under it remembers): the strip its lowest point swept since
+/// the last tick, pressed to this tick's `sinkage` (m, below the pristine
+/// surface), as `state.imprint`.
+#[inline]
+fn press(
+    state: &mut WheelSim,
+    deformable: bool,
+    cp: &contact::ContactPatch,
+    model: &dyn TyreModel,
+    sinkage: f64,
+    width: f64,
+) {
+    state.imprint = None;
+    let pressed = (deformable && cp.in_contact && sinkage > 0.0)
+        .then(|| model.rut(sinkage, width))
+        .flatten();
+    match pressed {
+        Some(rut) => {
+            let m = sweep(&mut state.last_bottom, cp.point, cp.lateral, width, rut);
+            state.imprint = Some(m);
+        }
+        None => state.last_bottom = None,
+    }
+}
+
+/// Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
+/// relaxation spring), load-scaled and faded out by `low_speed`, added to
+/// `tf` at contact speed `speed` (m/s) under `normal_load` (N). Only there
+/// is the lateral state's rate the deflection's (sigma d tan a / dt ~ v_lat
+/// at rest); a wheel sliding sideways with little forward speed (a spinning
+/// robot) changes tan a = v_lat / |v_long| through v_long, and damping that
+/// rate pushes with the slide, making energy. So the caller's speed counts
+/// the whole contact speed, sideways too.
+#[inline]
+fn low_speed_damping(
+    tf: &mut crate::tyre::TyreForces,
+    state: &WheelSim,
+    p: &WheelParams,
+    speed: f64,
+    normal_load: f64,
+) {
+    let tyre = p.tyre;
+    if speed < tyre.low_speed && normal_load > 0.0 {
+        let fade = 0.5 * (1.0 + (PI * speed / tyre.low_speed).cos());
+        let c = tyre.low_speed_damping * fade * normal_load / p.static_load;
+        let dfx = c * p.slip.sigma_long * state.slip.slip_rate;
+        tf.fx += dfx;
+        tf.fy -= c * p.slip.sigma_lat * state.slip.tan_alpha_rate;
+        tf.resistive_torque += dfx * p.wheel.radius;
+    }
+}
+
 /// Advance wheel `state` by `dt` (s) under motor command `cmd`: `pose` is
 /// its carrier at the wheel, `com` the carrier's centre of mass (m), `model`
 /// the ground law per surface index. Updates the spin, the slip states and
@@ -202,38 +255,24 @@ pub fn step(
         input.travel_slip(),
         input.rut,
     );
-    // The strip the lowest point swept since the last tick, pressed to
-    // this tick's sinkage (below the pristine surface).
-    state.imprint = None;
-    let pressed = ruts
-        .filter(|_| cp.in_contact && input.sinkage > 0.0)
-        .and_then(|_| model.rut(input.sinkage, wd.width));
-    match pressed {
-        Some(rut) => {
-            let m = sweep(&mut state.last_bottom, cp.point, cp.lateral, wd.width, rut);
-            state.imprint = Some(m);
-        }
-        None => state.last_bottom = None,
-    }
+    press(
+        state,
+        ruts.is_some(),
+        &cp,
+        model.as_ref(),
+        input.sinkage,
+        wd.width,
+    );
     let normal_load = (cp.normal_load - tyre.radial_stiffness * input.sinkage).max(0.0);
     input.normal_load = normal_load;
     let mut tf = model.forces(&input);
-    // Low-speed damping of the tyre deflection (Kelvin-Voigt beside the
-    // relaxation spring), load-scaled and faded out by `low_speed`. Only
-    // there is the lateral state's rate the deflection's (sigma d tan a /
-    // dt ~ v_lat at rest); a wheel sliding sideways with little forward
-    // speed (a spinning robot) changes tan a = v_lat / |v_long| through
-    // v_long, and damping that rate pushes with the slide, making energy.
-    // So the gate counts the whole contact speed, sideways too.
-    let speed = cp.v_long.hypot(cp.v_lat).max(wr.abs());
-    if speed < tyre.low_speed && normal_load > 0.0 {
-        let fade = 0.5 * (1.0 + (PI * speed / tyre.low_speed).cos());
-        let c = tyre.low_speed_damping * fade * normal_load / p.static_load;
-        let dfx = c * p.slip.sigma_long * state.slip.slip_rate;
-        tf.fx += dfx;
-        tf.fy -= c * p.slip.sigma_lat * state.slip.tan_alpha_rate;
-        tf.resistive_torque += dfx * wd.radius;
-    }
+    low_speed_damping(
+        &mut tf,
+        state,
+        p,
+        cp.v_long.hypot(cp.v_lat).max(wr.abs()),
+        normal_load,
+    );
     // Resistance to rolling, a Coulomb torque on the spin (static at
     // rest, so a robot holds on a grade below it): the tyre's own
     // hysteresis, on soil too (it flexes under the same load).

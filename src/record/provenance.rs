@@ -209,33 +209,7 @@ pub fn scenario_from(mcap: &Path, scratch: &Path) -> Result<Scenario, RerunError
         ))
     })?;
 
-    let mut files: BTreeMap<String, (Vec<Option<String>>, Vec<u8>)> = BTreeMap::new();
-    let mut scenario_text = None;
-    for a in &summary.attachment_indexes {
-        let name = shown(&a.name);
-        let data = mcap_read::attachment(&bytes, a)
-            .map_err(|e| err(format!("attachment `{name}`: {e}")))?;
-        if a.name == SCENARIO_ATTACHMENT {
-            if scenario_text.replace(data).is_some() {
-                return Err(err(format!(
-                    "two `{SCENARIO_ATTACHMENT}` attachments; expected one"
-                )));
-            }
-            continue;
-        }
-        let parts = attachment_path(&a.name)
-            .map_err(|why| err(format!("attachment name `{name}` {why}")))?;
-        if files.insert(a.name.clone(), (parts, data)).is_some() {
-            return Err(err(format!(
-                "two attachments named `{name}`; expected each input once"
-            )));
-        }
-    }
-    let scenario_text = scenario_text.ok_or_else(|| {
-        err(format!(
-            "no `{SCENARIO_ATTACHMENT}` attachment (its scenario was built in code, not read from a file)"
-        ))
-    })?;
+    let (files, scenario_text) = attachments(&bytes, &summary, &err)?;
     // Place the scenario deep enough that every `..` of its inputs stays
     // inside the scratch folder.
     let deepest = files.values().map(|(p, _)| climb(p)).max().unwrap_or(0);
@@ -272,13 +246,69 @@ pub fn scenario_from(mcap: &Path, scratch: &Path) -> Result<Scenario, RerunError
         .map(|o| Override::parse(o).map_err(|e| err(e.to_string())))
         .collect::<Result<Vec<_>, _>>()?;
     let mut s = Scenario::load_with(&path, &overrides).map_err(|e| err(e.to_string()))?;
-    // What the scenario reads must be what the recording holds: never a
-    // file beside the scratch folder, never a path of the host's.
+    only_held(&s, &dir, &written, &err)?;
+    s.seed = seed;
+    Ok(s)
+}
+
+/// The inputs a recording attaches, by name: each as path components below
+/// the scenario (checked) and bytes, and the scenario's own text.
+fn attachments(
+    bytes: &[u8],
+    summary: &mcap::Summary,
+    err: &dyn Fn(String) -> RerunError,
+) -> Result<(InputFiles, Vec<u8>), RerunError> {
+    use super::mcap_read;
+    use crate::echo::shown;
+    let mut files: BTreeMap<String, (Vec<Option<String>>, Vec<u8>)> = BTreeMap::new();
+    let mut scenario_text = None;
+    for a in &summary.attachment_indexes {
+        let name = shown(&a.name);
+        let data = mcap_read::attachment(bytes, a)
+            .map_err(|e| err(format!("attachment `{name}`: {e}")))?;
+        if a.name == SCENARIO_ATTACHMENT {
+            if scenario_text.replace(data).is_some() {
+                return Err(err(format!(
+                    "two `{SCENARIO_ATTACHMENT}` attachments; expected one"
+                )));
+            }
+            continue;
+        }
+        let parts = attachment_path(&a.name)
+            .map_err(|why| err(format!("attachment name `{name}` {why}")))?;
+        if files.insert(a.name.clone(), (parts, data)).is_some() {
+            return Err(err(format!(
+                "two attachments named `{name}`; expected each input once"
+            )));
+        }
+    }
+    let scenario_text = scenario_text.ok_or_else(|| {
+        err(format!(
+            "no `{SCENARIO_ATTACHMENT}` attachment (its scenario was built in code, not read from a file)"
+        ))
+    })?;
+    Ok((files, scenario_text))
+}
+
+/// Attached inputs: name -> (path components below the scenario, `None`
+/// for `..`; bytes).
+type InputFiles = BTreeMap<String, (Vec<Option<String>>, Vec<u8>)>;
+
+/// What scenario `s` reads must be what the recording holds (`written`,
+/// below `dir`): never a file beside the scratch folder, never a path of
+/// the host's.
+fn only_held(
+    s: &Scenario,
+    dir: &[String],
+    written: &std::collections::BTreeSet<PathBuf>,
+    err: &dyn Fn(String) -> RerunError,
+) -> Result<(), RerunError> {
+    use crate::echo::shown;
     for p in s.inputs() {
         let held = p
             .to_str()
             .and_then(|t| attachment_path(t).ok())
-            .and_then(|parts| below(&dir, &parts));
+            .and_then(|parts| below(dir, &parts));
         if !held.is_some_and(|rel| written.contains(&rel)) {
             return Err(err(format!(
                 "its scenario reads `{}`, which the recording does not hold (a rerun reads only the recording's own attachments)",
@@ -286,8 +316,7 @@ pub fn scenario_from(mcap: &Path, scratch: &Path) -> Result<Scenario, RerunError
             )));
         }
     }
-    s.seed = seed;
-    Ok(s)
+    Ok(())
 }
 
 #[cfg(test)]

@@ -282,23 +282,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         element: "robot".into(),
         message,
     };
-    if text.trim().is_empty() {
-        return Err(file_err(
-            0,
-            "the file is empty; expected a <robot> document".into(),
-        ));
-    }
-    if let Some(k) = text.find("$(") {
-        let line = text[..k].matches('\n').count() as u32 + 1;
-        let end = text[k..].find(')').map_or(text.len(), |e| k + e + 1);
-        return Err(file_err(
-            line,
-            format!(
-                "leftover xacro substitution `{}`: run xacro on the file first",
-                &text[k..end.min(k + 60)]
-            ),
-        ));
-    }
+    precheck(text, &file_err)?;
     let doc = Document::parse(text).map_err(|e| {
         let p = e.pos();
         file_err(p.row, format!("malformed XML: {e}"))
@@ -332,6 +316,55 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
     // text_pos_at scans from the start of the text, quadratic over a file.
     let lines = Lines::new(text);
 
+    let (links, seen) = read_links(&cx, root, &lines, path)?;
+    let mut joints = Vec::new();
+    let mut seen_joints: HashMap<String, u32> = HashMap::new();
+    for j in children(root, "joint") {
+        joints.push(read_joint(&cx, j, &lines, &seen, &mut seen_joints)?);
+    }
+
+    let extension = child(root, "terrasim").map(|t| extension_elements(&lines, t));
+
+    Ok(Urdf {
+        file: path.to_path_buf(),
+        name,
+        links,
+        joints,
+        extension,
+    })
+}
+
+/// What makes a text no URDF before any XML is read: nothing in it, or a
+/// xacro substitution left in it.
+fn precheck(text: &str, file_err: &dyn Fn(u32, String) -> UrdfError) -> Result<(), UrdfError> {
+    if text.trim().is_empty() {
+        return Err(file_err(
+            0,
+            "the file is empty; expected a <robot> document".into(),
+        ));
+    }
+    if let Some(k) = text.find("$(") {
+        let line = text[..k].matches('\n').count() as u32 + 1;
+        let end = text[k..].find(')').map_or(text.len(), |e| k + e + 1);
+        return Err(file_err(
+            line,
+            format!(
+                "leftover xacro substitution `{}`: run xacro on the file first",
+                &text[k..end.min(k + 60)]
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Every `<link>`: its inertial, collisions and visuals; names unique.
+/// Returns them with the line each name was first seen on.
+fn read_links(
+    cx: &Ctx,
+    root: roxmltree::Node,
+    lines: &Lines,
+    path: &Path,
+) -> Result<(Vec<Link>, HashMap<String, u32>), UrdfError> {
     let mut links = Vec::new();
     let mut seen: HashMap<String, u32> = HashMap::new();
     for l in children(root, "link") {
@@ -347,15 +380,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
         }
         let inertial = match child(l, "inertial") {
             None => None,
-            Some(i) => Some(read_inertial(&cx, i, &what)?),
+            Some(i) => Some(read_inertial(cx, i, &what)?),
         };
         let mut collisions = Vec::new();
         for c in children(l, "collision") {
-            collisions.push(read_shape(&cx, c, &format!("{what} > collision"), path)?);
+            collisions.push(read_shape(cx, c, &format!("{what} > collision"), path)?);
         }
         let mut visuals = Vec::new();
         for v in children(l, "visual") {
-            visuals.push(read_shape(&cx, v, &format!("{what} > visual"), path)?);
+            visuals.push(read_shape(cx, v, &format!("{what} > visual"), path)?);
         }
         links.push(Link {
             name: lname,
@@ -368,101 +401,98 @@ pub fn parse(text: &str, path: &Path) -> Result<Urdf, UrdfError> {
     if links.is_empty() {
         return Err(cx.err(root, "robot", "no <link> elements"));
     }
+    Ok((links, seen))
+}
 
-    let mut joints = Vec::new();
-    let mut seen_j: HashMap<String, u32> = HashMap::new();
-    for j in children(root, "joint") {
-        let jname = cx.attr(j, "joint", "name")?.to_string();
-        let what = format!("joint '{jname}'");
-        let line = lines.line(j.range().start);
-        if let Some(first) = seen_j.insert(jname.clone(), line) {
+/// One `<joint>`: its kind, links (which must exist in `links`), origin,
+/// axis, limits and damping; its name unique among `seen_joints`.
+fn read_joint(
+    cx: &Ctx,
+    j: roxmltree::Node,
+    lines: &Lines,
+    seen: &HashMap<String, u32>,
+    seen_joints: &mut HashMap<String, u32>,
+) -> Result<Joint, UrdfError> {
+    let jname = cx.attr(j, "joint", "name")?.to_string();
+    let what = format!("joint '{jname}'");
+    let line = lines.line(j.range().start);
+    if let Some(first) = seen_joints.insert(jname.clone(), line) {
+        return Err(cx.err(
+            j,
+            &what,
+            format!("duplicate joint name (first defined on line {first})"),
+        ));
+    }
+    let ty = cx.attr(j, &what, "type")?;
+    let kind = match ty {
+        "fixed" => JointKind::Fixed,
+        "continuous" => JointKind::Continuous,
+        "revolute" => JointKind::Revolute,
+        "prismatic" => JointKind::Prismatic,
+        "floating" => JointKind::Floating,
+        "planar" => JointKind::Planar,
+        other => {
             return Err(cx.err(
                 j,
                 &what,
-                format!("duplicate joint name (first defined on line {first})"),
+                format!("unknown joint type `{other}`; expected fixed, continuous, revolute, prismatic, floating or planar"),
             ));
         }
-        let ty = cx.attr(j, &what, "type")?;
-        let kind = match ty {
-            "fixed" => JointKind::Fixed,
-            "continuous" => JointKind::Continuous,
-            "revolute" => JointKind::Revolute,
-            "prismatic" => JointKind::Prismatic,
-            "floating" => JointKind::Floating,
-            "planar" => JointKind::Planar,
-            other => {
+    };
+    let link_of = |tag: &str| -> Result<String, UrdfError> {
+        let n =
+            child(j, tag).ok_or_else(|| cx.err(j, &what, format!("missing <{tag} link=...>")))?;
+        let l = cx.attr(n, &format!("{what} > {tag}"), "link")?;
+        if !seen.contains_key(l) {
+            return Err(cx.err(
+                n,
+                format!("{what} > {tag}"),
+                format!("names link '{l}', which does not exist"),
+            ));
+        }
+        Ok(l.to_string())
+    };
+    let parent = link_of("parent")?;
+    let child_link = link_of("child")?;
+    let origin = cx.origin(j, &what)?;
+    let axis = match child(j, "axis") {
+        None => [1.0, 0.0, 0.0],
+        Some(a) => {
+            let v = cx.vec3(a, &format!("{what} > axis"), "xyz", [1.0, 0.0, 0.0])?;
+            unit_axis(v, kind).map_err(|m| cx.err(a, format!("{what} > axis"), m))?
+        }
+    };
+    let limits = match child(j, "limit") {
+        Some(l) if l.has_attribute("lower") && l.has_attribute("upper") => {
+            let w = format!("{what} > limit");
+            Some([cx.num(l, &w, "lower")?, cx.num(l, &w, "upper")?])
+        }
+        _ => None,
+    };
+    let damping = match child(j, "dynamics") {
+        Some(d) if d.has_attribute("damping") => {
+            let v = cx.num(d, &format!("{what} > dynamics"), "damping")?;
+            if v < 0.0 {
                 return Err(cx.err(
-                    j,
-                    &what,
-                    format!("unknown joint type `{other}`; expected fixed, continuous, revolute, prismatic, floating or planar"),
+                    d,
+                    format!("{what} > dynamics"),
+                    format!("damping must be >= 0, got {v}"),
                 ));
             }
-        };
-        let link_of = |tag: &str| -> Result<String, UrdfError> {
-            let n = child(j, tag)
-                .ok_or_else(|| cx.err(j, &what, format!("missing <{tag} link=...>")))?;
-            let l = cx.attr(n, &format!("{what} > {tag}"), "link")?;
-            if !seen.contains_key(l) {
-                return Err(cx.err(
-                    n,
-                    format!("{what} > {tag}"),
-                    format!("names link '{l}', which does not exist"),
-                ));
-            }
-            Ok(l.to_string())
-        };
-        let parent = link_of("parent")?;
-        let child_link = link_of("child")?;
-        let origin = cx.origin(j, &what)?;
-        let axis = match child(j, "axis") {
-            None => [1.0, 0.0, 0.0],
-            Some(a) => {
-                let v = cx.vec3(a, &format!("{what} > axis"), "xyz", [1.0, 0.0, 0.0])?;
-                unit_axis(v, kind).map_err(|m| cx.err(a, format!("{what} > axis"), m))?
-            }
-        };
-        let limits = match child(j, "limit") {
-            Some(l) if l.has_attribute("lower") && l.has_attribute("upper") => {
-                let w = format!("{what} > limit");
-                Some([cx.num(l, &w, "lower")?, cx.num(l, &w, "upper")?])
-            }
-            _ => None,
-        };
-        let damping = match child(j, "dynamics") {
-            Some(d) if d.has_attribute("damping") => {
-                let v = cx.num(d, &format!("{what} > dynamics"), "damping")?;
-                if v < 0.0 {
-                    return Err(cx.err(
-                        d,
-                        format!("{what} > dynamics"),
-                        format!("damping must be >= 0, got {v}"),
-                    ));
-                }
-                v
-            }
-            _ => 0.0,
-        };
-        joints.push(Joint {
-            name: jname,
-            line,
-            kind,
-            parent,
-            child: child_link,
-            origin,
-            axis,
-            limits,
-            damping,
-        });
-    }
-
-    let extension = child(root, "terrasim").map(|t| extension_elements(&lines, t));
-
-    Ok(Urdf {
-        file: path.to_path_buf(),
-        name,
-        links,
-        joints,
-        extension,
+            v
+        }
+        _ => 0.0,
+    };
+    Ok(Joint {
+        name: jname,
+        line,
+        kind,
+        parent,
+        child: child_link,
+        origin,
+        axis,
+        limits,
+        damping,
     })
 }
 

@@ -181,6 +181,72 @@ fn heights(file: &Path, image: DecodingResult) -> Result<Vec<f64>, TerrainError>
     })
 }
 
+/// GDAL's nodata value (the `GdalNodata` tag, text), if the file has one.
+fn nodata<R: std::io::Read + std::io::Seek>(
+    d: &mut Decoder<R>,
+    file: &Path,
+) -> Result<Option<f64>, TerrainError> {
+    Ok(match d.find_tag(Tag::GdalNodata) {
+        Ok(None) => None,
+        Ok(Some(v)) => {
+            let text = v
+                .into_string()
+                .map_err(|e| field_err(file, "GdalNodata", format!("text: {e}")))?;
+            let t = text.trim_matches(|c: char| c == '\0' || c.is_whitespace());
+            Some(t.parse::<f64>().map_err(|_| {
+                field_err(
+                    file,
+                    "GdalNodata",
+                    format!("a number, found {}", crate::echo::shown(t)),
+                )
+            })?)
+        }
+        Err(e) => return Err(read_err(file, format!("GdalNodata: {e}"))),
+    })
+}
+
+/// The columns [c0, c1) and image rows [r0, r1) of a `rows` x `cols` image
+/// placed at `place` inside `window` (all of it without one): at least 2 x 2.
+fn span(
+    window: Option<[f64; 4]>,
+    place: &Placement,
+    rows: usize,
+    cols: usize,
+    scenario: &Path,
+) -> Result<(usize, usize, usize, usize), TerrainError> {
+    let (mut c0, mut c1, mut r0, mut r1) = (0, cols, 0, rows);
+    if let Some([x_min, y_min, x_max, y_max]) = window {
+        let inside = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
+        let cs: Vec<usize> = (0..cols)
+            .filter(|&c| inside(place.x + c as f64 * place.dx, x_min, x_max))
+            .collect();
+        let rs: Vec<usize> = (0..rows)
+            .filter(|&r| inside(place.y + r as f64 * place.dy, y_min, y_max))
+            .collect();
+        if cs.len() < 2 || rs.len() < 2 {
+            let (xa, xb) = (place.x, place.x + (cols - 1) as f64 * place.dx);
+            let (ya, yb) = (place.y, place.y + (rows - 1) as f64 * place.dy);
+            return Err(field_err(
+                scenario,
+                "terrain.window",
+                format!(
+                    "[x_min, y_min, x_max, y_max] holding at least 2 x 2 of the file's samples \
+                     (x {}..{}, y {}..{} m), found {} x {}",
+                    xa.min(xb),
+                    xa.max(xb),
+                    ya.min(yb),
+                    ya.max(yb),
+                    rs.len(),
+                    cs.len()
+                ),
+            ));
+        }
+        (c0, c1) = (cs[0], cs[cs.len() - 1] + 1);
+        (r0, r1) = (rs[0], rs[rs.len() - 1] + 1);
+    }
+    Ok((c0, c1, r0, r1))
+}
+
 /// Load a GeoTIFF DEM as a grid in its own map coordinates, cut to
 /// `window` ([x_min, y_min, x_max, y_max], m: the samples inside it) if
 /// given. Nodata samples (GDAL's nodata value, or NaN) inside the grid
@@ -216,23 +282,7 @@ pub fn load(
         ));
     }
     let place = placement(&mut d, file)?;
-    let nodata = match d.find_tag(Tag::GdalNodata) {
-        Ok(None) => None,
-        Ok(Some(v)) => {
-            let text = v
-                .into_string()
-                .map_err(|e| field_err(file, "GdalNodata", format!("text: {e}")))?;
-            let t = text.trim_matches(|c: char| c == '\0' || c.is_whitespace());
-            Some(t.parse::<f64>().map_err(|_| {
-                field_err(
-                    file,
-                    "GdalNodata",
-                    format!("a number, found {}", crate::echo::shown(t)),
-                )
-            })?)
-        }
-        Err(e) => return Err(read_err(file, format!("GdalNodata: {e}"))),
-    };
+    let nodata = nodata(&mut d, file)?;
     let image = d
         .read_image()
         .map_err(|e| read_err(file, format!("image data: {e}")))?;
@@ -244,36 +294,7 @@ pub fn load(
         ));
     }
     // Columns [c0, c1) and image rows [r0, r1) inside the window.
-    let (mut c0, mut c1, mut r0, mut r1) = (0, cols, 0, rows);
-    if let Some([x_min, y_min, x_max, y_max]) = window {
-        let inside = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
-        let cs: Vec<usize> = (0..cols)
-            .filter(|&c| inside(place.x + c as f64 * place.dx, x_min, x_max))
-            .collect();
-        let rs: Vec<usize> = (0..rows)
-            .filter(|&r| inside(place.y + r as f64 * place.dy, y_min, y_max))
-            .collect();
-        if cs.len() < 2 || rs.len() < 2 {
-            let (xa, xb) = (place.x, place.x + (cols - 1) as f64 * place.dx);
-            let (ya, yb) = (place.y, place.y + (rows - 1) as f64 * place.dy);
-            return Err(field_err(
-                scenario,
-                "terrain.window",
-                format!(
-                    "[x_min, y_min, x_max, y_max] holding at least 2 x 2 of the file's samples \
-                     (x {}..{}, y {}..{} m), found {} x {}",
-                    xa.min(xb),
-                    xa.max(xb),
-                    ya.min(yb),
-                    ya.max(yb),
-                    rs.len(),
-                    cs.len()
-                ),
-            ));
-        }
-        (c0, c1) = (cs[0], cs[cs.len() - 1] + 1);
-        (r0, r1) = (rs[0], rs[rs.len() - 1] + 1);
-    }
+    let (c0, c1, r0, r1) = span(window, &place, rows, cols, scenario)?;
     let (nr, nc) = (r1 - r0, c1 - c0);
     // Grid row 0 is the lowest y: a north-up image (row step < 0) is read
     // from its last row up.

@@ -50,70 +50,8 @@ pub fn load(
         ));
     }
     let (rows, cols, heights) = match format {
-        HeightFormat::RawF32 => {
-            let [rows, cols] = shape.ok_or_else(|| {
-                field_err(
-                    scenario,
-                    "terrain.shape",
-                    "[rows, cols] for a raw_f32 heightmap",
-                )
-            })?;
-            crate::budget::check_grid(scenario, "terrain.shape", rows, cols)?;
-            let want = crate::budget::samples(rows, cols).and_then(|n| n.checked_mul(4));
-            if want != Some(bytes.len() as u64) {
-                return Err(field_err(
-                    file,
-                    "size",
-                    format!(
-                        "{rows} x {cols} f32 = {} bytes (terrain.shape), found {} bytes",
-                        want.map_or("more than 2^64".into(), |w| w.to_string()),
-                        bytes.len()
-                    ),
-                ));
-            }
-            let h = bytes
-                .chunks_exact(4)
-                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64)
-                .collect();
-            (rows, cols, h)
-        }
-        HeightFormat::Csv => {
-            let text = String::from_utf8(bytes).map_err(|_| read_err(file, "not UTF-8 text"))?;
-            // One sample per separator at most: the grid it can hold.
-            let n = text.bytes().filter(|b| *b == b',' || *b == b'\n').count() as u64 + 1;
-            crate::budget::check(
-                file,
-                "size",
-                "the samples of a csv heightmap",
-                Some(n),
-                crate::budget::GRID_SAMPLE_BYTES,
-            )?;
-            let mut h = Vec::new();
-            let mut rows = 0;
-            let mut cols = 0;
-            for (ln, line) in text.lines().enumerate() {
-                if line.trim().is_empty() {
-                    continue;
-                }
-                let vals: Result<Vec<f64>, _> =
-                    line.split(',').map(|v| v.trim().parse::<f64>()).collect();
-                let vals = vals.map_err(|_| {
-                    field_err(file, &format!("line {}", ln + 1), "comma-separated numbers")
-                })?;
-                if rows == 0 {
-                    cols = vals.len();
-                } else if vals.len() != cols {
-                    return Err(field_err(
-                        file,
-                        &format!("line {}", ln + 1),
-                        format!("{cols} values like line 1, found {}", vals.len()),
-                    ));
-                }
-                h.extend(vals);
-                rows += 1;
-            }
-            (rows, cols, h)
-        }
+        HeightFormat::RawF32 => raw_f32(file, scenario, &bytes, shape)?,
+        HeightFormat::Csv => csv(file, bytes)?,
         HeightFormat::Png => {
             let (rows, cols, grey) = decode_png(file, &bytes)?;
             (
@@ -155,6 +93,81 @@ pub fn load(
         ));
     }
     Ok(HeightGrid::centred(rows, cols, size[0], size[1], heights))
+}
+
+/// A grid's (rows, cols, heights).
+type Samples = (usize, usize, Vec<f64>);
+
+/// The heights of a raw little-endian f32 file of `shape` (the scenario's
+/// `terrain.shape`, required).
+fn raw_f32(
+    file: &Path,
+    scenario: &Path,
+    bytes: &[u8],
+    shape: Option<[usize; 2]>,
+) -> Result<Samples, TerrainError> {
+    let [rows, cols] = shape.ok_or_else(|| {
+        field_err(
+            scenario,
+            "terrain.shape",
+            "[rows, cols] for a raw_f32 heightmap",
+        )
+    })?;
+    crate::budget::check_grid(scenario, "terrain.shape", rows, cols)?;
+    let want = crate::budget::samples(rows, cols).and_then(|n| n.checked_mul(4));
+    if want != Some(bytes.len() as u64) {
+        return Err(field_err(
+            file,
+            "size",
+            format!(
+                "{rows} x {cols} f32 = {} bytes (terrain.shape), found {} bytes",
+                want.map_or("more than 2^64".into(), |w| w.to_string()),
+                bytes.len()
+            ),
+        ));
+    }
+    let h = bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64)
+        .collect();
+    Ok((rows, cols, h))
+}
+
+/// The heights of a CSV heightmap: comma-separated metres, one row per line.
+fn csv(file: &Path, bytes: Vec<u8>) -> Result<Samples, TerrainError> {
+    let text = String::from_utf8(bytes).map_err(|_| read_err(file, "not UTF-8 text"))?;
+    // One sample per separator at most: the grid it can hold.
+    let n = text.bytes().filter(|b| *b == b',' || *b == b'\n').count() as u64 + 1;
+    crate::budget::check(
+        file,
+        "size",
+        "the samples of a csv heightmap",
+        Some(n),
+        crate::budget::GRID_SAMPLE_BYTES,
+    )?;
+    let mut h = Vec::new();
+    let mut rows = 0;
+    let mut cols = 0;
+    for (ln, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let vals: Result<Vec<f64>, _> = line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+        let vals = vals
+            .map_err(|_| field_err(file, &format!("line {}", ln + 1), "comma-separated numbers"))?;
+        if rows == 0 {
+            cols = vals.len();
+        } else if vals.len() != cols {
+            return Err(field_err(
+                file,
+                &format!("line {}", ln + 1),
+                format!("{cols} values like line 1, found {}", vals.len()),
+            ));
+        }
+        h.extend(vals);
+        rows += 1;
+    }
+    Ok((rows, cols, h))
 }
 
 /// Grey levels in [0, 1] (image order: row 0 at the top) -> heights with

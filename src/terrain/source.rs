@@ -230,54 +230,15 @@ impl HeightSource {
                 wavelength,
                 octaves,
                 seed,
-            } => {
-                check_size(*size, base)?;
-                check_resolution(*resolution, base)?;
-                check_finite("terrain.amplitude", *amplitude, base)?;
-                if !(wavelength.is_finite() && *wavelength > 0.0) {
-                    return Err(field_err(
-                        base,
-                        "terrain.wavelength",
-                        format!("a positive wavelength in m, got {wavelength}"),
-                    ));
-                }
-                if !(1..=12).contains(octaves) {
-                    return Err(field_err(
-                        base,
-                        "terrain.octaves",
-                        format!("1..=12, got {octaves}"),
-                    ));
-                }
-                // Each octave's value-noise lattice: (size / w + 2)^2 values,
-                // 4x the last; an octave far below the grid spacing is what
-                // asks for gigabytes.
-                let lattice: f64 = (0..*octaves)
-                    .map(|k| {
-                        let w = wavelength / 2f64.powi(k as i32);
-                        ((size[0] / w).ceil() + 2.0) * ((size[1] / w).ceil() + 2.0)
-                    })
-                    .sum();
-                crate::budget::check(
-                    base,
-                    "terrain.octaves",
-                    &format!(
-                        "the value-noise lattices of {octaves} octaves from a {wavelength} m wavelength"
-                    ),
-                    (lattice < 1.8e19).then_some(lattice as u64),
-                    8,
-                )?;
-                let mut rng = ChaCha8Rng::seed_from_u64(*seed);
-                let mut layers = Vec::new();
-                for k in 0..*octaves {
-                    let w = wavelength / 2f64.powi(k as i32);
-                    layers.push((0.5f64.powi(k as i32), value_noise(&mut rng, *size, w)));
-                }
-                let mut g = sample(*size, *resolution, |x, y| {
-                    layers.iter().map(|(a, f)| a * f(x, y)).sum()
-                });
-                rescale(&mut g, *amplitude);
-                Ok(g)
-            }
+            } => fractal(
+                *size,
+                *resolution,
+                *amplitude,
+                *wavelength,
+                *octaves,
+                *seed,
+                base,
+            ),
             Self::Step {
                 size,
                 resolution,
@@ -345,4 +306,62 @@ impl HeightSource {
     pub fn georeferenced(&self) -> bool {
         matches!(self, Self::Geotiff { .. })
     }
+}
+
+/// A fractal (value-noise) grid: `octaves` octaves from `wavelength` (m),
+/// each half the last's wavelength and amplitude, seeded `seed`, rescaled
+/// to `amplitude` (m) peak to peak; `resolution` samples per side.
+fn fractal(
+    size: [f64; 2],
+    resolution: usize,
+    amplitude: f64,
+    wavelength: f64,
+    octaves: u32,
+    seed: u64,
+    base: &Path,
+) -> Result<HeightGrid, TerrainError> {
+    check_size(size, base)?;
+    check_resolution(resolution, base)?;
+    check_finite("terrain.amplitude", amplitude, base)?;
+    if !(wavelength.is_finite() && wavelength > 0.0) {
+        return Err(field_err(
+            base,
+            "terrain.wavelength",
+            format!("a positive wavelength in m, got {wavelength}"),
+        ));
+    }
+    if !(1..=12).contains(&octaves) {
+        return Err(field_err(
+            base,
+            "terrain.octaves",
+            format!("1..=12, got {octaves}"),
+        ));
+    }
+    // Each octave's value-noise lattice: (size / w + 2)^2 values,
+    // 4x the last; an octave far below the grid spacing is what
+    // asks for gigabytes.
+    let lattice: f64 = (0..octaves)
+        .map(|k| {
+            let w = wavelength / 2f64.powi(k as i32);
+            ((size[0] / w).ceil() + 2.0) * ((size[1] / w).ceil() + 2.0)
+        })
+        .sum();
+    crate::budget::check(
+        base,
+        "terrain.octaves",
+        &format!("the value-noise lattices of {octaves} octaves from a {wavelength} m wavelength"),
+        (lattice < 1.8e19).then_some(lattice as u64),
+        8,
+    )?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut layers = Vec::new();
+    for k in 0..octaves {
+        let w = wavelength / 2f64.powi(k as i32);
+        layers.push((0.5f64.powi(k as i32), value_noise(&mut rng, size, w)));
+    }
+    let mut g = sample(size, resolution, |x, y| {
+        layers.iter().map(|(a, f)| a * f(x, y)).sum()
+    });
+    rescale(&mut g, amplitude);
+    Ok(g)
 }

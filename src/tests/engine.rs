@@ -18,7 +18,12 @@ fn contact_friction_reaches_every_rigid_collider() {
         let s = common::scenario("mu", &text);
         let m = Model::compile(&s).unwrap();
         let st = State::new(&m, 1);
-        let colliders: Vec<f64> = st.physics.colliders.iter().map(|(_, c)| c.friction()).collect();
+        let colliders: Vec<f64> = st
+            .physics
+            .colliders
+            .iter()
+            .map(|(_, c)| c.friction())
+            .collect();
         // Terrain, the chassis box, four wheels, the obstacle.
         assert!(colliders.len() >= 7, "{colliders:?}");
         assert!(colliders.iter().all(|&f| f == mu), "{mu}: {colliders:?}");
