@@ -381,8 +381,8 @@ fn paper_tuning_slip_control_modestly_cuts_the_centre_overshoot_on_low_adhesion(
     // must be at least 5 % and at most 60 % ("modest"; measured on the
     // f64 plant 31.0 -> 26.2 m, 15 %). Over the 16-run sweep the same
     // tuning gives 31.5 -> 36.4 m: on this lightly damped loop the cut
-    // depends on the starts (README). On high adhesion the paper's 8.8 -> 5.0 m
-    // is reached only as 15.7 -> 9.7 m over the sweep (README).
+    // depends on the starts (docs/formation.md). On high adhesion the paper's 8.8 -> 5.0 m
+    // is reached only as 15.7 -> 9.7 m over the sweep (docs/formation.md).
     let centre = |m: &FormationMetrics| {
         m.robots
             .iter()

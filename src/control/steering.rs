@@ -4,8 +4,7 @@
 //!
 //! A skid-steered robot can push only along its own axis and moves along
 //! its heading. Five changes to the paper's law follow from that; the first
-//! and the last made the three-robot runs of Figs. 9/10 robust (README,
-//! "Steering"):
+//! and the last made the three-robot runs of Figs. 9/10 robust (docs/formation.md):
 //! - It steers towards the potential's pull -grad V, not the whole force:
 //!   the dissipation opposes the velocity, which lies along the heading, so
 //!   as the robot sped up the whole force turned away from the heading, as

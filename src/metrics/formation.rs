@@ -1,4 +1,4 @@
-//! How a formation run is scored (the README defines each figure): distance
+//! How a formation run is scored (docs/formation.md defines each figure): distance
 //! to the leader h(t), settling time, overshoot, peak speed, the closest
 //! approach to another robot, and the final formation error. Streamed sample
 //! by sample during a run ([`FormationTracker`], memory flat in run length),

@@ -108,7 +108,7 @@ pub struct Scenario {
     /// Test forces: external torques on a robot body (e.g. to drive a pivot to its limit).
     #[serde(default)]
     pub disturbance: Vec<DisturbanceSpec>,
-    /// How formation runs are scored (`[metrics]`; defaults documented in the README).
+    /// How formation runs are scored (`[metrics]`; defaults in docs/scenarios.md).
     #[serde(default)]
     pub metrics: MetricsSpec,
     /// Sensor models (`[sensors]`; defaults: the paper's Table II).

@@ -326,7 +326,7 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
             let name = format!("{urdf} {}", g.label());
             // Measured whatever the heading: the 2WD robot coasting forward
             // is directionally unstable (its free caster trails the driven
-            // axle; tests/directional_stability.rs predicts the 3.96 1/s
+            // axle; src/tests/directional_stability.rs predicts the 3.96 1/s
             // divergence and sees it), so it turns while it slows; a
             // world-x speed would count the turn as braking, and a turning
             // body trades its centre's speed for yaw and back. Speed here
@@ -401,7 +401,7 @@ fn coasting_either_way_only_loses_speed_and_never_comes_back() {
 #[test]
 fn a_robot_spinning_out_on_ice_makes_no_energy() {
     // The 2WD robot coasting forward turns away (directionally unstable,
-    // tests/directional_stability.rs); on ice, nudged by a small yaw rate,
+    // src/tests/directional_stability.rs); on ice, nudged by a small yaw rate,
     // it spins out: its rear wheels slide sideways with almost no forward
     // speed. Nothing drives it, so its mechanical energy (bodies and wheel
     // spin) may only fall, tick by tick. Reference: passivity. Tolerance:

@@ -304,7 +304,7 @@ fn ruts_make_no_energy_from_nothing_coasting_or_driving_back_through_them() {
             v.push(w.robot_velocity(0).x);
             x.push(w.root_pose(0).0.x);
         }
-        // As tests/passivity.rs asks of fresh soil: until it stops the
+        // As src/tests/passivity.rs asks of fresh soil: until it stops the
         // speed never grows (1 mm/s for the first ring of the springs);
         // after, at most the elastic return of the deflections that
         // braked it (2 mm, 1 cm/s) and then nothing.

@@ -86,7 +86,7 @@ fn clay_strip_raises_slip_and_slows_the_robot() {
 fn the_2wd_caster_sinks_into_sand_by_its_own_size() {
     // The caster ball (robot_2wd.urdf: radius 0.04 m) is a rigid wheel of its
     // radius whose width b gives a ball's front contact area at its sinkage,
-    // b = pi sqrt(r z / 2) (README). At rest on dry_sand_robot its sinkage
+    // b = pi sqrt(r z / 2) (docs/invariants.md). At rest on dry_sand_robot its sinkage
     // must be the direct Wong-Reece solution for its load at that width,
     // within 1 % (the tabulated series split, as for the wheels), and the
     // loads must sum to m g. Before, a hard ball on every ground: 0 mm.
