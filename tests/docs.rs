@@ -270,10 +270,8 @@ fn the_readme_example_runs() -> Result<(), Box<dyn std::error::Error>> {
     use std::sync::Arc;
     use terrasim::sim::{Model, Sim};
 
-    let model = Arc::new(Model::load(
-        "scenarios/straight_dry.toml".as_ref(),
-        &["duration=5.0"],
-    )?);
+    let path = std::path::Path::new("scenarios/straight_dry.toml");
+    let model = Arc::new(Model::load(path, &["duration=5.0"])?);
     let mut sim = Sim::new(model, None)?;
     sim.step_n(2000)?;
     let branch = sim.snapshot(); // everything that changes, copied

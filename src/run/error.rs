@@ -31,7 +31,7 @@ pub enum RunError {
     /// The output folder is in use or cannot be made.
     #[error(transparent)]
     Out(#[from] crate::out_dir::OutError),
-    /// An output of code that embeds terrasim (a [`Sink`] of its own) failed.
+    /// An output of code that embeds terrasim (a [`super::sink::Sink`] of its own) failed.
     #[error("output `{name}`: {message}")]
     Output {
         /// The output.

@@ -8,6 +8,7 @@ use crate::drive::DriveCommand;
 use crate::scenario::DriveSpec;
 
 /// The drive of one robot's driven wheels (in the URDF's wheel order).
+#[derive(Clone)]
 pub enum Drive {
     /// Constant torque per driven wheel, N m.
     Torque(Vec<f64>),
@@ -29,34 +30,33 @@ pub enum Drive {
     /// A controller asked for torques at every control tick.
     Controller {
         /// The controller (the `[formation]` stack, or one set in code).
-        controller: Box<dyn Controller + Send>,
+        controller: BoxedController,
         /// Its last command, one torque per driven wheel, N m (empty before
         /// its first tick: zero torque).
         torque: Vec<f64>,
     },
 }
 
-impl Clone for Drive {
+/// A boxed controller whose clone is the controller's own copy (a
+/// snapshot of a run copies its controllers in their current state).
+pub struct BoxedController(pub Box<dyn Controller + Send>);
+
+impl Clone for BoxedController {
     fn clone(&self) -> Self {
-        match self {
-            Self::Torque(t) => Self::Torque(t.clone()),
-            Self::Schedule(p) => Self::Schedule(p.clone()),
-            Self::Speed {
-                target,
-                kp,
-                ki,
-                cap,
-            } => Self::Speed {
-                target: target.clone(),
-                kp: *kp,
-                ki: *ki,
-                cap: *cap,
-            },
-            Self::Controller { controller, torque } => Self::Controller {
-                controller: controller.clone_box(),
-                torque: torque.clone(),
-            },
-        }
+        Self(self.0.clone_box())
+    }
+}
+
+impl std::ops::Deref for BoxedController {
+    type Target = dyn Controller + Send;
+    fn deref(&self) -> &Self::Target {
+        &*self.0
+    }
+}
+
+impl std::ops::DerefMut for BoxedController {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut *self.0
     }
 }
 
@@ -118,7 +118,7 @@ impl Drive {
     /// A controller's drive, with no command yet.
     pub fn controller(controller: Box<dyn Controller + Send>) -> Self {
         Self::Controller {
-            controller,
+            controller: BoxedController(controller),
             torque: Vec::new(),
         }
     }

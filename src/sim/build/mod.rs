@@ -1,5 +1,5 @@
 //! Building a world from a scenario, in two stages as MuJoCo compiles a
-//! model before it makes its data: [`compile`] reads every file the scenario
+//! model before it makes its data: [`Model::compile`] reads every file the scenario
 //! names (heights, the surface and soil libraries, the URDFs, the gain
 //! files) and checks the scenario against them, with no rapier state; it is
 //! all `terrasim check` runs, so `check` accepts exactly what `run` accepts,
