@@ -76,7 +76,7 @@ fn drive(seconds: f64, print_every: u64) -> anyhow::Result<([f64; 2], [f64; 2])>
             kr: 0.2,
             cap: 0.6,
         }),
-    );
+    )?;
     for k in 0..model.ticks() {
         sim.step()?;
         if k % print_every == 0 {

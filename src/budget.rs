@@ -12,15 +12,15 @@ use std::path::Path;
 use crate::input::FieldError;
 
 /// The default budget, bytes.
-pub const DEFAULT_BYTES: u64 = 2 << 30;
+pub(crate) const DEFAULT_BYTES: u64 = 2 << 30;
 
 /// What one height-grid sample costs over a run, bytes: the f64 height, the
 /// contact hooks' copy, rapier's f32 heightfield, the hooks' block maxima
 /// and parry's own per-cell data, rounded up.
-pub const GRID_SAMPLE_BYTES: u64 = 48;
+pub(crate) const GRID_SAMPLE_BYTES: u64 = 48;
 
 /// The budget in force, bytes.
-pub fn limit() -> u64 {
+pub(crate) fn limit() -> u64 {
     std::env::var("TERRASIM_MEMORY_BUDGET")
         .ok()
         .and_then(|v| parse(&v))
@@ -46,7 +46,7 @@ fn mib(b: u64) -> String {
 /// `Ok` if `count` items of `bytes_each` bytes fit the budget; the error
 /// names `file` and `field` and says what `what` would need. A `count`
 /// that overflowed (`None`) is over any budget.
-pub fn check(
+pub(crate) fn check(
     file: &Path,
     field: &str,
     what: &str,
@@ -70,12 +70,17 @@ pub fn check(
 }
 
 /// `rows x cols` with overflow checked.
-pub fn samples(rows: usize, cols: usize) -> Option<u64> {
+pub(crate) fn samples(rows: usize, cols: usize) -> Option<u64> {
     (rows as u64).checked_mul(cols as u64)
 }
 
 /// `Ok` if a height grid of `rows x cols` samples fits the budget.
-pub fn check_grid(file: &Path, field: &str, rows: usize, cols: usize) -> Result<(), FieldError> {
+pub(crate) fn check_grid(
+    file: &Path,
+    field: &str,
+    rows: usize,
+    cols: usize,
+) -> Result<(), FieldError> {
     check(
         file,
         field,

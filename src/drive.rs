@@ -5,7 +5,7 @@
 
 /// DC-motor torque envelope at the wheel.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motor {
+pub(crate) struct Motor {
     /// Torque at zero speed on the full-voltage line, N m.
     pub stall_torque: f64,
     /// Speed where the full-voltage line reaches zero torque, rad/s.
@@ -17,7 +17,7 @@ pub struct Motor {
 impl Motor {
     /// Range [min, max] of torque the motor can apply at wheel speed `omega`
     /// (rad/s): the full-voltage lines T = +-Ts (1 -+ w / w0), cut at the current limit.
-    pub fn range(&self, omega: f64) -> (f64, f64) {
+    pub(crate) fn range(&self, omega: f64) -> (f64, f64) {
         let k = self.stall_torque / self.no_load_speed;
         let hi = (self.stall_torque - k * omega).min(self.torque_limit);
         let lo = (-self.stall_torque - k * omega).max(-self.torque_limit);
@@ -27,7 +27,7 @@ impl Motor {
 
 /// What a wheel's motor is asked to do.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum DriveCommand {
+pub(crate) enum DriveCommand {
     /// Apply this torque (N m), within the motor's envelope.
     Torque(f64),
     /// Track a wheel speed (rad/s) with a PI loop, torque capped at `cap` (N m).
@@ -45,7 +45,7 @@ pub enum DriveCommand {
 
 /// Spin state of one wheel.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Spin {
+pub(crate) struct Spin {
     /// Spin rate relative to the carrier, rad/s.
     pub omega: f64,
     /// Spin angle (for display), rad, wrapped to (-pi, pi].
@@ -56,7 +56,7 @@ pub struct Spin {
 
 /// Result of one spin step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpinStep {
+pub(crate) struct SpinStep {
     /// Motor torque applied over the step, N m.
     pub torque: f64,
     /// Viscous drivetrain torque over the step (reaction on the carrier), N m.
@@ -92,7 +92,7 @@ impl Spin {
     /// speed loop's proportional part and the rolling resistance are
     /// implicit, so the loop is stable for any gain at the physics step.
     #[allow(clippy::too_many_arguments)]
-    pub fn step(
+    pub(crate) fn step(
         &mut self,
         cmd: DriveCommand,
         motor: &Motor,

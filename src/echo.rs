@@ -4,7 +4,7 @@
 //! escape sequences, prints a readable line and never drives the terminal.
 
 /// The most characters of a value shown.
-pub const SHOWN_MAX: usize = 200;
+pub(crate) const SHOWN_MAX: usize = 200;
 
 /// Whether `c` is shown escaped: control characters, and the bidirectional
 /// overrides that reorder what a terminal displays.
@@ -30,22 +30,22 @@ fn clip_into(out: &mut String, s: &str, max: usize) {
 
 /// `s` as it may be printed: at most [`SHOWN_MAX`] characters (then how
 /// long the whole value is), control characters as Rust escapes (`\u{1b}`).
-pub fn shown(s: &str) -> String {
+pub(crate) fn shown(s: &str) -> String {
     let mut out = String::with_capacity(s.len().min(4 * SHOWN_MAX));
     clip_into(&mut out, s, SHOWN_MAX);
     out
 }
 
 /// The longest line of a message shown, characters.
-pub const LINE_MAX: usize = 2000;
+pub(crate) const LINE_MAX: usize = 2000;
 /// The most lines of a message shown.
-pub const LINES_MAX: usize = 40;
+pub(crate) const LINES_MAX: usize = 40;
 
 /// A message that may quote someone else's value (a parser's error with the
 /// offending line, a field's "got ..."): every line cut to [`LINE_MAX`]
 /// characters, at most [`LINES_MAX`] lines, control characters other than
 /// the line breaks escaped. Short, clean messages pass unchanged.
-pub fn message(s: &str) -> String {
+pub(crate) fn message(s: &str) -> String {
     let fine = s.len() <= LINE_MAX && !s.chars().any(|c| c != '\n' && escaped(c));
     if fine {
         return s.to_string();

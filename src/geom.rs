@@ -3,7 +3,7 @@
 use serde::Deserialize;
 
 /// Whether `p` lies inside the simple polygon `points` (even-odd rule).
-pub fn inside_polygon(points: &[[f64; 2]], p: [f64; 2]) -> bool {
+pub(crate) fn inside_polygon(points: &[[f64; 2]], p: [f64; 2]) -> bool {
     let (x, y) = (p[0], p[1]);
     let mut inside = false;
     let n = points.len();

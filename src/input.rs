@@ -46,7 +46,7 @@ pub enum ReadError {
 
 /// The most bytes a text input (scenario, library, URDF, gain file) may
 /// hold: far above any real one, far below what would hurt the machine.
-pub const TEXT_LIMIT: u64 = 64 << 20;
+pub(crate) const TEXT_LIMIT: u64 = 64 << 20;
 
 impl ReadError {
     /// What went wrong, without the file name (for errors that name the
@@ -63,7 +63,11 @@ impl ReadError {
 /// (`/dev/zero`) or a folder is refused before it is opened, so a read
 /// never blocks and never runs on without end; `what` says what the file
 /// was meant to be in the error.
-pub fn read_bytes(path: &Path, what: &'static str, limit: u64) -> Result<Vec<u8>, ReadError> {
+pub(crate) fn read_bytes(
+    path: &Path,
+    what: &'static str,
+    limit: u64,
+) -> Result<Vec<u8>, ReadError> {
     use std::io::Read;
     let io = |source: std::io::Error| ReadError::Io {
         file: path.to_path_buf(),
@@ -99,7 +103,7 @@ pub fn read_bytes(path: &Path, what: &'static str, limit: u64) -> Result<Vec<u8>
 
 /// Read a regular text file of at most [`TEXT_LIMIT`] bytes; `what` says
 /// what it was meant to be in the error.
-pub fn read_text(path: &Path, what: &'static str) -> Result<String, ReadError> {
+pub(crate) fn read_text(path: &Path, what: &'static str) -> Result<String, ReadError> {
     let bytes = read_bytes(path, what, TEXT_LIMIT)?;
     String::from_utf8(bytes).map_err(|e| ReadError::Io {
         file: path.to_path_buf(),
@@ -109,7 +113,7 @@ pub fn read_text(path: &Path, what: &'static str) -> Result<String, ReadError> {
 }
 
 /// Parse TOML text into `T`; `path` names it in the error.
-pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, ReadError> {
+pub(crate) fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, ReadError> {
     toml::from_str(text).map_err(|e| ReadError::Parse {
         file: path.to_path_buf(),
         message: e.to_string(),
@@ -117,7 +121,10 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, Rea
 }
 
 /// Read and parse a TOML file into `T`.
-pub fn read_toml<T: DeserializeOwned>(path: &Path, what: &'static str) -> Result<T, ReadError> {
+pub(crate) fn read_toml<T: DeserializeOwned>(
+    path: &Path,
+    what: &'static str,
+) -> Result<T, ReadError> {
     parse_toml(&read_text(path, what)?, path)
 }
 
@@ -127,7 +134,7 @@ pub fn read_toml<T: DeserializeOwned>(path: &Path, what: &'static str) -> Result
 /// internally tagged enums buffer the table and so lose the field an error
 /// is in ("invalid type: floating point `0.25`, expected usize"); this way
 /// the error says which field, under which variant.
-pub fn by_tag<'de, D, T>(
+pub(crate) fn by_tag<'de, D, T>(
     d: D,
     tag: &'static str,
     inner: impl FnOnce(toml::Table) -> Result<T, toml::de::Error>,
@@ -165,7 +172,7 @@ where
 
 /// Read a number or a list of numbers as a list (`torque = 0.3` is
 /// `torque = [0.3]`): per-wheel fields written once for every wheel.
-pub fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+pub(crate) fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
     struct V;
     impl<'de> serde::de::Visitor<'de> for V {
         type Value = Vec<f64>;

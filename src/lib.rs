@@ -7,6 +7,7 @@
 //! conventions.
 
 #![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 // The unit tests in `src/tests/` and the helpers they share with `tests/`
 // name the crate as the integration tests do.
@@ -19,25 +20,25 @@ mod tests;
 /// (body weight, static wheel loads, the accelerometer, energy) uses.
 pub const GRAVITY: f64 = 9.81;
 
-pub mod math;
+pub(crate) mod math;
 
 // The models: pure maths on f64 (terrain also builds its rapier
 // heightfield from the same grid).
 pub mod control;
-pub mod drive;
-pub mod estimate;
-pub mod force;
-pub mod geom;
-pub mod sensors;
+pub(crate) mod drive;
+pub(crate) mod estimate;
+pub(crate) mod force;
+pub(crate) mod geom;
+pub(crate) mod sensors;
 pub mod terrain;
 pub mod tyre;
 
 // The robot description (URDF) and the scenario (TOML): what to simulate,
 // read through one set of input checks within one memory budget.
-pub mod budget;
+pub(crate) mod budget;
 pub mod contain;
-pub mod echo;
-pub mod input;
+pub(crate) mod echo;
+pub(crate) mod input;
 pub mod robot;
 pub mod scenario;
 
@@ -50,17 +51,20 @@ pub mod sim;
 // built into the binary.
 pub mod bundled;
 pub mod metrics;
-pub mod out_dir;
-pub mod plot;
-pub mod plot_ruts;
-pub mod plot_table3;
-pub mod plot_terrain;
+pub(crate) mod out_dir;
+pub(crate) mod plot;
+pub(crate) mod plot_ruts;
+pub(crate) mod plot_table3;
+pub(crate) mod plot_terrain;
 pub mod record;
 pub mod run;
 pub use run::sink;
-pub mod table_cache;
+pub(crate) mod table_cache;
 
 // Many runs (studies) and the tools around the simulator (bench, rig,
 // curves, gain).
 pub mod study;
-pub mod tools;
+pub(crate) mod tools;
+
+// The command line (`src/main.rs` only calls it).
+pub mod cli;

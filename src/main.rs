@@ -1,8 +1,6 @@
-//! The `terrasim` command: parses the command line and hands each
-//! subcommand to its module in `src/cli/`.
-
-mod cli;
+//! The `terrasim` command: the library's command line (`terrasim::cli`),
+//! one module per subcommand in `src/cli/`.
 
 fn main() -> anyhow::Result<()> {
-    cli::main()
+    terrasim::cli::main()
 }

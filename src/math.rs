@@ -12,10 +12,10 @@
 //! northings are ~5e6 m: 9.3e-10 m). In f32 the same position held 0.98 mm
 //! and a robot 10 km out stood still while its wheels turned.
 
-pub use rapier3d::glamx::{DMat3, DQuat, DVec2, DVec3};
+pub(crate) use rapier3d::glamx::{DMat3, DVec2, DVec3};
 
 /// The rigid bodies' number type (rapier's own `Real`).
-pub type Real = rapier3d::math::Real;
+pub(crate) type Real = rapier3d::math::Real;
 
 // The state path is double precision: this only compiles while the rigid
 // bodies' type is f64 itself (built against rapier3d's f32 crate it fails at

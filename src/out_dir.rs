@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 /// The lock of an output folder, released when dropped.
 #[derive(Debug)]
-pub struct OutLock {
+pub(crate) struct OutLock {
     path: PathBuf,
 }
 
@@ -49,7 +49,7 @@ fn alive(pid: u32) -> bool {
 impl OutLock {
     /// Create `out` if needed and take its lock: refused while a live
     /// process holds it; a lock left by a process that died is taken over.
-    pub fn take(out: &Path) -> Result<Self, OutError> {
+    pub(crate) fn take(out: &Path) -> Result<Self, OutError> {
         let io = |path: &Path| {
             let path = path.to_path_buf();
             move |source| OutError::Io { path, source }
@@ -102,21 +102,21 @@ impl Drop for OutLock {
 }
 
 /// The temporary name an output is written under until it is complete.
-pub fn partial(path: &Path) -> PathBuf {
+pub(crate) fn partial(path: &Path) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".part");
     path.with_file_name(name)
 }
 
 /// Move a completed output from its temporary name to its own.
-pub fn publish(path: &Path) -> std::io::Result<()> {
+pub(crate) fn publish(path: &Path) -> std::io::Result<()> {
     std::fs::rename(partial(path), path)
 }
 
 /// Remove what an earlier run left in `out` (its MCAP, layout, CSV,
 /// summary and plots, and any partial file), so the folder holds this run's outputs
 /// only. Other files are left alone.
-pub fn clear_outputs(out: &Path) -> std::io::Result<()> {
+pub(crate) fn clear_outputs(out: &Path) -> std::io::Result<()> {
     let Ok(entries) = std::fs::read_dir(out) else {
         return Ok(());
     };

@@ -262,12 +262,12 @@ macro_rules! png_and_svg {
 }
 
 /// Write `trajectory.{png,svg}` and `timeseries.{png,svg}` into `dir`; returns the files written.
-pub fn run_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub(crate) fn run_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     run_plots_named(h, title, dir, "")
 }
 
 /// [`run_plots`] with `prefix` in front of the file stems.
-pub fn run_plots_named(
+pub(crate) fn run_plots_named(
     h: &History,
     title: &str,
     dir: &Path,
@@ -291,7 +291,7 @@ pub fn run_plots_named(
 /// neighbours at rest distance just touch) and `formation_time.{png,svg}`
 /// (distance to the leader with the h0 +- band lines, and speed, vs time).
 /// Obstacle footprints are drawn as grey outlines.
-pub fn formation_plots(
+pub(crate) fn formation_plots(
     h: &History,
     f: &crate::scenario::FormationSpec,
     m: &crate::metrics::FormationMetrics,
@@ -390,7 +390,11 @@ pub fn formation_plots(
 /// yaw rate, front-left slip, slip angle and force, front lateral force:
 /// estimate against truth over time) and `force_slip_NAME.{png,svg}` (each
 /// driven wheel's force against its slip, estimated and true traces).
-pub fn estimation_plots(h: &History, title: &str, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub(crate) fn estimation_plots(
+    h: &History,
+    title: &str,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
     let mut out = Vec::new();
     for r in h.robots.iter().filter(|r| !r.estimate.is_empty()) {
         let t = &r.estimate_t;
@@ -640,7 +644,7 @@ fn grid(n: usize) -> (usize, usize) {
 }
 
 /// A figure of several curve panels side by side or stacked: (title, x label, y label, curves).
-pub type Panels = [(String, String, String, Vec<Curve>)];
+pub(crate) type Panels = [(String, String, String, Vec<Curve>)];
 
 fn curve_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -658,7 +662,7 @@ fn curve_figure<DB: DrawingBackend>(
 }
 
 /// Write a curve figure as `STEM.png` and `STEM.svg` in `dir`.
-pub fn curve_plots(
+pub(crate) fn curve_plots(
     dir: &Path,
     stem: &str,
     title: &str,

@@ -31,7 +31,7 @@ fn along(x: &[f64], y: &[f64]) -> Vec<(f64, [f64; 2], [f64; 2])> {
 }
 
 /// Draw the figure into `dir`; nothing for an empty map.
-pub fn ruts_plot(
+pub(crate) fn ruts_plot(
     ruts: &RutMap,
     h: &History,
     title: &str,

@@ -14,13 +14,13 @@ use crate::study::table3::{Cell, QUANTITIES, TOLERANCE};
 
 /// Right edge of the ratio axis: larger ratios, and runs that never settle
 /// where the paper's robots do, are drawn on it.
-pub const RATIO_MAX: f64 = 3.0;
+pub(crate) const RATIO_MAX: f64 = 3.0;
 
 /// Where a value is drawn against the paper's, on the ratio axis: ours /
 /// paper within [0, [`RATIO_MAX`]]; a run that never settles at the right
 /// edge (it took "forever"); for the paper's "fails", a run that never
 /// settles at 1 (it agrees) and one that settles at 0.
-pub fn plotted_ratio(value: Option<f64>, paper: f64) -> f64 {
+pub(crate) fn plotted_ratio(value: Option<f64>, paper: f64) -> f64 {
     match value {
         _ if paper.is_infinite() => {
             if value.is_none() {
@@ -138,7 +138,11 @@ fn draw<DB: DrawingBackend>(
 
 /// Write `table3.png` and `table3.svg` into `dir` for the cells the paper
 /// fills, each tuning (in `labels` order) in its colour; returns the files.
-pub fn table3_plot(cells: &[Cell], labels: &[&str], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub(crate) fn table3_plot(
+    cells: &[Cell],
+    labels: &[&str],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, PlotError> {
     font();
     let rows: Vec<&Cell> = cells.iter().filter(|c| c.paper.is_some()).collect();
     let size = (1250, 120 + 34 * rows.len() as u32);

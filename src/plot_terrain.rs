@@ -12,7 +12,7 @@ use crate::plot::{PlotError, colour, write_png};
 use crate::terrain::Terrain;
 
 /// Cells per side of the drawn grid at most (a finer grid is sampled).
-pub const CELLS: usize = 120;
+pub(crate) const CELLS: usize = 120;
 
 /// A surface's colour: the scene's palette, in 8 bits.
 fn surface_colour(k: usize) -> RGBColor {
@@ -91,7 +91,7 @@ fn panel<DB: DrawingBackend>(
 /// Write `terrain.png` into `dir`: height on the left (grey low, white
 /// high, the range in the caption), surfaces on the right (a colour each,
 /// named in the caption), robot paths from their start dots on both.
-pub fn terrain_plot(
+pub(crate) fn terrain_plot(
     t: &Terrain,
     h: &History,
     title: &str,

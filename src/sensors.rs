@@ -114,7 +114,7 @@ impl SensorSpec {
 
 /// The true motion the sensors see at one sample, world frame unless said.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Truth {
+pub(crate) struct Truth {
     /// Time, s.
     pub time: f64,
     /// Root body centre-of-mass position, m.
@@ -131,7 +131,7 @@ pub struct Truth {
 
 /// A GPS fix.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Gps {
+pub(crate) struct Gps {
     /// Ground speed, m/s.
     pub speed: f64,
     /// Course over ground (direction of the horizontal velocity, world), rad.
@@ -142,7 +142,7 @@ pub struct Gps {
 
 /// One sample of every sensor.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Measurement {
+pub(crate) struct Measurement {
     /// Time, s.
     pub time: f64,
     /// Yaw rate about the body z axis, rad/s.
@@ -157,7 +157,7 @@ pub struct Measurement {
 
 /// The sensor set of one robot.
 #[derive(Clone, Debug)]
-pub struct Sensors {
+pub(crate) struct Sensors {
     /// Parameters.
     pub spec: SensorSpec,
     rng: ChaCha8Rng,
@@ -183,7 +183,7 @@ fn to_body(r: &DMat3, v: DVec3) -> DVec3 {
 
 impl Sensors {
     /// A sensor set for a robot with `wheels` wheels, seeded.
-    pub fn new(spec: SensorSpec, wheels: usize, seed: u64) -> Self {
+    pub(crate) fn new(spec: SensorSpec, wheels: usize, seed: u64) -> Self {
         let mut bias = vec![spec.yaw_rate.bias];
         bias.extend(std::iter::repeat_n(spec.wheel_speed.bias, wheels));
         bias.extend([
@@ -202,16 +202,11 @@ impl Sensors {
         }
     }
 
-    /// Sample period, s.
-    pub fn period(&self) -> f64 {
-        1.0 / self.spec.rate_hz
-    }
-
     /// Measure at one sample. The accelerometer reads the mean specific
     /// force since the previous sample (velocity difference over the
     /// sample period, as an IMU's anti-alias filter would), so the first
     /// sample reads gravity alone.
-    pub fn measure(&mut self, t: &Truth) -> Measurement {
+    pub(crate) fn measure(&mut self, t: &Truth) -> Measurement {
         let s = self.spec;
         let dt = self.last.as_ref().map_or(0.0, |l| t.time - l.time);
         // Bias drift over the step.

@@ -21,7 +21,7 @@ use sha2::{Digest as _, Sha256};
 
 /// A hash of every source file of this build of terrasim (and Cargo.lock),
 /// made by build.rs.
-pub const CODE_FINGERPRINT: &str = env!("TERRASIM_CODE_FINGERPRINT");
+pub(crate) const CODE_FINGERPRINT: &str = env!("TERRASIM_CODE_FINGERPRINT");
 
 /// The first bytes of an entry.
 const MAGIC: &[u8; 8] = b"TSCACHE\0";
@@ -29,7 +29,7 @@ const MAGIC: &[u8; 8] = b"TSCACHE\0";
 const FORMAT: u32 = 1;
 
 /// The cache folder (None with `TERRASIM_CACHE=off`).
-pub fn cache_dir() -> Option<PathBuf> {
+pub(crate) fn cache_dir() -> Option<PathBuf> {
     match std::env::var_os("TERRASIM_CACHE") {
         Some(v) if v == "off" => None,
         Some(v) => Some(v.into()),
@@ -51,7 +51,7 @@ fn fnv1a(bytes: impl IntoIterator<Item = u8>, mut h: u64) -> u64 {
 
 /// Why an entry was not used.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Miss {
+pub(crate) enum Miss {
     /// There is no entry (or the cache is off): build, quietly.
     Absent,
     /// There is a file, and it does not verify: build, and say so once.
@@ -61,7 +61,7 @@ pub enum Miss {
 /// One cached table: a file named by a kind, the code fingerprint and the
 /// hash of every input the table depends on.
 #[derive(Clone, Debug)]
-pub struct Key {
+pub(crate) struct Key {
     path: Option<PathBuf>,
     code: String,
     words: Vec<f64>,
@@ -70,14 +70,14 @@ pub struct Key {
 impl Key {
     /// The cache entry of a `kind` ("soil") built from `words` (all inputs
     /// and grid sizes) by this build's code, in the cache folder.
-    pub fn new(kind: &str, words: &[f64]) -> Self {
+    pub(crate) fn new(kind: &str, words: &[f64]) -> Self {
         Self::at(cache_dir().as_deref(), kind, words, CODE_FINGERPRINT)
     }
 
     /// The same in folder `dir` (None: no cache) for the code fingerprint
     /// `code`: what [`Key::new`] does, with the folder and fingerprint given
     /// (for tests and tools).
-    pub fn at(dir: Option<&Path>, kind: &str, words: &[f64], code: &str) -> Self {
+    pub(crate) fn at(dir: Option<&Path>, kind: &str, words: &[f64], code: &str) -> Self {
         let h = fnv1a(
             code.bytes()
                 .chain([0])
@@ -92,7 +92,8 @@ impl Key {
     }
 
     /// The entry's file (None with the cache off).
-    pub fn path(&self) -> Option<&Path> {
+    #[cfg(test)]
+    pub(crate) fn path(&self) -> Option<&Path> {
         self.path.as_deref()
     }
 
@@ -113,7 +114,7 @@ impl Key {
 
     /// The entry's `n` values if it exists and verifies: its header is this
     /// key's (format, code, inputs, count) and its checksum matches.
-    pub fn check(&self, n: usize) -> Result<Vec<f64>, Miss> {
+    pub(crate) fn check(&self, n: usize) -> Result<Vec<f64>, Miss> {
         let Some(path) = &self.path else {
             return Err(Miss::Absent);
         };
@@ -154,7 +155,7 @@ impl Key {
     /// The cached values, if the entry holds exactly `n` that verify; an
     /// entry that exists and does not verify is named in a warning (once
     /// per entry and process) and will be rebuilt by the caller.
-    pub fn read(&self, n: usize) -> Option<Vec<f64>> {
+    pub(crate) fn read(&self, n: usize) -> Option<Vec<f64>> {
         match self.check(n) {
             Ok(v) => Some(v),
             Err(Miss::Absent) => None,
@@ -167,7 +168,7 @@ impl Key {
 
     /// Store the concatenated tables (best effort: a failure only costs the
     /// next run the rebuild).
-    pub fn write(&self, tables: &[&[f64]]) {
+    pub(crate) fn write(&self, tables: &[&[f64]]) {
         let Some(p) = &self.path else { return };
         let n: usize = tables.iter().map(|t| t.len()).sum();
         let mut bytes = self.header(n);

@@ -8,7 +8,7 @@ mod common;
 
 use terrasim::run::{self, Checked};
 use terrasim::scenario::Scenario;
-use terrasim::sim::World;
+use terrasim::sim::Sim;
 
 const GOOD: &str = r#"
 name = "check_is_run"
@@ -44,7 +44,7 @@ fn both(name: &str, text: &str) -> (Result<(), String>, Result<(), String>) {
     let checked = run::check(&path).map(|_| ()).map_err(|e| e.to_string());
     let built = Scenario::load(&path)
         .map_err(|e| e.to_string())
-        .and_then(|s| World::build(&s).map(|_| ()).map_err(|e| e.to_string()));
+        .and_then(|s| Sim::build(&s).map(|_| ()).map_err(|e| e.to_string()));
     std::fs::remove_file(&path).unwrap();
     (checked, built)
 }

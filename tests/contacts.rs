@@ -3,7 +3,7 @@
 
 mod common;
 
-use terrasim::sim::World;
+use terrasim::sim::Sim;
 
 #[test]
 fn two_robots_meeting_head_on_collide_and_do_not_pass_through() {
@@ -14,11 +14,11 @@ fn two_robots_meeting_head_on_collide_and_do_not_pass_through() {
         "head_on",
         &common::flat_text("head_on", "robot_dry", 40.0, 4.0, 1e-3, 2, &robots),
     );
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     let mut min_gap = f64::INFINITY;
     for _ in 0..s.ticks() {
         w.step().unwrap();
-        let gap = w.root_pose(1).0.x - w.root_pose(0).0.x;
+        let gap = w.robot(1).position()[0] - w.robot(0).position()[0];
         min_gap = min_gap.min(gap);
     }
     // Chassis boxes are 0.5 m long and the wheels stick out 0.0375 m beyond
@@ -33,7 +33,7 @@ fn two_robots_meeting_head_on_collide_and_do_not_pass_through() {
     // (the gap goes negative) or if the robots never move (it stays 4 m).
     assert!(min_gap < 0.6, "the robots never met: closest gap {min_gap}");
     assert!(
-        w.root_pose(1).0.x > w.root_pose(0).0.x,
+        w.robot(1).position()[0] > w.robot(0).position()[0],
         "robots swapped sides"
     );
 }
@@ -47,11 +47,11 @@ fn a_box_obstacle_stops_a_robot() {
         "wall",
         &common::flat_text("wall", "robot_dry", 40.0, 5.0, 1e-3, 2, &rest),
     );
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     let mut max_x = f64::NEG_INFINITY;
     for _ in 0..s.ticks() {
         w.step().unwrap();
-        max_x = max_x.max(w.root_pose(0).0.x);
+        max_x = max_x.max(w.robot(0).position()[0]);
     }
     // Wall face at x = 2.8; the robot's front (chassis +0.25, wheel rims
     // +0.25) stops there: its centre stays below 2.8 - 0.25 (+1 cm contact slop).
@@ -85,11 +85,11 @@ fn a_chassis_hitting_a_terrain_step_is_stopped_by_rapier_contact() {
     );
     assert!(text.contains("kind = \"step\""), "{text}");
     let s = common::scenario("step_wall", &text);
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     let mut max_x = f64::NEG_INFINITY;
     for _ in 0..s.ticks() {
         w.step().unwrap();
-        max_x = max_x.max(w.root_pose(0).0.x);
+        max_x = max_x.max(w.robot(0).position()[0]);
     }
     // Chassis front at +0.25 m: its centre cannot pass x = -0.25 (+5 cm for
     // the step's 5 cm grid ramp and contact slop) while the step blocks it.
@@ -111,11 +111,11 @@ fn the_4wd_climbs_a_steeper_sand_grade_than_the_2wd() {
     // scenarios/sand_slope_*.toml: grade = 0.1 per metre past x = 0.
     let reach = |f: &str| {
         let s = terrasim::scenario::Scenario::load(&common::repo(f)).unwrap();
-        let mut w = World::build(&s).unwrap();
+        let mut w = Sim::build(&s).unwrap();
         let mut x: f64 = f64::NEG_INFINITY;
         for _ in 0..s.ticks() {
             w.step().unwrap();
-            x = x.max(w.root_pose(0).0.x);
+            x = x.max(w.robot(0).position()[0]);
         }
         x
     };

@@ -80,7 +80,7 @@ fn every_robot_and_one_value_for_all_wheels() {
         std::path::PathBuf::from("../robot_2wd.urdf")
     );
     // A single target is every driven wheel's: the 2WD robot's two.
-    terrasim::sim::World::build(&s).unwrap();
+    terrasim::sim::Sim::build(&s).unwrap();
     match s.robot[0].drive.for_wheels(2) {
         DriveSpec::Speed { target, .. } => assert_eq!(target, vec![10.0, 10.0]),
         other => panic!("{other:?}"),

@@ -27,7 +27,7 @@ fn pivot_follows_the_terrain_twist_and_keeps_all_wheels_loaded() {
             continue; // placement settles onto the saddles
         }
         let expected = roll(&w, 2, 3) - roll(&w, 0, 1);
-        let pivot = w.pivot_angles(0)[0];
+        let pivot = w.robot(0).pivot_angles()[0];
         worst = worst.max((pivot - expected).abs());
         max_twist = max_twist.max(expected.abs());
         for x in w.robot(0).wheels() {
@@ -88,9 +88,9 @@ fn pivot_stops_at_its_60_degree_limit() {
     let mut peak: f64 = 0.0;
     for _ in 0..s.ticks() {
         w.step().unwrap();
-        peak = peak.max(w.pivot_angles(0)[0].abs());
+        peak = peak.max(w.robot(0).pivot_angles()[0].abs());
     }
-    let end = w.pivot_angles(0)[0].abs().to_degrees();
+    let end = w.robot(0).pivot_angles()[0].abs().to_degrees();
     println!("end {end:.3} deg, peak {:.3} deg", peak.to_degrees());
     // The plant issue's criterion: it stops at 60 +- 1 deg (also while it
     // gets there; measured 60.002 at rest, 60.08 at the peak). Fails if the

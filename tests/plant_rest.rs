@@ -2,7 +2,8 @@
 
 mod common;
 
-use terrasim::sim::{GRAVITY, World};
+use terrasim::GRAVITY;
+use terrasim::sim::Sim;
 
 #[test]
 fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
@@ -14,12 +15,12 @@ fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
         1e-3,
         4,
     );
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     // Let the initial placement settle (0.5 s), then measure 10 s.
     for _ in 0..500 {
         w.step().unwrap();
     }
-    let (p0, _) = w.root_pose(0);
+    let p0 = w.robot(0).position();
     let mg = 10.0 * GRAVITY;
     let mut worst_load: f64 = 0.0;
     let mut worst_pivot: f64 = 0.0;
@@ -28,8 +29,10 @@ fn at_rest_for_10_s_loads_sum_to_mg_and_nothing_drifts() {
         w.step().unwrap();
         let sum: f64 = w.robot(0).wheels().map(|x| x.fz()).sum();
         worst_load = worst_load.max((sum - mg).abs() / mg);
-        worst_pivot = worst_pivot.max(w.pivot_angles(0)[0].abs().to_degrees());
-        worst_drift = worst_drift.max((w.root_pose(0).0 - p0).length());
+        worst_pivot = worst_pivot.max(w.robot(0).pivot_angles()[0].abs().to_degrees());
+        let p = w.robot(0).position();
+        let drift = (0..3).map(|i| (p[i] - p0[i]).powi(2)).sum::<f64>().sqrt();
+        worst_drift = worst_drift.max(drift);
     }
     // Measured: load sum 9e-7 of m g, drift 2e-12 m, pivot 2e-9 deg (the
     // contact solver holds the robot exactly; what is left is the solver's

@@ -5,7 +5,7 @@ mod common;
 
 use terrasim::run::{self, RunError, RunOptions};
 use terrasim::scenario::Scenario;
-use terrasim::sim::World;
+use terrasim::sim::Sim;
 
 const GOOD: &str = r#"
 name = "t"
@@ -33,7 +33,7 @@ fn error_of(from: &str, to: &str) -> String {
     let text = GOOD.replacen(from, to, 1);
     match Scenario::parse(&text, &path()) {
         Err(e) => e.to_string(),
-        Ok(s) => match World::build(&s) {
+        Ok(s) => match Sim::build(&s) {
             Err(e) => e.to_string(),
             Ok(_) => panic!("scenario with {to:?} was accepted"),
         },
@@ -50,7 +50,7 @@ fn check(from: &str, to: &str, words: &[&str]) {
 #[test]
 fn the_good_scenario_builds() {
     let s = Scenario::parse(GOOD, &path()).unwrap();
-    World::build(&s).unwrap();
+    Sim::build(&s).unwrap();
 }
 
 #[test]

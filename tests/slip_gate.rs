@@ -6,14 +6,14 @@
 mod common;
 
 use terrasim::scenario::Scenario;
-use terrasim::sim::World;
+use terrasim::sim::Sim;
 
 #[test]
 fn slip_mode_may_not_engage_below_the_minimum_speed() {
     let s = Scenario::load(&common::repo("scenarios/fig10_on_robust.toml")).unwrap();
     let min = s.formation.as_ref().unwrap().slip_min_speed;
     assert!(min > 0.0);
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     // At rest: gated.
     let o = w.observe(0, 0.9);
     assert!(o.transmittable.iter().all(|t| t.is_infinite()), "{o:?}");
@@ -24,7 +24,15 @@ fn slip_mode_may_not_engage_below_the_minimum_speed() {
     // terrain/surfaces.toml: l* = ln(c1 c2 / c3) / c2, mu* = 0.1902). Within
     // 0.1 %: the same peak, the load the observation reports. (Measured:
     // 0.302 N m front, 0.398 rear while accelerating; 0.349 at rest.)
-    while w.robot_velocity(1).length() < 2.0 * min {
+    while w
+        .robot(1)
+        .world_velocity()
+        .iter()
+        .map(|v| v * v)
+        .sum::<f64>()
+        .sqrt()
+        < 2.0 * min
+    {
         w.step().unwrap();
         assert!(w.time() < 5.0, "the centre robot never got under way");
     }

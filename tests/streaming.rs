@@ -8,7 +8,7 @@ mod common;
 use terrasim::metrics::{EstimationSummary, History, score};
 use terrasim::run::{RunOptions, run_with_history};
 use terrasim::scenario::{DriveSpec, Scenario};
-use terrasim::sim::World;
+use terrasim::sim::Sim;
 
 /// Formation control, slip control and an EKBF on three robots: every
 /// streamed figure is exercised; 60 s at 100 Hz is 6001 record samples,
@@ -32,7 +32,7 @@ fn streamed_scores_equal_the_scores_of_the_whole_history() {
     assert!(diverged.is_none());
 
     // The same run again, keeping every record sample.
-    let mut w = World::build(&s).unwrap();
+    let mut w = Sim::build(&s).unwrap();
     let mut full = History::unbounded(&w);
     full.record(&w);
     for _ in 0..s.ticks() {

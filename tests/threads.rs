@@ -81,7 +81,7 @@ fn a_team_of_100_is_the_same_on_every_thread_count() {
 #[test]
 fn zero_threads_is_refused_by_name() {
     let s = scenario("straight_dry", 0.01);
-    let mut w = terrasim::sim::World::build(&s).expect("world");
+    let mut w = terrasim::sim::Sim::build(&s).expect("world");
     let e = w.set_threads(0).expect_err("zero threads").to_string();
     assert!(
         e.contains("0 simulation thread") && e.contains("at least one"),

@@ -2,13 +2,13 @@
 
 use std::path::PathBuf;
 
+use crate::tools::bench::{self, Case};
+use crate::tools::memory;
 use anyhow::Context as _;
-use terrasim::tools::bench::{self, Case};
-use terrasim::tools::memory;
 
 /// Speed benchmark on the peer bench's cases, recording off and on.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Cases to run, e.g. "abcd" (e, 1000 robots on flat ground, is not
     /// in the peer bench and not run by default).
     #[arg(long, default_value = "abcd")]
@@ -81,7 +81,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let repo = super::repo_root();
         if self.soil {
             return soil(&repo);
@@ -93,7 +93,7 @@ impl Args {
             let (robots, seconds, rec) = memory::parse_spec(spec).with_context(|| {
                 format!("--memory-one: expected ROBOTS:SECONDS[:rec], got {spec}")
             })?;
-            let out = terrasim::contain::scratch("terrasim-memory-")?;
+            let out = crate::contain::scratch("terrasim-memory-")?;
             let r = memory::run_case(robots, seconds, rec, &repo, out.path());
             drop(out);
             outln!("{}", serde_json::to_string(&r?)?);
@@ -127,7 +127,7 @@ impl Args {
         if let Some(c) = &self.one {
             let case = Case::parse(c)
                 .with_context(|| format!("--one: expected a, b, c, d or e, got {c}"))?;
-            let scratch = terrasim::contain::scratch("terrasim-bench-")?;
+            let scratch = crate::contain::scratch("terrasim-bench-")?;
             let r = bench::run_case(case, &setup, &repo, scratch.path())?;
             outln!("{}", serde_json::to_string(&r)?);
             return Ok(());
@@ -179,7 +179,7 @@ impl Args {
             "  ruts_4wd, {} s simulated, {} runs each way ...",
             self.seconds, self.runs
         );
-        let f = terrasim::tools::deformation_bench::measure(repo, self.runs, self.seconds)?;
+        let f = crate::tools::deformation_bench::measure(repo, self.runs, self.seconds)?;
         outln!(
             "terrasim bench --deformation: ruts_4wd (4WD on dry sand), {} s simulated, median of {}, one thread, no recording\n\
              deformation off {:.1}x real time, on {:.1}x; on / off wall time {:.3} (target <= 1.5)\n\
@@ -316,7 +316,7 @@ impl Args {
 }
 
 fn soil(repo: &std::path::Path) -> anyhow::Result<()> {
-    let lib = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
+    let lib = crate::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
     let ((r, b), load) = super::robot_wheel(repo)?;
     outln!("soil tables for the robot's wheel (r {r} m, b {b} m), one thread");
     outln!(
@@ -329,7 +329,7 @@ fn soil(repo: &std::path::Path) -> anyhow::Result<()> {
         "direct us"
     );
     let names: Vec<&str> = lib.names().collect();
-    let bar = terrasim::run::progress_bar(names.len() as u64, "soil tables", "{pos}/{len}");
+    let bar = crate::run::progress_bar(names.len() as u64, "soil tables", "{pos}/{len}");
     for name in names {
         bar.set_message(format!("building {name}"));
         let f = bench::soil_figures(lib.get(name)?, r, b, load);
@@ -352,8 +352,8 @@ fn soil(repo: &std::path::Path) -> anyhow::Result<()> {
 
 /// `--study`: the cost of planning, merging and running studies.
 fn study_figures(repo: &std::path::Path) -> anyhow::Result<()> {
-    let scratch = terrasim::contain::scratch("terrasim-study-bench-")?;
-    let f = terrasim::tools::study_bench::measure(repo, scratch.path(), 100, 200)
+    let scratch = crate::contain::scratch("terrasim-study-bench-")?;
+    let f = crate::tools::study_bench::measure(repo, scratch.path(), 100, 200)
         .map_err(anyhow::Error::msg);
     drop(scratch);
     let f = f?;

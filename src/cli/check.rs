@@ -2,23 +2,23 @@
 
 use std::path::PathBuf;
 
-use terrasim::run::{Checked, check_with};
+use crate::run::{Checked, check_with};
 
 /// Validate a URDF (.urdf) or a scenario (.toml) without running it.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// File to check.
     file: PathBuf,
     /// Change the scenario (a .toml) before it is read: PATH=VALUE with a TOML value
     /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
     /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
     #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::OverrideParser)]
-    set: Vec<terrasim::scenario::Override>,
+    set: Vec<crate::scenario::Override>,
 }
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let file = self.file.display();
         match check_with(&self.file, &self.set)? {
             Checked::Robot(d) => outln!(

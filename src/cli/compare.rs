@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
-use terrasim::study::compare;
+use crate::study::compare;
 
 /// Run one scenario once per robot variant and print the metrics side by side.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Scenario file.
     scenario: PathBuf,
     /// Robot URDF (repeatable; e.g. --urdf robot.urdf --urdf robot_2wd.urdf).
@@ -16,7 +16,7 @@ pub struct Args {
     /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
     /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
     #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::OverrideParser)]
-    set: Vec<terrasim::scenario::Override>,
+    set: Vec<crate::scenario::Override>,
     /// Output folder (default: out/compare/NAME).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -24,7 +24,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let (s, out) = super::scenario_and_out(&self.scenario, &self.set, self.out, "out/compare")?;
         let v = compare::run(&s, &self.urdf, &out)?;
         out!("{}", compare::describe(&v));

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 /// Force-slip curves at the robot's static wheel load.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Hard surface from terrain/surfaces.toml (repeatable).
     #[arg(long)]
     surface: Vec<String>,
@@ -18,7 +18,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let repo = super::repo_root();
         let (surfaces, soils) = if self.surface.is_empty() && self.soil.is_empty() {
             (
@@ -29,16 +29,16 @@ impl Args {
             (self.surface, self.soil)
         };
         let (wheel, load) = super::robot_wheel(&repo)?;
-        let req = terrasim::tools::curves::CurvesRequest {
+        let req = crate::tools::curves::CurvesRequest {
             surfaces,
             soils,
             load,
             wheel,
             out: self.out,
         };
-        let surfaces = terrasim::tyre::SurfaceLibrary::load(&repo.join("terrain/surfaces.toml"))?;
-        let soils = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
-        for f in terrasim::tools::curves::curves(&req, &surfaces, &soils)? {
+        let surfaces = crate::tyre::SurfaceLibrary::load(&repo.join("terrain/surfaces.toml"))?;
+        let soils = crate::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
+        for f in crate::tools::curves::curves(&req, &surfaces, &soils)? {
             outln!("wrote {}", f.display());
         }
         Ok(())

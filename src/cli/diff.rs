@@ -2,14 +2,14 @@
 
 use std::path::PathBuf;
 
-use terrasim::study::diff::{self, Tolerances};
+use crate::study::diff::{self, Tolerances};
 
 /// Compare two runs (folders or MCAP files): per channel and field the
 /// largest absolute and relative difference and the first time a tolerance
 /// is passed, and what differs in their inputs. Exit 0 within tolerances,
 /// 1 otherwise, 2 when a file cannot be read.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// First run (folder with run.mcap, or an MCAP file).
     a: PathBuf,
     /// Second run.
@@ -22,7 +22,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let tol = match &self.tolerances {
             Some(p) => Tolerances::load(p).unwrap_or_else(|e| fail(e)),
             None => Tolerances::default(),

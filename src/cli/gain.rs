@@ -2,19 +2,19 @@
 
 use std::path::PathBuf;
 
+use crate::scenario::Scenario;
 use anyhow::Context as _;
-use terrasim::scenario::Scenario;
 
 /// Compute the estimator's constant gain and write the gain file.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Scenario file.
     scenario: PathBuf,
 }
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let s = Scenario::load(&self.scenario)?;
         // The maneuver and the gain's convergence take tens of seconds.
         let spinner = indicatif::ProgressBar::new_spinner();
@@ -24,7 +24,7 @@ impl Args {
         );
         spinner.set_message(format!("calibrating {}", s.name));
         spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-        let result = terrasim::tools::gain::calibrate(&s);
+        let result = crate::tools::gain::calibrate(&s);
         spinner.finish_and_clear();
         let (g, path) =
             result.with_context(|| format!("calibrating {}", self.scenario.display()))?;

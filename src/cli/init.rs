@@ -7,7 +7,7 @@ use std::path::PathBuf;
 /// regression suite into a folder (default: ./terrasim-data), to run and
 /// edit them (`terrasim run DIR/scenarios/straight_dry.toml`).
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Folder to write into (created if missing).
     #[arg(default_value = "terrasim-data")]
     dir: PathBuf,
@@ -18,8 +18,8 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
-        let files = terrasim::bundled::write_to(&self.dir, self.force)?;
+    pub(super) fn exec(self) -> anyhow::Result<()> {
+        let files = crate::bundled::write_to(&self.dir, self.force)?;
         outln!(
             "{} files written under {}; try: terrasim run {}",
             files.len(),

@@ -27,7 +27,7 @@ macro_rules! outln {
     }};
 }
 
-use terrasim::scenario::Override;
+use crate::scenario::Override;
 
 mod bench;
 mod check;
@@ -125,7 +125,7 @@ pub fn main() -> anyhow::Result<()> {
 
 /// The bundled data's root: the working folder if it holds robot.urdf, else
 /// the source tree the binary was built from, else the copy built into the
-/// binary ([`terrasim::bundled::root`]).
+/// binary ([`crate::bundled::root`]).
 /// A flag SIGINT and SIGTERM set to their number, so the run stops at the
 /// current tick and writes its outputs instead of dying with them half done.
 fn interrupt_flag() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUsize>> {
@@ -138,14 +138,14 @@ fn interrupt_flag() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicUs
 }
 
 fn repo_root() -> PathBuf {
-    terrasim::bundled::root().unwrap_or_else(|e| {
+    crate::bundled::root().unwrap_or_else(|e| {
         eprintln!("error: the bundled data: {e}");
         std::process::exit(1)
     })
 }
 
 /// A bundled file: relative to the working folder if it is there, else in
-/// the bundled data ([`terrasim::bundled::root`]).
+/// the bundled data ([`crate::bundled::root`]).
 fn in_repo(file: &str) -> PathBuf {
     if Path::new(file).exists() {
         PathBuf::from(file)
@@ -166,8 +166,8 @@ fn scenario_and_out(
     overrides: &[Override],
     out: Option<PathBuf>,
     default_root: &str,
-) -> anyhow::Result<(terrasim::scenario::Scenario, PathBuf)> {
-    let s = terrasim::scenario::Scenario::load_with(scenario, overrides)?;
+) -> anyhow::Result<(crate::scenario::Scenario, PathBuf)> {
+    let s = crate::scenario::Scenario::load_with(scenario, overrides)?;
     let out = out.unwrap_or_else(|| PathBuf::from(default_root).join(&s.name));
     Ok((s, out))
 }
@@ -200,7 +200,7 @@ impl clap::builder::TypedValueParser for OverrideParser {
 /// read from robot.urdf: the wheel the curves, the rig and the soil bench
 /// are drawn for.
 fn robot_wheel(repo: &Path) -> anyhow::Result<((f64, f64), f64)> {
-    let d = terrasim::robot::RobotDesc::load(&repo.join("robot.urdf"))?;
+    let d = crate::robot::RobotDesc::load(&repo.join("robot.urdf"))?;
     let w = d
         .wheels
         .first()

@@ -2,13 +2,13 @@
 
 use std::path::PathBuf;
 
+use crate::study::regress::{self, Suite};
 use anyhow::Context as _;
-use terrasim::study::regress::{self, Suite};
 
 /// Run a suite's scenarios against their golden results (summary figures
 /// and 1 Hz traces); exit 1 when any differs beyond the suite's tolerances.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Suite file (default: the bundled regress/bundled.toml).
     suite: Option<PathBuf>,
     /// Write the goldens from this run instead of comparing.
@@ -24,7 +24,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let path = self
             .suite
             .unwrap_or_else(|| super::in_repo("regress/bundled.toml"));

@@ -1,10 +1,10 @@
 //! `terrasim rig`: the single-wheel rig beside the direct Wong-Reece solution.
 
-use terrasim::tools::rig::{self, RigRequest};
+use crate::tools::rig::{self, RigRequest};
 
 /// Single-wheel rig: one wheel under a fixed load at a fixed slip, until steady.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Ground (surface or soil name).
     #[arg(long, default_value = "lean_clay_robot")]
     ground: String,
@@ -30,9 +30,9 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let repo = super::repo_root();
-        let soils = terrasim::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
+        let soils = crate::tyre::SoilLibrary::load(&repo.join("terrain/soils.toml"))?;
         let soil = soils.get(&self.ground).ok();
         let (wheel, static_load) = super::robot_wheel(&repo)?;
         let load = self.load.unwrap_or(static_load);
@@ -70,7 +70,7 @@ impl Args {
             );
         }
         // The rig's URDF goes to a private folder, removed when it drops.
-        let scratch = terrasim::contain::scratch("terrasim-rig-")?;
+        let scratch = crate::contain::scratch("terrasim-rig-")?;
         for s in self.slip {
             anyhow::ensure!(
                 (0.0..0.95).contains(&s),

@@ -2,12 +2,12 @@
 
 use std::path::PathBuf;
 
+use crate::run::{self as runner, RunOptions};
 use anyhow::Context as _;
-use terrasim::run::{self as runner, RunOptions};
 
 /// Run a scenario and write run.mcap, summary.json (and timeseries.csv).
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Scenario file (default: the bundled scenarios/straight_dry.toml), or
     /// a study's manifest.json (see `terrasim plan`).
     scenario: Option<PathBuf>,
@@ -15,7 +15,7 @@ pub struct Args {
     /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
     /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
     #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::OverrideParser)]
-    set: Vec<terrasim::scenario::Override>,
+    set: Vec<crate::scenario::Override>,
     /// Output folder (default: out/NAME).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -34,8 +34,8 @@ pub struct Args {
     /// With a study manifest: run only shard K of N (K from 0); default:
     /// the scheduler's (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX,
     /// HQ_TASK_ID), else all runs.
-    #[arg(long, value_parser = terrasim::study::batch::Shard::parse)]
-    shard: Option<terrasim::study::batch::Shard>,
+    #[arg(long, value_parser = crate::study::batch::Shard::parse)]
+    shard: Option<crate::study::batch::Shard>,
     /// With a study manifest: the shard count where the scheduler gives
     /// only an index (JOB_COMPLETION_INDEX, HQ_TASK_ID).
     #[arg(long)]
@@ -63,7 +63,7 @@ pub struct Args {
     /// With --live: simulated seconds per wall-clock second (1: real time,
     /// 0.5: half speed, `max`: as fast as it runs).
     #[arg(long, value_name = "X", default_value = "1", requires = "live",
-          value_parser = terrasim::record::live::parse_realtime)]
+          value_parser = crate::record::live::parse_realtime)]
     // Spelled out so that clap takes the parser's Option<f64> as the value
     // (a bare `Option<T>` field means "T, if given").
     realtime: std::option::Option<f64>,
@@ -79,7 +79,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let path = self
             .scenario
             .unwrap_or_else(|| super::in_repo("scenarios/straight_dry.toml"));
@@ -100,8 +100,8 @@ impl Args {
                     self.set.is_empty() && self.seed.is_none(),
                     "--from reruns a recording as it was: no --set or --seed"
                 );
-                let dir = scratch.insert(terrasim::contain::scratch("terrasim-rerun-")?);
-                let s = terrasim::record::provenance::scenario_from(mcap, dir.path())?;
+                let dir = scratch.insert(crate::contain::scratch("terrasim-rerun-")?);
+                let s = crate::record::provenance::scenario_from(mcap, dir.path())?;
                 let out = self
                     .out
                     .unwrap_or_else(|| PathBuf::from("out/rerun").join(&s.name));
@@ -117,7 +117,7 @@ impl Args {
             plots: !self.no_plots,
             progress: s.duration * s.robot.len() as f64 > 20.0,
             interrupt: Some(super::interrupt_flag()?),
-            live: self.live.then(|| terrasim::record::LiveOptions {
+            live: self.live.then(|| crate::record::LiveOptions {
                 host: self.host.clone(),
                 port: self.port,
                 realtime: self.realtime,

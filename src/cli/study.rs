@@ -3,21 +3,21 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::study::batch::{self, Shard};
+use crate::study::manifest::{self, Manifest};
+use crate::study::merge;
+use crate::study::spec::StudySpec;
 use anyhow::Context as _;
-use terrasim::study::batch::{self, Shard};
-use terrasim::study::manifest::{self, Manifest};
-use terrasim::study::merge;
-use terrasim::study::spec::StudySpec;
 
 /// The manifest file of a study output folder.
-pub fn manifest_path(root: &Path) -> PathBuf {
+pub(super) fn manifest_path(root: &Path) -> PathBuf {
     root.join("manifest.json")
 }
 
 /// Whether `path` is a study file (a top-level `scenario` key) rather than
 /// a scenario.
-pub fn is_study(path: &Path) -> bool {
-    terrasim::input::read_text(path, "study or scenario")
+pub(super) fn is_study(path: &Path) -> bool {
+    crate::input::read_text(path, "study or scenario")
         .ok()
         .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
         .is_some_and(|t| t.contains_key("scenario") && !t.contains_key("robot"))
@@ -25,7 +25,7 @@ pub fn is_study(path: &Path) -> bool {
 
 /// Plan `study` into `out` (default out/study/NAME); returns the manifest
 /// and the folder.
-pub fn plan(study: &Path, out: Option<PathBuf>) -> anyhow::Result<(Manifest, PathBuf)> {
+pub(super) fn plan(study: &Path, out: Option<PathBuf>) -> anyhow::Result<(Manifest, PathBuf)> {
     let spec = StudySpec::load(study)?;
     let m = manifest::plan(&spec)?;
     let root = out.unwrap_or_else(|| PathBuf::from("out/study").join(&spec.name));
@@ -37,7 +37,7 @@ pub fn plan(study: &Path, out: Option<PathBuf>) -> anyhow::Result<(Manifest, Pat
 
 /// Run the manifest at `path` (its folder is the output folder): one shard
 /// (`--shard`, else the scheduler's environment), or all of it.
-pub fn run(
+pub(super) fn run(
     path: &Path,
     shard: Option<Shard>,
     shards: Option<usize>,
@@ -77,7 +77,7 @@ pub fn run(
 
 /// Rerun run `index` of the manifest with its full outputs (MCAP, plots)
 /// into `out` (default: its folder under the study's).
-pub fn rerun(path: &Path, index: usize, out: Option<PathBuf>) -> anyhow::Result<()> {
+pub(super) fn rerun(path: &Path, index: usize, out: Option<PathBuf>) -> anyhow::Result<()> {
     let m = Manifest::load(path)?;
     anyhow::ensure!(
         index < m.runs.len(),
@@ -89,21 +89,21 @@ pub fn rerun(path: &Path, index: usize, out: Option<PathBuf>) -> anyhow::Result<
     let out = out.unwrap_or_else(|| {
         batch::run_dir(path.parent().unwrap_or(Path::new(".")), index).join("full")
     });
-    let opts = terrasim::run::RunOptions {
+    let opts = crate::run::RunOptions {
         out: out.clone(),
         mcap: true,
         plots: true,
         ..Default::default()
     };
-    let summary = terrasim::run::run(&s, &opts)?;
-    out!("{}", terrasim::run::describe(&summary));
+    let summary = crate::run::run(&s, &opts)?;
+    out!("{}", crate::run::describe(&summary));
     outln!("run {index} of {}: outputs in {}", m.study, out.display());
     Ok(())
 }
 
 /// Merge the results in `dirs` (the manifest from `manifest` or the first
 /// folder) into `out` (default: the first folder): merged.csv, report.md.
-pub fn merge(
+pub(super) fn merge(
     dirs: &[PathBuf],
     manifest: Option<PathBuf>,
     out: Option<PathBuf>,
@@ -121,7 +121,7 @@ pub fn merge(
         std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
     }
     for (k, (param, panels)) in merged.figures.iter().enumerate() {
-        terrasim::plot::curve_plots(
+        crate::plot::curve_plots(
             &out,
             &format!("study_param{k}"),
             &format!(
@@ -143,7 +143,7 @@ pub fn merge(
 
 /// `terrasim plan`.
 #[derive(clap::Args)]
-pub struct PlanArgs {
+pub(super) struct PlanArgs {
     /// Study file (TOML).
     study: PathBuf,
     /// Output folder (default: out/study/NAME); the manifest is
@@ -154,7 +154,7 @@ pub struct PlanArgs {
 
 impl PlanArgs {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let (m, root) = plan(&self.study, self.out)?;
         outln!(
             "{}: {} runs varying {}; inputs hash {}; wrote {}",
@@ -179,7 +179,7 @@ impl PlanArgs {
 
 /// `terrasim merge`.
 #[derive(clap::Args)]
-pub struct MergeArgs {
+pub(super) struct MergeArgs {
     /// Study output folders (the local one, or every shard's).
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
@@ -193,7 +193,7 @@ pub struct MergeArgs {
 
 impl MergeArgs {
     /// Run it; exit 1 when runs are missing, failed or mismatched.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let m = merge(&self.dirs, self.manifest, self.out)?;
         if !(m.missing.is_empty() && m.mismatched.is_empty() && m.corrupt.is_empty()) {
             std::process::exit(1);

@@ -2,12 +2,12 @@
 
 use std::path::PathBuf;
 
+use crate::study::sweep::{self, SweepSpec};
 use anyhow::Context as _;
-use terrasim::study::sweep::{self, SweepSpec};
 
 /// Run a formation scenario many times and score it.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Study file (plan, run on all cores, merge), or a scenario file
     /// with a [formation] (its runs over seeds and moved starts).
     scenario: PathBuf,
@@ -24,7 +24,7 @@ pub struct Args {
     /// (`formation.slip_pid.kp=0.5`, `robot[1].urdf="../robot_2wd.urdf"`,
     /// `robot[*].drive.cap=0.3`); repeatable. Checked like the file.
     #[arg(long = "set", value_name = "PATH=VALUE", value_parser = super::OverrideParser)]
-    set: Vec<terrasim::scenario::Override>,
+    set: Vec<crate::scenario::Override>,
     /// Output folder (default: out/sweep/NAME).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -32,7 +32,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         if super::study::is_study(&self.scenario) {
             // A study file: plan, run on all cores, merge.
             let (_, root) = super::study::plan(&self.scenario, self.out)?;

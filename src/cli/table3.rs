@@ -3,12 +3,12 @@
 
 use std::path::PathBuf;
 
-use terrasim::study::table3;
+use crate::study::table3;
 
 /// Run both tunings' Fig. 9/10 scenarios (and their sweeps) and print
 /// Table III beside the paper's.
 #[derive(clap::Args)]
-pub struct Args {
+pub(super) struct Args {
     /// Folder holding the scenario files (fig9_off.toml ... and
     /// fig9_off_robust.toml ...).
     #[arg(long)]
@@ -29,7 +29,7 @@ pub struct Args {
 
 impl Args {
     /// Run it.
-    pub fn exec(self) -> anyhow::Result<()> {
+    pub(super) fn exec(self) -> anyhow::Result<()> {
         let dir = self
             .scenarios
             .unwrap_or_else(|| super::repo_root().join("scenarios"));
@@ -43,7 +43,7 @@ impl Args {
         let cells = table3::cells(&runs);
         out!("{}", table3::markdown(&cells, &labels));
         let [md, csv] = table3::write(&cells, &labels, &self.out)?;
-        let plots = terrasim::plot_table3::table3_plot(&cells, &labels, &self.out)?;
+        let plots = crate::plot_table3::table3_plot(&cells, &labels, &self.out)?;
         outln!(
             "wrote {}, {} and {}",
             md.display(),

@@ -6,7 +6,7 @@
 
 /// Slip bins of a force-slip characteristic.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Characteristic {
+pub(crate) struct Characteristic {
     /// Bin width in slip.
     pub width: f64,
     /// Samples a bin needs before it counts.
@@ -21,7 +21,7 @@ pub struct Characteristic {
 impl Characteristic {
     /// Bins of `width` over driving slips [0, 1), each counting once it has
     /// `min_samples` samples; the peak's parabola spans +-`span` in slip.
-    pub fn new(width: f64, min_samples: usize, span: f64) -> Self {
+    pub(crate) fn new(width: f64, min_samples: usize, span: f64) -> Self {
         let n = (1.0 / width).ceil() as usize;
         Self {
             width,
@@ -33,7 +33,7 @@ impl Characteristic {
 
     /// Add one estimate: slip, longitudinal force (N) and, on soil, the
     /// resistive torque (N m; 0 on hard ground). Braking slips are ignored.
-    pub fn add(&mut self, slip: f64, force: f64, torque: f64) {
+    pub(crate) fn add(&mut self, slip: f64, force: f64, torque: f64) {
         if !(0.0..1.0).contains(&slip) || !force.is_finite() {
             return;
         }
@@ -53,7 +53,7 @@ impl Characteristic {
     /// (a force-slip curve is flat near its peak, so the single largest bin
     /// is decided by noise; the parabola's vertex is not), once a filled bin
     /// lies beyond that bin (a peak, not just the edge of what has been seen).
-    pub fn peak(&self) -> Option<(f64, f64)> {
+    pub(crate) fn peak(&self) -> Option<(f64, f64)> {
         let mean = |i: usize| self.bins[i].0 / self.bins[i].2 as f64;
         let filled: Vec<usize> = (0..self.bins.len())
             .filter(|&i| self.bins[i].2 >= self.min_samples)
@@ -114,7 +114,7 @@ impl Characteristic {
 
     /// The slip of maximum tractive efficiency F R (1 - s) / T over the
     /// filled bins with positive force and torque (soil), for wheel radius `r`.
-    pub fn efficiency_slip(&self, r: f64) -> Option<f64> {
+    pub(crate) fn efficiency_slip(&self, r: f64) -> Option<f64> {
         (0..self.bins.len())
             .filter(|&i| {
                 self.bins[i].2 >= self.min_samples && self.bins[i].0 > 0.0 && self.bins[i].1 > 0.0

@@ -8,7 +8,7 @@
 use nalgebra::{DMatrix, DVector};
 
 /// What the gain computation needs of a model.
-pub trait FilterModel {
+pub(crate) trait FilterModel {
     /// State size.
     fn n(&self) -> usize;
     /// Measurement size with or without GPS.
@@ -42,7 +42,7 @@ impl FilterModel for super::Model {
 /// Matrix exponential by scaling and squaring with a 14-term Taylor series
 /// (the matrices here are small and ||A dt|| is modest; scaling brings the
 /// norm below 0.5, where 14 terms are exact to rounding).
-pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
     let norm = a.iter().map(|v| v.abs()).fold(0.0, f64::max) * a.nrows() as f64;
     let s = if norm > 0.5 {
         (norm / 0.5).log2().ceil() as i32
@@ -65,7 +65,11 @@ pub fn expm(a: &DMatrix<f64>) -> DMatrix<f64> {
 
 /// Discrete transition and process noise of dx = A x dt + dw, E[dw dw'] =
 /// Qc dt, over `dt` (Van Loan 1978).
-pub fn discretise(a: &DMatrix<f64>, qc: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+pub(crate) fn discretise(
+    a: &DMatrix<f64>,
+    qc: &DMatrix<f64>,
+    dt: f64,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = a.nrows();
     let mut m = DMatrix::zeros(2 * n, 2 * n);
     m.view_mut((0, 0), (n, n)).copy_from(&(-a * dt));
@@ -80,7 +84,7 @@ pub fn discretise(a: &DMatrix<f64>, qc: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>
 }
 
 /// One predict-and-correct step of the covariance; returns the gain.
-pub fn riccati_step(
+pub(crate) fn riccati_step(
     p: &mut DMatrix<f64>,
     phi: &DMatrix<f64>,
     qd: &DMatrix<f64>,
@@ -105,7 +109,7 @@ pub fn riccati_step(
 /// per state) and per-sample measurement variances (with GPS; the GPS-less
 /// set drops the last).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Noise {
+pub(crate) struct Noise {
     /// Process noise densities, state unit^2 / s.
     pub q: Vec<f64>,
     /// Measurement variances, measurement unit^2.
@@ -114,7 +118,7 @@ pub struct Noise {
 
 /// A converged (or maneuver-limited) gain schedule.
 #[derive(Clone, Debug, PartialEq)]
-pub struct GainResult {
+pub(crate) struct GainResult {
     /// One gain per phase of the GPS period; phase 0 (a GPS sample) has
     /// m(true) columns, the others m(false).
     pub gains: Vec<DMatrix<f64>>,
@@ -131,7 +135,7 @@ pub struct GainResult {
 /// sample 0), linearised at its own estimate, until the gain schedule
 /// changes by less than `tol` (relative, per GPS period) or the data end.
 #[allow(clippy::too_many_arguments)]
-pub fn compute<M: FilterModel + ?Sized>(
+pub(crate) fn compute<M: FilterModel + ?Sized>(
     model: &M,
     noise: &Noise,
     dt: f64,

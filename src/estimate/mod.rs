@@ -4,20 +4,21 @@
 //! The gain comes from `gain::compute` along a calibration maneuver and is
 //! stored in a gain file ([`GainFile`]) that scenarios reference.
 
-pub mod characteristic;
-pub mod gain;
-pub mod model;
-pub mod robot;
+pub(crate) mod characteristic;
+pub(crate) mod gain;
+pub(crate) mod model;
+pub(crate) mod robot;
 
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-pub use characteristic::Characteristic;
-pub use gain::{FilterModel, GainResult, Noise};
-pub use model::{Formulation, Model, PlanarParams};
-pub use robot::{OdometrySpec, PlanarSample, RobotEstimator};
+pub(crate) use characteristic::Characteristic;
+pub(crate) use gain::Noise;
+pub(crate) use model::{Formulation, Model, PlanarParams};
+pub use robot::OdometrySpec;
+pub(crate) use robot::{PlanarSample, RobotEstimator};
 
 use crate::sensors::Measurement;
 
@@ -26,7 +27,7 @@ use crate::sensors::Measurement;
 /// wheels out of the robot's. V is the GPS velocity vector (speed and
 /// course) projected on `heading` (rad): the forward speed u, negative
 /// when the course points behind.
-pub fn measurement_vector(m: &Measurement, wheels: &[usize], heading: f64) -> DVector<f64> {
+pub(crate) fn measurement_vector(m: &Measurement, wheels: &[usize], heading: f64) -> DVector<f64> {
     let mut z = vec![m.yaw_rate];
     z.extend(wheels.iter().map(|&k| m.wheel_speed[k]));
     z.extend(m.accel);
@@ -39,7 +40,7 @@ pub fn measurement_vector(m: &Measurement, wheels: &[usize], heading: f64) -> DV
 
 /// A gain file: the schedule and what it was computed for.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct GainFile {
+pub(crate) struct GainFile {
     /// Formulation.
     pub formulation: Formulation,
     /// Random-walk order.
@@ -104,7 +105,12 @@ pub enum GainError {
 impl GainFile {
     /// Read a gain file and check it fits `model` at step `dt` with a GPS
     /// fix every `gps_every` samples.
-    pub fn load(path: &Path, model: &Model, dt: f64, gps_every: usize) -> Result<Self, GainError> {
+    pub(crate) fn load(
+        path: &Path,
+        model: &Model,
+        dt: f64,
+        gps_every: usize,
+    ) -> Result<Self, GainError> {
         let text = crate::input::read_text(path, "gain file").map_err(|e| GainError::Io {
             file: path.to_path_buf(),
             reason: e.reason(),
@@ -164,7 +170,7 @@ impl GainFile {
     }
 
     /// The gains as matrices.
-    pub fn matrices(&self) -> Vec<DMatrix<f64>> {
+    pub(crate) fn matrices(&self) -> Vec<DMatrix<f64>> {
         self.gains
             .iter()
             .map(|k| {
@@ -175,7 +181,7 @@ impl GainFile {
     }
 
     /// Rows of a matrix, for writing.
-    pub fn rows(k: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    pub(crate) fn rows(k: &DMatrix<f64>) -> Vec<Vec<f64>> {
         (0..k.nrows())
             .map(|i| (0..k.ncols()).map(|j| k[(i, j)]).collect())
             .collect()
@@ -184,7 +190,7 @@ impl GainFile {
 
 /// The running filter of one robot.
 #[derive(Clone, Debug)]
-pub struct Ekbf {
+pub(crate) struct Ekbf {
     /// Model.
     pub model: Model,
     /// Gains per GPS phase.
@@ -198,7 +204,7 @@ pub struct Ekbf {
 
 impl Ekbf {
     /// A filter starting from `x0`.
-    pub fn new(model: Model, gains: Vec<DMatrix<f64>>, x0: DVector<f64>, dt: f64) -> Self {
+    pub(crate) fn new(model: Model, gains: Vec<DMatrix<f64>>, x0: DVector<f64>, dt: f64) -> Self {
         Self {
             model,
             gains,
@@ -210,7 +216,7 @@ impl Ekbf {
 
     /// Predict over one step with wheel torques `t` (N m), then correct with
     /// the measurement vector `z` (with GPS when it has m(true) entries).
-    pub fn update(&mut self, t: &[f64], z: &DVector<f64>) {
+    pub(crate) fn update(&mut self, t: &[f64], z: &DVector<f64>) {
         let gps = z.len() == self.model.m(true);
         let xm = self.model.step(&self.x, t, self.dt);
         self.samples_since_gps = if gps { 0 } else { self.samples_since_gps + 1 };
@@ -229,7 +235,7 @@ impl Ekbf {
     /// and u moves by `gain` of its gap to the wheels' mean rim speed.
     /// (A wheel still spinning up or locked after a torque drop has a small
     /// torque but not a small force.)
-    pub fn aid_with_odometry(&mut self, t: &[f64], torque: f64, gain: f64) {
+    pub(crate) fn aid_with_odometry(&mut self, t: &[f64], torque: f64, gain: f64) {
         let (f0, r) = (self.model.force0(), self.model.p.radius);
         let hard = self.model.formulation == Formulation::Hard;
         let rolling = (0..t.len())

@@ -19,7 +19,7 @@ pub enum Formulation {
 
 /// Geometry and inertia the model needs (from the robot description).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PlanarParams {
+pub(crate) struct PlanarParams {
     /// Mass, kg.
     pub mass: f64,
     /// Yaw inertia about the CoM, kg m^2.
@@ -38,7 +38,7 @@ pub struct PlanarParams {
 
 /// The model: state layout, dynamics f(x, T) and measurements h(x).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Model {
+pub(crate) struct Model {
     /// Parameters.
     pub p: PlanarParams,
     /// Formulation.
@@ -49,12 +49,12 @@ pub struct Model {
 
 impl Model {
     /// Number of wheels.
-    pub fn wheels(&self) -> usize {
+    pub(crate) fn wheels(&self) -> usize {
         self.p.wheels.len()
     }
 
     /// Number of force states (per random-walk level).
-    pub fn forces(&self) -> usize {
+    pub(crate) fn forces(&self) -> usize {
         match self.formulation {
             // Fx per wheel, Fy front, Fy rear.
             Formulation::Hard => self.wheels() + 2,
@@ -65,23 +65,23 @@ impl Model {
 
     /// State size: u, v, r, one spin per wheel, the forces, and their rates
     /// for a second-order walk.
-    pub fn n(&self) -> usize {
+    pub(crate) fn n(&self) -> usize {
         3 + self.wheels() + self.order * self.forces()
     }
 
     /// Measurement size with (`gps`) or without the GPS speed:
     /// r, the wheel speeds, ax, ay (and the GPS velocity along the heading).
-    pub fn m(&self, gps: bool) -> usize {
+    pub(crate) fn m(&self, gps: bool) -> usize {
         3 + self.wheels() + usize::from(gps)
     }
 
     /// Index of the first force state.
-    pub fn force0(&self) -> usize {
+    pub(crate) fn force0(&self) -> usize {
         3 + self.wheels()
     }
 
     /// State names, for files and plots.
-    pub fn state_names(&self) -> Vec<String> {
+    pub(crate) fn state_names(&self) -> Vec<String> {
         let nw = self.wheels();
         let mut v: Vec<String> = ["u", "v", "r"].iter().map(|s| s.to_string()).collect();
         v.extend((0..nw).map(|k| format!("omega{k}")));
@@ -163,7 +163,7 @@ impl Model {
     }
 
     /// dx/dt for wheel torques `t` (N m, one per wheel).
-    pub fn f(&self, x: &DVector<f64>, t: &[f64]) -> DVector<f64> {
+    pub(crate) fn f(&self, x: &DVector<f64>, t: &[f64]) -> DVector<f64> {
         let p = &self.p;
         let nw = self.wheels();
         let (u, v, r) = (x[0], x[1], x[2]);
@@ -185,7 +185,7 @@ impl Model {
     }
 
     /// Predicted measurements [r, omega_k..., ax, ay (, u)].
-    pub fn h(&self, x: &DVector<f64>, gps: bool) -> DVector<f64> {
+    pub(crate) fn h(&self, x: &DVector<f64>, gps: bool) -> DVector<f64> {
         let nw = self.wheels();
         let (fx, fy, _, _) = self.loads(x);
         let mut z = DVector::zeros(self.m(gps));
@@ -207,7 +207,7 @@ impl Model {
     }
 
     /// One RK4 step of length `dt` with torques held.
-    pub fn step(&self, x: &DVector<f64>, t: &[f64], dt: f64) -> DVector<f64> {
+    pub(crate) fn step(&self, x: &DVector<f64>, t: &[f64], dt: f64) -> DVector<f64> {
         let k1 = self.f(x, t);
         let k2 = self.f(&(x + &k1 * (0.5 * dt)), t);
         let k3 = self.f(&(x + &k2 * (0.5 * dt)), t);
@@ -216,7 +216,7 @@ impl Model {
     }
 
     /// Jacobians A = df/dx and H = dh/dx at x by central differences.
-    pub fn jacobians(
+    pub(crate) fn jacobians(
         &self,
         x: &DVector<f64>,
         t: &[f64],
@@ -241,7 +241,7 @@ impl Model {
     /// speeds are estimates with noise of a few cm/s: near standstill the
     /// ratio is noise over noise, which is why the controller may not enter
     /// slip mode below `[formation].slip_min_speed`.
-    pub fn slips(&self, x: &DVector<f64>) -> Vec<(f64, f64)> {
+    pub(crate) fn slips(&self, x: &DVector<f64>) -> Vec<(f64, f64)> {
         let (u, v, r) = (x[0], x[1], x[2]);
         self.p
             .wheels

@@ -12,7 +12,7 @@ use crate::sensors::{Measurement, Sensors, Truth};
 /// The model parameters the filter assumes, from the robot description:
 /// total mass, yaw inertia about the total CoM, the driven wheels' positions
 /// relative to it, wheel radius, spin inertia and drivetrain damping.
-pub fn planar_params(desc: &RobotDesc) -> PlanarParams {
+pub(crate) fn planar_params(desc: &RobotDesc) -> PlanarParams {
     let com = desc.total_com();
     let driven: Vec<_> = desc.wheels.iter().filter(|w| w.driven).collect();
     PlanarParams {
@@ -35,7 +35,7 @@ pub fn planar_params(desc: &RobotDesc) -> PlanarParams {
 
 /// Sensors, filter and dead reckoning of one robot.
 #[derive(Clone, Debug)]
-pub struct RobotEstimator {
+pub(crate) struct RobotEstimator {
     /// Sensor set.
     pub sensors: Sensors,
     /// The filter (started at the first sample, from its measurements).
@@ -66,7 +66,7 @@ pub struct RobotEstimator {
 impl RobotEstimator {
     /// Take one sample of `truth` and update the filter with the motor
     /// torques `torques` (N m, robot wheel order) applied since the last one.
-    pub fn update(&mut self, truth: &Truth, torques: &[f64]) {
+    pub(crate) fn update(&mut self, truth: &Truth, torques: &[f64]) {
         let m = self.sensors.measure(truth);
         // The heading that signs the GPS speed: dead-reckoned once running.
         let yaw = if self.filter.is_some() {
@@ -146,7 +146,7 @@ impl RobotEstimator {
     /// maximum tractive efficiency; before either exists, the fallback
     /// set-point, engaging as soon as the estimated slip passes it, driving
     /// or braking (the slip controller mirrors the set-point when braking).
-    pub fn set_point(&self, k: usize, fraction: f64, slip: f64) -> (f64, f64) {
+    pub(crate) fn set_point(&self, k: usize, fraction: f64, slip: f64) -> (f64, f64) {
         let c = &self.characteristics[k];
         let r = self.model.p.radius;
         if self.model.formulation == Formulation::Hard
@@ -188,7 +188,7 @@ pub struct PlanarSample {
 
 impl RobotEstimator {
     /// The filter's current estimate as a [`PlanarSample`].
-    pub fn estimate(&self) -> Option<PlanarSample> {
+    pub(crate) fn estimate(&self) -> Option<PlanarSample> {
         let f = self.filter.as_ref()?;
         let (x, m) = (&f.x, &self.model);
         let (nw, f0) = (m.wheels(), m.force0());
@@ -213,7 +213,7 @@ impl RobotEstimator {
 /// and wheel speeds, forces zero, and u = R x the mean wheel speed (the
 /// wheels roll freely at the start: 0.02 m/s uncertainty from four encoders,
 /// where the first GPS speed has 0.9 m/s).
-pub fn initial_state(model: &Model, z: &DVector<f64>) -> DVector<f64> {
+pub(crate) fn initial_state(model: &Model, z: &DVector<f64>) -> DVector<f64> {
     let nw = model.wheels();
     let mut x0 = DVector::zeros(model.n());
     x0[2] = z[0];
@@ -227,7 +227,7 @@ pub fn initial_state(model: &Model, z: &DVector<f64>) -> DVector<f64> {
 }
 
 /// Heading (yaw about world z) of a truth sample's orientation.
-pub fn heading(t: &Truth) -> f64 {
+pub(crate) fn heading(t: &Truth) -> f64 {
     // Body x in the world is the first column of the rotation.
     t.rotation.x_axis.y.atan2(t.rotation.x_axis.x)
 }

@@ -9,7 +9,7 @@ use crate::tyre::{TyreContact, TyreModel};
 
 /// The result of one caster step, world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CasterStep {
+pub(crate) struct CasterStep {
     /// Normal load, N.
     pub load: f64,
     /// Soil sinkage, m (0 on hard ground).
@@ -28,7 +28,7 @@ pub struct CasterStep {
 /// On deformable soil the ball reads the ruts ahead of it and presses its
 /// own (`last`: its lowest point's last position on soil).
 #[allow(clippy::too_many_arguments)]
-pub fn step(
+pub(crate) fn step(
     c: &CasterDesc,
     tyre: &TyreData,
     centre: DVec3,

@@ -13,7 +13,7 @@ use crate::terrain::{HeightGrid, SurfaceMap};
 
 /// Pose and motion of a wheel's carrier at the wheel, world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WheelPose {
+pub(crate) struct WheelPose {
     /// Wheel centre, m.
     pub centre: DVec3,
     /// Unit axle direction (points to the robot's left).
@@ -27,14 +27,14 @@ pub struct WheelPose {
 impl WheelPose {
     /// Carrier velocity at a world point, m/s.
     #[inline]
-    pub fn velocity_at(&self, p: DVec3) -> DVec3 {
+    pub(crate) fn velocity_at(&self, p: DVec3) -> DVec3 {
         self.velocity + self.angular_velocity.cross(p - self.centre)
     }
 }
 
 /// Radial tyre data used by the contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RadialTyre {
+pub(crate) struct RadialTyre {
     /// Radius, m.
     pub radius: f64,
     /// Width, m.
@@ -49,7 +49,7 @@ pub struct RadialTyre {
 
 /// The contact of one wheel with the terrain.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ContactPatch {
+pub(crate) struct ContactPatch {
     /// Whether any slice touches.
     pub in_contact: bool,
     /// Contact point (load-weighted over slices), m.
@@ -85,7 +85,7 @@ fn normal_of(grid: &HeightGrid, x: f64, y: f64) -> (f64, DVec3) {
 }
 
 /// Compute a wheel's contact patch.
-pub fn patch(
+pub(crate) fn patch(
     grid: &HeightGrid,
     surfaces: &SurfaceMap,
     w: &WheelPose,

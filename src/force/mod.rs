@@ -5,9 +5,9 @@
 //! the drivetrain) and writes the returned force and torque back; casters
 //! the same through [`caster::step`].
 
-pub mod caster;
-pub mod contact;
-pub mod wheel;
+pub(crate) mod caster;
+pub(crate) mod contact;
+pub(crate) mod wheel;
 
-pub use contact::{ContactPatch, RadialTyre, WheelPose, patch};
-pub use wheel::{WheelOutput, WheelSim};
+pub(crate) use contact::{RadialTyre, WheelPose};
+pub(crate) use wheel::{WheelOutput, WheelSim};

@@ -18,7 +18,7 @@ use crate::tyre::{SlipState, TyreContact, TyreModel};
 
 /// What one wheel did in the last tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WheelOutput {
+pub(crate) struct WheelOutput {
     /// Slip ratio (-).
     pub slip: f64,
     /// Slip angle, rad.
@@ -46,7 +46,7 @@ pub struct WheelOutput {
 
 /// A wheel's simulation state.
 #[derive(Clone, Debug, Default)]
-pub struct WheelSim {
+pub(crate) struct WheelSim {
     /// Spin.
     pub spin: Spin,
     /// Slip lag.
@@ -119,7 +119,7 @@ pub(crate) fn sweep(
 /// What a wheel is made of: its description, tyre, drivetrain and the
 /// robot's load scale.
 #[derive(Clone, Copy, Debug)]
-pub struct WheelParams<'a> {
+pub(crate) struct WheelParams<'a> {
     /// The wheel (radius, width, spin inertia).
     pub wheel: &'a WheelDesc,
     /// The robot's tyre data.
@@ -138,7 +138,7 @@ pub struct WheelParams<'a> {
 
 /// The result of one wheel step, world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WheelStep {
+pub(crate) struct WheelStep {
     /// Force on the carrier body at its centre of mass, N.
     pub force: DVec3,
     /// Torque on the carrier body about its centre of mass, N m.
@@ -207,7 +207,7 @@ fn low_speed_damping(
 /// the ground law per surface index. Updates the spin, the slip states and
 /// `state.out`.
 #[allow(clippy::too_many_arguments)]
-pub fn step(
+pub(crate) fn step(
     state: &mut WheelSim,
     p: &WheelParams,
     pose: &WheelPose,

@@ -10,14 +10,14 @@ use crate::metrics::BodyState;
 use crate::sim::World;
 
 /// The body file's columns.
-pub const BODY_COLUMNS: &str = "t,robot,x,y,z,roll,pitch,yaw,vx,vy,speed,yaw_rate,pivot";
+pub(crate) const BODY_COLUMNS: &str = "t,robot,x,y,z,roll,pitch,yaw,vx,vy,speed,yaw_rate,pivot";
 /// The wheel file's columns.
-pub const WHEEL_COLUMNS: &str =
+pub(crate) const WHEEL_COLUMNS: &str =
     "t,robot,wheel,slip,slip_angle,fx,fy,fz,sinkage,torque,omega,surface";
 
 /// A text field as CSV writes it: quoted when it holds a comma, a quote or
 /// a line break.
-pub fn field(s: &str) -> String {
+pub(crate) fn field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -26,7 +26,7 @@ pub fn field(s: &str) -> String {
 }
 
 /// Streams the time series to the two CSV files.
-pub struct CsvWriter {
+pub(crate) struct CsvWriter {
     body: std::io::BufWriter<std::fs::File>,
     wheels: std::io::BufWriter<std::fs::File>,
     /// Per robot, its wheels' link names (quoted where needed).
@@ -37,7 +37,7 @@ pub struct CsvWriter {
 
 /// Where the wheel rows of a body file `path` go: `wheels.csv` beside it
 /// (keeping a `.part` suffix).
-pub fn wheels_path(path: &Path) -> PathBuf {
+pub(crate) fn wheels_path(path: &Path) -> PathBuf {
     let part = path.extension().is_some_and(|e| e == "part");
     path.with_file_name(if part {
         "wheels.csv.part"
@@ -48,7 +48,7 @@ pub fn wheels_path(path: &Path) -> PathBuf {
 
 impl CsvWriter {
     /// Create `path` (body rows) and [`wheels_path`] of it, with headers.
-    pub fn create(path: &Path, w: &World) -> std::io::Result<Self> {
+    pub(crate) fn create(path: &Path, w: &World) -> std::io::Result<Self> {
         let open = |p: &Path| -> std::io::Result<std::io::BufWriter<std::fs::File>> {
             Ok(std::io::BufWriter::new(std::fs::File::create(p)?))
         };
@@ -70,7 +70,7 @@ impl CsvWriter {
     }
 
     /// Write the rows of the current tick.
-    pub fn record(&mut self, w: &World) -> std::io::Result<()> {
+    pub(crate) fn record(&mut self, w: &World) -> std::io::Result<()> {
         let t = w.time();
         for (k, r) in w.state.robots.iter().enumerate() {
             let b = BodyState::of(w, k);
@@ -111,7 +111,7 @@ impl CsvWriter {
     }
 
     /// Flush both files to disk.
-    pub fn finish(mut self) -> std::io::Result<()> {
+    pub(crate) fn finish(mut self) -> std::io::Result<()> {
         self.body.flush()?;
         self.wheels.flush()
     }

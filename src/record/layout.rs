@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 use crate::sim::World;
 
 /// Robots whose speed the speed plot shows (more would be unreadable).
-pub const SPEED_PLOT_ROBOTS: usize = 8;
+pub(crate) const SPEED_PLOT_ROBOTS: usize = 8;
 
 /// One plot line: a message path (`/topic.field[index]`) and its legend.
 fn line(path: String, label: &str) -> Value {
@@ -49,7 +49,7 @@ fn column(ids: &[String]) -> Value {
 }
 
 /// The layout of a run of `s` in `w`, as Foxglove imports it.
-pub fn layout(w: &World) -> Value {
+pub(crate) fn layout(w: &World) -> Value {
     let mut plots = Plots::default();
     plots.add(
         "Plot!speed",

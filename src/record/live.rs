@@ -16,7 +16,7 @@ use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{Context, SinkId, WebSocketServer, WebSocketServerHandle};
 
 /// The longest a finished run waits for the live server to wind down.
-pub const STOP_WAIT: Duration = Duration::from_secs(2);
+pub(crate) const STOP_WAIT: Duration = Duration::from_secs(2);
 
 /// Where and how fast to serve a run live.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,7 +47,7 @@ impl Default for LiveOptions {
 
 /// Parse a `--realtime` value: a positive factor, or `max` (or 0) for
 /// unpaced.
-pub fn parse_realtime(s: &str) -> Result<Option<f64>, String> {
+pub(crate) fn parse_realtime(s: &str) -> Result<Option<f64>, String> {
     if s.eq_ignore_ascii_case("max") {
         return Ok(None);
     }
@@ -83,7 +83,7 @@ impl ServerListener for Listener {
 }
 
 /// A running live server.
-pub struct LiveSink {
+pub(crate) struct LiveSink {
     handle: Option<WebSocketServerHandle>,
     /// Where clients connect: the gate in front of the server.
     gate: super::live_gate::Gate,
@@ -145,13 +145,13 @@ impl LiveSink {
     }
 
     /// The address clients connect to (`ws://host:port`).
-    pub fn url(&self) -> &str {
+    pub(crate) fn url(&self) -> &str {
         &self.url
     }
 
     /// Block until a client subscribes, or `stop()` says so. Returns false
     /// if stopped.
-    pub fn wait_for_client(&self, stop: &dyn Fn() -> bool) -> bool {
+    pub(crate) fn wait_for_client(&self, stop: &dyn Fn() -> bool) -> bool {
         while !self.joined.any.load(Ordering::Acquire) {
             if stop() {
                 return false;

@@ -17,9 +17,9 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// The most clients served at once.
-pub const MAX_CLIENTS: usize = 16;
+pub(super) const MAX_CLIENTS: usize = 16;
 /// How long a client may take to send its HTTP upgrade request.
-pub const HANDSHAKE: Duration = Duration::from_secs(5);
+pub(super) const HANDSHAKE: Duration = Duration::from_secs(5);
 /// The longest upgrade request accepted, bytes (a real one is ~500).
 const REQUEST_MAX: usize = 16 << 10;
 
@@ -57,7 +57,7 @@ impl Shared {
 }
 
 /// A listening gate.
-pub struct Gate {
+pub(super) struct Gate {
     port: u16,
     shared: Arc<Shared>,
     accept: Option<JoinHandle<()>>,
@@ -65,7 +65,7 @@ pub struct Gate {
 
 impl Gate {
     /// Listen on `host:port` and pass clients on to `inner`.
-    pub fn start(host: &str, port: u16, inner: SocketAddr) -> std::io::Result<Self> {
+    pub(super) fn start(host: &str, port: u16, inner: SocketAddr) -> std::io::Result<Self> {
         let listener = TcpListener::bind((host, port))?;
         listener.set_nonblocking(true)?;
         let port = listener.local_addr()?.port();
@@ -92,12 +92,12 @@ impl Gate {
     }
 
     /// The port clients connect to.
-    pub fn port(&self) -> u16 {
+    pub(super) fn port(&self) -> u16 {
         self.port
     }
 
     /// Stop accepting and shut every open connection.
-    pub fn stop(&mut self) {
+    pub(super) fn stop(&mut self) {
         self.shared.stop.store(true, Ordering::Release);
         if let Some(t) = self.accept.take() {
             let _ = t.join();

@@ -85,7 +85,7 @@ struct Filling {
 }
 
 /// An MCAP file written on its own thread; a foxglove [`Sink`].
-pub struct McapFile {
+pub(super) struct McapFile {
     id: SinkId,
     filling: Mutex<Filling>,
     failed: Arc<AtomicBool>,
@@ -94,13 +94,13 @@ pub struct McapFile {
 
 impl McapFile {
     /// Create `path` (which must not exist) and start its writer thread.
-    pub fn create(path: &Path, options: mcap::WriteOptions) -> Result<Arc<Self>, String> {
+    pub(super) fn create(path: &Path, options: mcap::WriteOptions) -> Result<Arc<Self>, String> {
         let out = File::create_new(path).map_err(|e| super::error::describe(&e))?;
         Self::with_writer(BufWriter::new(out), options)
     }
 
     /// Start writing an MCAP into `out` on a thread of its own.
-    pub fn with_writer<W: Write + Seek + Send + 'static>(
+    pub(super) fn with_writer<W: Write + Seek + Send + 'static>(
         out: W,
         options: mcap::WriteOptions,
     ) -> Result<Arc<Self>, String> {
@@ -131,12 +131,12 @@ impl McapFile {
     }
 
     /// Whether a write has failed (the reason comes with [`Self::finish`]).
-    pub fn failure(&self) -> bool {
+    pub(super) fn failure(&self) -> bool {
         self.failed.load(Ordering::Relaxed)
     }
 
     /// Queue a metadata record.
-    pub fn write_metadata(&self, name: &str, entries: BTreeMap<String, String>) {
+    pub(super) fn write_metadata(&self, name: &str, entries: BTreeMap<String, String>) {
         // As foxglove's sink: an empty record is not written.
         if entries.is_empty() {
             return;
@@ -148,7 +148,7 @@ impl McapFile {
     }
 
     /// Queue an attachment (log and create time 0: nothing wall-clock).
-    pub fn attach(&self, name: String, media_type: String, data: Vec<u8>) {
+    pub(super) fn attach(&self, name: String, media_type: String, data: Vec<u8>) {
         self.push(Op::Attachment {
             name,
             media_type,
@@ -168,7 +168,7 @@ impl McapFile {
 
     /// Hand over what is left, close the file (summary, footer) and wait
     /// for the writer; the first failure, in words. Later calls do nothing.
-    pub fn finish(&self) -> Result<(), String> {
+    pub(super) fn finish(&self) -> Result<(), String> {
         {
             let mut f = self.lock();
             f.send();

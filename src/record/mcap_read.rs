@@ -6,10 +6,10 @@
 use std::collections::BTreeMap;
 
 /// The magic an MCAP file starts and ends with.
-pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+pub(crate) const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
 /// Whether `bytes` start and end with the MCAP magic (else why not).
-pub fn check_magic(bytes: &[u8]) -> Result<(), String> {
+pub(crate) fn check_magic(bytes: &[u8]) -> Result<(), String> {
     if !bytes.starts_with(MAGIC) {
         return Err("it does not start with the MCAP magic (not an MCAP file, or corrupt)".into());
     }
@@ -41,13 +41,16 @@ fn check_index(bytes: &[u8], offset: u64, length: u64) -> Result<(), String> {
 }
 
 /// The summary section, if the file has one.
-pub fn summary(bytes: &[u8]) -> Result<Option<mcap::Summary>, String> {
+pub(crate) fn summary(bytes: &[u8]) -> Result<Option<mcap::Summary>, String> {
     check_magic(bytes)?;
     mcap::Summary::read(bytes).map_err(|e| format!("unreadable MCAP ({e})"))
 }
 
 /// One attachment's bytes, its index checked first.
-pub fn attachment(bytes: &[u8], index: &mcap::records::AttachmentIndex) -> Result<Vec<u8>, String> {
+pub(crate) fn attachment(
+    bytes: &[u8],
+    index: &mcap::records::AttachmentIndex,
+) -> Result<Vec<u8>, String> {
     check_index(bytes, index.offset, index.length)?;
     let a = mcap::read::attachment(bytes, index).map_err(|e| e.to_string())?;
     if a.name != index.name {
@@ -61,7 +64,7 @@ pub fn attachment(bytes: &[u8], index: &mcap::records::AttachmentIndex) -> Resul
 }
 
 /// One metadata record's entries, its index checked first.
-pub fn metadata(
+pub(crate) fn metadata(
     bytes: &[u8],
     index: &mcap::records::MetadataIndex,
 ) -> Result<BTreeMap<String, String>, String> {

@@ -6,20 +6,22 @@
 
 mod csv;
 mod error;
-pub mod layout;
-pub mod live;
+pub(crate) mod layout;
+pub(crate) mod live;
 mod live_gate;
 mod mcap_file;
-pub mod mcap_read;
+pub(crate) mod mcap_read;
 mod proto_channel;
 pub mod provenance;
 mod recorder;
-pub mod ruts;
+pub(crate) mod ruts;
 mod scene;
-pub use scene::{SURFACE_COLOUR_NAMES, SURFACE_PALETTE};
-pub mod schemas;
+pub(crate) use scene::SURFACE_PALETTE;
+pub(crate) mod schemas;
 
-pub use csv::{BODY_COLUMNS, CsvWriter, WHEEL_COLUMNS, field as csv_field, wheels_path};
+#[cfg(test)]
+pub(crate) use csv::{BODY_COLUMNS, WHEEL_COLUMNS};
+pub(crate) use csv::{CsvWriter, field as csv_field, wheels_path};
 pub use error::RecordError;
-pub use live::{LiveError, LiveOptions, LiveSink};
-pub use recorder::{MESSAGE_INDEX_CHANNELS, Recorder, channel_count};
+pub use live::{LiveError, LiveOptions};
+pub(crate) use recorder::Recorder;

@@ -16,7 +16,7 @@ use foxglove::{Context, Encode, PartialMetadata, RawChannel, SinkId};
 
 /// A channel of `T`, encoded with `T`'s own [`Encode`] (its schema, its
 /// message encoding), logged with simulation timestamps.
-pub struct ProtoChannel<T: Encode> {
+pub(super) struct ProtoChannel<T: Encode> {
     raw: Arc<RawChannel>,
     buf: Vec<u8>,
     kind: PhantomData<T>,
@@ -24,7 +24,7 @@ pub struct ProtoChannel<T: Encode> {
 
 impl<T: Encode> ProtoChannel<T> {
     /// Open `topic` in `ctx`, as `ctx.channel_builder(topic).build::<T>()`.
-    pub fn new(ctx: &Arc<Context>, topic: &str) -> Self {
+    pub(super) fn new(ctx: &Arc<Context>, topic: &str) -> Self {
         Self {
             raw: ctx.channel_builder(topic).build::<T>().into_inner(),
             buf: Vec::new(),
@@ -36,7 +36,7 @@ impl<T: Encode> ProtoChannel<T> {
     /// `sink`. Encoding into a `Vec` cannot run out of room (the one error
     /// prost's encoder has); a message that still fails to encode is not
     /// logged and the error says why.
-    pub fn log(&mut self, msg: &T, ns: u64, sink: Option<SinkId>) -> Result<(), T::Error> {
+    pub(super) fn log(&mut self, msg: &T, ns: u64, sink: Option<SinkId>) -> Result<(), T::Error> {
         if !self.raw.has_sinks() {
             return Ok(());
         }

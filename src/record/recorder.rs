@@ -72,7 +72,7 @@ struct GpsMsg {
 }
 
 /// Records one run: into its MCAP file, to live clients, or both.
-pub struct Recorder {
+pub(crate) struct Recorder {
     /// The MCAP file, or what errors name when there is none.
     file: PathBuf,
     ctx: Arc<Context>,
@@ -108,7 +108,7 @@ fn sim_ns(w: &World) -> u64 {
 /// memory stays flat; readers still seek by time through the chunk
 /// indexes and read a chunk's messages in order (the MCAP format makes
 /// message indexes optional). 64 channels is 10 robots with 4 wheels.
-pub const MESSAGE_INDEX_CHANNELS: usize = 64;
+pub(super) const MESSAGE_INDEX_CHANNELS: usize = 64;
 
 /// Uncompressed bytes per chunk: 256 KiB, times channels / 16 for
 /// recordings of many channels (at most 16 MiB; 1 MiB, the mcap crate's
@@ -119,7 +119,7 @@ pub const MESSAGE_INDEX_CHANNELS: usize = 64;
 /// with 100 robots at 1 MiB that grew 7.9 MB over an hour (49.7 -> 57.6
 /// MB); chunks 7x larger grow 7x slower, at the cost of a 7 MiB chunk
 /// buffer and of up to that much lost to a SIGKILL (0.6 s of such a run).
-pub fn chunk_size(channels: usize) -> u64 {
+pub(super) fn chunk_size(channels: usize) -> u64 {
     (256 << 10) * (channels / (MESSAGE_INDEX_CHANNELS / 4)).clamp(1, 64) as u64
 }
 
@@ -128,7 +128,7 @@ pub fn chunk_size(channels: usize) -> u64 {
 /// truth, sensors, GPS) and one for a controller's trace; plus /scene.
 /// The once-only `/NAME/robot_description` channels are not counted: they
 /// appear in one chunk only, so they cost the chunk indexes nothing.
-pub fn channel_count(w: &World) -> usize {
+pub(super) fn channel_count(w: &World) -> usize {
     2 + w
         .model
         .robots
@@ -299,7 +299,7 @@ fn tf_tree(w: &World) -> (Vec<Vec<Option<usize>>>, Vec<FrameTransform>, Vec<Lead
 impl Recorder {
     /// Start recording `w`: into `mcap` (a file that must not exist yet)
     /// and/or served live; the static scene goes out first.
-    pub fn create(
+    pub(crate) fn create(
         mcap: Option<&Path>,
         live: Option<&LiveOptions>,
         w: &World,
@@ -362,12 +362,12 @@ impl Recorder {
     }
 
     /// The live server, when serving.
-    pub fn live(&mut self) -> Option<&mut LiveSink> {
+    pub(crate) fn live(&mut self) -> Option<&mut LiveSink> {
         self.live.as_mut()
     }
 
     /// Record the world's current state.
-    pub fn record(&mut self, w: &World) -> Result<(), RecordError> {
+    pub(crate) fn record(&mut self, w: &World) -> Result<(), RecordError> {
         if self.mcap.as_ref().is_some_and(|m| m.failure()) {
             return self.close();
         }
@@ -486,7 +486,7 @@ impl Recorder {
     /// periodic channels still owe. `/ruts` goes out once per simulated
     /// second, so without this the ruts pressed in a run's last partial
     /// second would be missing from the file.
-    pub fn record_end(&mut self, w: &World) -> Result<(), RecordError> {
+    pub(crate) fn record_end(&mut self, w: &World) -> Result<(), RecordError> {
         self.send_ruts(w, sim_ns(w))
     }
 
@@ -508,7 +508,7 @@ impl Recorder {
     /// Write what made this run into the file: the `terrasim` metadata
     /// record and the scenario and its inputs as attachments
     /// ([`super::provenance`]). Nothing without a file.
-    pub fn describe_run(&self, w: &World) -> Result<(), RecordError> {
+    pub(crate) fn describe_run(&self, w: &World) -> Result<(), RecordError> {
         let Some(m) = self.mcap.as_ref() else {
             return Ok(());
         };
@@ -523,7 +523,7 @@ impl Recorder {
 
     /// Stop serving, finish the file (index, footer) and return its size
     /// in bytes (0 without a file).
-    pub fn finish(mut self) -> Result<u64, RecordError> {
+    pub(crate) fn finish(mut self) -> Result<u64, RecordError> {
         // The file first: what clients do can never keep it unfinished.
         let had_file = self.mcap.is_some();
         let closed = self.close();

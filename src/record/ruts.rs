@@ -16,16 +16,16 @@ use crate::terrain::Terrain;
 use crate::terrain::ruts::{RutMap, TILE, TileKey};
 
 /// Per tile, the version last sent.
-pub type Sent = HashMap<TileKey, u64>;
+pub(crate) type Sent = HashMap<TileKey, u64>;
 
 /// The topic.
-pub const TOPIC: &str = "/ruts";
+pub(crate) const TOPIC: &str = "/ruts";
 
 /// Simulated time between updates, ns.
-pub const PERIOD_NS: u64 = 1_000_000_000;
+pub(crate) const PERIOD_NS: u64 = 1_000_000_000;
 
 /// Rut depth drawn darkest, m.
-pub const FULL_DEPTH: f64 = 0.02;
+pub(crate) const FULL_DEPTH: f64 = 0.02;
 
 fn shade(depth: f64) -> Color {
     let f = (depth / FULL_DEPTH).clamp(0.0, 1.0);
@@ -80,7 +80,7 @@ fn tile_entity(t: &Terrain, ruts: &RutMap, key: TileKey) -> SceneEntity {
 }
 
 /// The update of the tiles changed since `seen`; None when none did.
-pub fn update(t: &Terrain, ruts: Option<&RutMap>, seen: &mut Sent) -> Option<SceneUpdate> {
+pub(crate) fn update(t: &Terrain, ruts: Option<&RutMap>, seen: &mut Sent) -> Option<SceneUpdate> {
     let ruts = ruts?;
     let changed = ruts.changed(seen);
     if changed.is_empty() {

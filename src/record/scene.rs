@@ -18,11 +18,11 @@ use crate::scenario::ObstacleSpec;
 use crate::sim::World;
 
 /// The scene's topic.
-pub const TOPIC: &str = "/scene";
+pub(super) const TOPIC: &str = "/scene";
 
 /// Surface colours (RGB, 0..1) by surface index, cycled: grey, blue,
 /// brown, sand, green, white. The terrain figure uses them too.
-pub const SURFACE_PALETTE: [[f64; 3]; 6] = [
+pub(crate) const SURFACE_PALETTE: [[f64; 3]; 6] = [
     [0.55, 0.55, 0.55],
     [0.35, 0.45, 0.75],
     [0.55, 0.40, 0.25],
@@ -30,9 +30,6 @@ pub const SURFACE_PALETTE: [[f64; 3]; 6] = [
     [0.40, 0.60, 0.35],
     [0.90, 0.90, 0.95],
 ];
-
-/// Names of the [`SURFACE_PALETTE`] colours, for captions.
-pub const SURFACE_COLOUR_NAMES: [&str; 6] = ["grey", "blue", "brown", "sand", "green", "white"];
 
 pub(super) fn v3(v: DVec3) -> Vector3 {
     Vector3 {
@@ -103,7 +100,7 @@ fn primitive(e: &mut SceneEntity, f: &Frame, g: &Geometry, c: Color) {
 
 /// Mesh files up to this size are embedded in the scene; a larger one is
 /// referenced by its `file://` URL (which Foxglove's desktop app opens).
-pub const MESH_EMBED_BYTES: u64 = 8 << 20;
+pub(super) const MESH_EMBED_BYTES: u64 = 8 << 20;
 
 /// A URDF mesh as a model: the file's bytes with its media type, or its
 /// URL when too large, unreadable or of a type Foxglove cannot embed.
@@ -149,7 +146,7 @@ fn model(f: &Frame, path: &Path, scale: [f64; 3], c: Color) -> ModelPrimitive {
 }
 
 /// The frame of leader `k` in `/tf`.
-pub fn leader_frame(k: usize) -> String {
+pub(super) fn leader_frame(k: usize) -> String {
     format!("formation/leader{k}")
 }
 
@@ -408,10 +405,10 @@ pub(super) fn scene_update(w: &World) -> SceneUpdate {
 /// Vertices per side of the scene's terrain mesh at most: enough to see,
 /// small enough to open fast (formation_bumps' 481 x 481 grid was a 21 MB
 /// scene message; at 128 it is ~1.5 MB, a coloured vertex costing ~90 B).
-pub const MESH_SIDE: usize = 128;
+pub(super) const MESH_SIDE: usize = 128;
 /// Vertices per side a coarse grid is resampled to when it carries several
 /// surfaces, so that their regions show (a flat grid has 2 x 2 nodes).
-pub const SURFACE_MESH_SIDE: usize = 128;
+pub(super) const SURFACE_MESH_SIDE: usize = 128;
 
 /// Coordinates (m) of the mesh vertices along one axis of a grid of `n`
 /// nodes from `x0` at spacing `dx`: the nodes themselves when there are at

@@ -5,7 +5,7 @@
 
 /// A field's JSON type.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Kind {
+pub(crate) enum Kind {
     /// A number.
     Number,
     /// An array of numbers.
@@ -19,10 +19,10 @@ pub enum Kind {
 }
 
 /// One field: name, type, description (with units).
-pub type Field = (&'static str, Kind, &'static str);
+pub(crate) type Field = (&'static str, Kind, &'static str);
 
 /// A message type: its schema name and fields.
-pub struct Message {
+pub(crate) struct Message {
     /// Schema name (`terrasim.WheelState`).
     pub name: &'static str,
     /// Fields.
@@ -31,7 +31,7 @@ pub struct Message {
 
 impl Message {
     /// The JSON Schema text.
-    pub fn schema(&self) -> String {
+    pub(crate) fn schema(&self) -> String {
         let props: serde_json::Map<String, serde_json::Value> = self
             .fields
             .iter()
@@ -65,7 +65,7 @@ impl Message {
 use Kind::*;
 
 /// `/NAME/wheel/LINK`.
-pub const WHEEL: Message = Message {
+pub(crate) const WHEEL: Message = Message {
     name: "terrasim.WheelState",
     fields: &[
         ("slip", Number, "slip ratio (wR-v)/max(|wR|,|v|), -"),
@@ -81,7 +81,7 @@ pub const WHEEL: Message = Message {
 };
 
 /// `/NAME/state`.
-pub const STATE: Message = Message {
+pub(crate) const STATE: Message = Message {
     name: "terrasim.BodyState",
     fields: &[
         ("position", Numbers, "root link position [x, y, z], m"),
@@ -94,7 +94,7 @@ pub const STATE: Message = Message {
 };
 
 /// `/NAME/estimate` and `/NAME/estimate_truth`.
-pub const ESTIMATE: Message = Message {
+pub(crate) const ESTIMATE: Message = Message {
     name: "terrasim.PlanarEstimate",
     fields: &[
         ("u", Number, "forward speed, heading frame, m/s"),
@@ -116,7 +116,7 @@ pub const ESTIMATE: Message = Message {
 };
 
 /// `/NAME/control`: the formation controller's last tick.
-pub const CONTROL: Message = Message {
+pub(crate) const CONTROL: Message = Message {
     name: "terrasim.ControlTrace",
     fields: &[
         (
@@ -144,7 +144,7 @@ pub const CONTROL: Message = Message {
 };
 
 /// `/NAME/sensors`: the last sample of the robot's sensors.
-pub const SENSORS: Message = Message {
+pub(crate) const SENSORS: Message = Message {
     name: "terrasim.Sensors",
     fields: &[
         ("yaw_rate", Number, "gyro yaw rate, rad/s"),
@@ -158,7 +158,7 @@ pub const SENSORS: Message = Message {
 };
 
 /// `/NAME/gps`: each GPS fix, at its time.
-pub const GPS: Message = Message {
+pub(crate) const GPS: Message = Message {
     name: "terrasim.GpsFix",
     fields: &[
         ("position", Numbers, "horizontal position [x, y], m"),
@@ -170,7 +170,7 @@ pub const GPS: Message = Message {
 /// `/NAME/robot_description`: the robot's URDF, once at t = 0. Named as
 /// ROS's `std_msgs/msg/String`, the type a URDF topic has there (Foxglove's
 /// 3D panel can take a robot model from such a topic).
-pub const ROBOT_DESCRIPTION: Message = Message {
+pub(crate) const ROBOT_DESCRIPTION: Message = Message {
     name: "std_msgs/msg/String",
     fields: &[(
         "data",

@@ -1,5 +1,5 @@
 //! Scenario files: the serde schema of one run, read through
-//! [`crate::input`] and checked field by field (`check.rs`), with errors that
+//! `input.rs` and checked field by field (`check.rs`), with errors that
 //! name the file and the field. Plain data, no rapier types. The schema is
 //! split by what it describes: the robots (`robot.rs`), the world around
 //! them (terrain and surfaces come from [`crate::terrain`]; recording,

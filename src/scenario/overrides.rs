@@ -42,7 +42,7 @@ pub struct OverrideError {
 
 /// The most steps an override's path may have: far more than any
 /// scenario's nesting, and a bound on the recursion that applies it.
-pub const MAX_STEPS: usize = 32;
+pub(super) const MAX_STEPS: usize = 32;
 
 fn parse_path(full: &str) -> Result<Vec<Step>, String> {
     let mut steps = Vec::new();

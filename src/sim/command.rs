@@ -9,7 +9,7 @@ use crate::scenario::DriveSpec;
 
 /// The drive of one robot's driven wheels (in the URDF's wheel order).
 #[derive(Clone)]
-pub enum Drive {
+pub(crate) enum Drive {
     /// Constant torque per driven wheel, N m.
     Torque(Vec<f64>),
     /// Piecewise-linear torque schedule: rows [t (s), torque per driven
@@ -39,7 +39,7 @@ pub enum Drive {
 
 /// A boxed controller whose clone is the controller's own copy (a
 /// snapshot of a run copies its controllers in their current state).
-pub struct BoxedController(pub Box<dyn Controller + Send>);
+pub(crate) struct BoxedController(pub Box<dyn Controller + Send>);
 
 impl Clone for BoxedController {
     fn clone(&self) -> Self {
@@ -87,7 +87,7 @@ impl std::fmt::Debug for Drive {
 
 impl Drive {
     /// The controller's last tick, when a controller drives and says.
-    pub fn trace(&self) -> Option<&crate::control::ControlTrace> {
+    pub(crate) fn trace(&self) -> Option<&crate::control::ControlTrace> {
         match self {
             Self::Controller { controller, .. } => controller.trace(),
             _ => None,
@@ -96,7 +96,7 @@ impl Drive {
 
     /// The open-loop drives as written in a scenario; `None` for
     /// `mode = "formation"`, whose controller the world builds.
-    pub fn open_loop(spec: &DriveSpec) -> Option<Self> {
+    pub(crate) fn open_loop(spec: &DriveSpec) -> Option<Self> {
         Some(match spec {
             DriveSpec::Torque { torque } => Self::Torque(torque.clone()),
             DriveSpec::Schedule { points } => Self::Schedule(points.clone()),
@@ -116,7 +116,7 @@ impl Drive {
     }
 
     /// A controller's drive, with no command yet.
-    pub fn controller(controller: Box<dyn Controller + Send>) -> Self {
+    pub(crate) fn controller(controller: Box<dyn Controller + Send>) -> Self {
         Self::Controller {
             controller: BoxedController(controller),
             torque: Vec::new(),
@@ -124,7 +124,7 @@ impl Drive {
     }
 
     /// Motor command of driven wheel `k` at time `t` (s).
-    pub fn command(&self, k: usize, t: f64) -> DriveCommand {
+    pub(crate) fn command(&self, k: usize, t: f64) -> DriveCommand {
         match self {
             Self::Controller { torque, .. } => torque
                 .get(k)

@@ -11,7 +11,7 @@ use crate::terrain::{BlockMax, HeightGrid};
 /// What a collider is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
-pub enum Role {
+pub(super) enum Role {
     /// The terrain heightfield.
     Terrain = 1,
     /// A static obstacle.
@@ -23,7 +23,7 @@ pub enum Role {
 }
 
 /// Collision groups of the terrain: group 1, meeting everything.
-pub const TERRAIN_GROUPS: InteractionGroups =
+pub(super) const TERRAIN_GROUPS: InteractionGroups =
     InteractionGroups::new(Group::GROUP_1, Group::ALL, InteractionTestMode::And);
 
 /// Collision groups of wheels and casters: group 2, meeting all but the
@@ -34,14 +34,14 @@ pub const TERRAIN_GROUPS: InteractionGroups =
 /// wheel, made, filtered and kept in the narrow phase every step). Groups
 /// are fixed at insertion: changing them, unlike disabling a collider,
 /// leaves the body's mass properties alone.
-pub const WHEEL_GROUPS: InteractionGroups = InteractionGroups::new(
+pub(super) const WHEEL_GROUPS: InteractionGroups = InteractionGroups::new(
     Group::GROUP_2,
     Group::ALL.difference(Group::GROUP_1),
     InteractionTestMode::And,
 );
 
 /// Pack role and robot index into collider user data.
-pub fn tag(role: Role, robot: u32) -> u128 {
+pub(super) fn tag(role: Role, robot: u32) -> u128 {
     (role as u128) | ((robot as u128) << 8)
 }
 
@@ -54,7 +54,7 @@ fn untag(data: u128) -> (u8, u32) {
 /// (box against heightfield triangles) for the common case of a robot on its
 /// wheels.
 #[derive(Debug, Clone)]
-pub struct ContactFilter {
+pub(crate) struct ContactFilter {
     /// Terrain block maxima.
     pub terrain: BlockMax,
     /// The terrain grid (its nodes are the heightfield's vertices).

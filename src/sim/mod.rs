@@ -2,16 +2,16 @@
 //! other. Per tick: wheel contact patches and tyre forces, drivetrain,
 //! then one rapier step.
 
-pub mod build;
+pub(crate) mod build;
 mod command;
 mod hooks;
 mod measure;
 mod model;
-pub mod monitor;
-pub mod neighbours;
+pub(crate) mod monitor;
+pub(crate) mod neighbours;
 mod robot;
 mod scores;
-pub mod stability;
+pub(crate) mod stability;
 mod state;
 mod team;
 mod tick;
@@ -23,21 +23,24 @@ use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
 pub(crate) use build::RobotPlan;
-pub use command::Drive;
-pub use hooks::{ContactFilter, Role};
-pub use model::{Disturbance, Model, Source};
-pub use robot::{GRAVITY, RobotModel, RobotState, WheelOutput, WheelSim};
-pub use state::{Physics, State};
+pub(crate) use command::Drive;
+
+pub use model::Model;
+pub(crate) use model::Source;
+pub(crate) use robot::{RobotModel, RobotState, WheelSim};
+pub use state::State;
+
 pub use view::{RobotView, WheelView};
 
 use crate::control::Controller;
-pub use crate::estimate::robot::{PlanarSample, RobotEstimator};
+pub(crate) use crate::estimate::robot::{PlanarSample, RobotEstimator};
 use crate::robot::UrdfError;
 use crate::sensors::Truth;
 use crate::terrain::TerrainError;
 use crate::tyre::{Soil, SurfaceLibraryError, TyreModel};
-pub use monitor::{Monitor, Warning};
-pub use stability::StableStep;
+pub(crate) use monitor::Monitor;
+pub use monitor::Warning;
+pub(crate) use stability::StableStep;
 
 /// Why a world could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
@@ -112,7 +115,7 @@ pub enum SimError {
 /// What a surface of the run is: a hard-surface tyre law, or a soil (whose
 /// Wong-Reece model depends on the wheel's size, so each robot builds its own).
 #[derive(Clone, Debug)]
-pub enum SurfaceKind {
+pub(crate) enum SurfaceKind {
     /// Hard ground.
     Hard(Arc<dyn TyreModel>),
     /// Deformable ground.
@@ -143,9 +146,9 @@ pub struct Sim {
     /// What is simulated.
     pub(crate) model: Arc<Model>,
     /// Where the run is.
-    pub state: State,
+    pub(crate) state: State,
     /// Wall time spent per stage so far.
-    pub profile: StepProfile,
+    pub(crate) profile: StepProfile,
     /// The pool its step runs on ([`Sim::set_threads`]): the per-robot
     /// work and, built with the `parallel` feature, rapier's parallel parts
     /// (which then need a pool of their own even for one thread). None: the
@@ -153,8 +156,9 @@ pub struct Sim {
     pool: Option<Arc<rayon::ThreadPool>>,
 }
 
-/// The engine's old name, kept for the tools and tests written against it.
-pub type World = Sim;
+/// The engine's name inside the crate (the tools and tests were written
+/// against it).
+pub(crate) type World = Sim;
 
 /// A pool of `threads` (>= 1) workers for a world's step.
 fn step_pool(threads: usize) -> Result<Arc<rayon::ThreadPool>, SimError> {
@@ -203,7 +207,7 @@ pub struct StepProfile {
     pub terrasim_s: f64,
     /// rapier's step (with reading the hub holds back), s.
     pub rapier_s: f64,
-    /// The run's watch over its physics ([`Monitor`]), s.
+    /// The run's watch over its physics (`[monitor]`), s.
     pub monitor_s: f64,
 }
 
@@ -334,7 +338,7 @@ impl Sim {
     /// Run `f` on this run's step pool: a loop of [`Sim::step`]s inside
     /// it hands nothing between threads per tick (a step called from
     /// outside the pool hands itself over to it and waits).
-    pub fn on_pool<R: Send>(&mut self, f: impl FnOnce(&mut Sim) -> R + Send) -> R {
+    pub(crate) fn on_pool<R: Send>(&mut self, f: impl FnOnce(&mut Sim) -> R + Send) -> R {
         match self.pool.clone() {
             Some(pool) => pool.install(|| f(self)),
             None => f(self),
@@ -372,9 +376,9 @@ impl Sim {
         (0..self.robot_count()).map(|k| self.robot(k))
     }
 
-    /// Advance one tick (on the run's step pool: see [`Sim::on_pool`] to
-    /// run a loop of them there). A run the monitor stopped or that
-    /// diverged refuses to step on.
+    /// Advance one tick (on the run's step pool; [`Sim::step_n`] hands the
+    /// whole loop to it). A run the monitor stopped or that diverged
+    /// refuses to step on.
     pub fn step(&mut self) -> Result<(), SimError> {
         self.on_pool(Self::step_on_pool)
     }
@@ -392,8 +396,14 @@ impl Sim {
     /// Drive robot `k` with `controller` from its next control tick: it gets
     /// the robot's [`crate::control::Observation`] and returns one torque per driven wheel
     /// (N m), in the robot's wheel order. Replaces the robot's drive.
-    pub fn set_controller(&mut self, k: usize, controller: Box<dyn Controller + Send>) {
+    pub fn set_controller(
+        &mut self,
+        k: usize,
+        controller: Box<dyn Controller + Send>,
+    ) -> Result<(), SimError> {
+        self.robot_index(k, "set_controller")?;
         self.state.robots[k].drive = Drive::controller(controller);
+        Ok(())
     }
 
     /// Drive robot `k`'s driven wheels with constant torques (N m, one per
@@ -444,6 +454,15 @@ impl Sim {
         Ok(())
     }
 
+    /// Robot `k`'s model, or the error of `call` naming a robot the model
+    /// does not have.
+    fn robot_index(&self, k: usize, call: &'static str) -> Result<&RobotModel, SimError> {
+        self.model.robots.get(k).ok_or_else(|| SimError::Command {
+            call,
+            what: format!("no robot {k}: the model has {}", self.model.robots.len()),
+        })
+    }
+
     /// `values` as one per driven wheel of robot `k` (one value is for all):
     /// finite, and as many as it has.
     fn per_driven_wheel(
@@ -452,10 +471,7 @@ impl Sim {
         call: &'static str,
         values: &[f64],
     ) -> Result<Vec<f64>, SimError> {
-        let m = self.model.robots.get(k).ok_or(SimError::Command {
-            call,
-            what: format!("no robot {k}: the model has {}", self.model.robots.len()),
-        })?;
+        let m = self.robot_index(k, call)?;
         let n = m.desc.wheels.iter().filter(|w| w.driven).count();
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
             return Err(SimError::Command {
@@ -504,6 +520,11 @@ impl Sim {
         }
     }
 
+    /// Wall time this run has spent per stage of its ticks so far.
+    pub fn profile(&self) -> StepProfile {
+        self.profile
+    }
+
     /// What the run's watch over its own physics (`[monitor]`) and the
     /// compile have seen so far: one entry per robot and kind, with its
     /// first time, tick count and worst value.
@@ -549,7 +570,7 @@ impl Sim {
     }
 
     /// The true state robot `k`'s sensors see (its root body).
-    pub fn truth(&self, k: usize) -> Truth {
+    pub(crate) fn truth(&self, k: usize) -> Truth {
         let rb = &self.state.physics.bodies[self.state.robots[k].bodies[0]];
         Truth {
             time: self.time(),
@@ -567,18 +588,18 @@ impl Sim {
 
     /// Yaw rate of robot `k`'s root body about its own up axis (what a gyro
     /// on it reads without noise), rad/s.
-    pub fn yaw_rate(&self, k: usize) -> f64 {
+    pub(crate) fn yaw_rate(&self, k: usize) -> f64 {
         let rb = &self.state.physics.bodies[self.state.robots[k].bodies[0]];
         rb.angvel().dot(rb.rotation() * DVec3::Z)
     }
 
     /// Root body pose of robot `k`: (position m, orientation).
-    pub fn root_pose(&self, k: usize) -> (DVec3, DQuat) {
+    pub(crate) fn root_pose(&self, k: usize) -> (DVec3, DQuat) {
         self.body_pose(k, 0)
     }
 
     /// Whole-robot CoM velocity of robot `k`, m/s.
-    pub fn robot_velocity(&self, k: usize) -> DVec3 {
+    pub(crate) fn robot_velocity(&self, k: usize) -> DVec3 {
         let (m, r) = (&self.model.robots[k], &self.state.robots[k]);
         let mut p = DVec3::ZERO;
         let mut mass = 0.0;
@@ -593,12 +614,12 @@ impl Sim {
     }
 
     /// Pivot angles of robot `k`, rad.
-    pub fn pivot_angles(&self, k: usize) -> Vec<f64> {
+    pub(crate) fn pivot_angles(&self, k: usize) -> Vec<f64> {
         self.state.robots[k].pivot_angles(&self.model.robots[k], &self.state.physics.bodies)
     }
 
     /// Pose of body `b` of robot `k` in the world.
-    pub fn body_pose(&self, k: usize, b: usize) -> (DVec3, DQuat) {
+    pub(crate) fn body_pose(&self, k: usize, b: usize) -> (DVec3, DQuat) {
         let rb = &self.state.physics.bodies[self.state.robots[k].bodies[b]];
         (rb.translation(), *rb.rotation())
     }

@@ -251,7 +251,7 @@ impl Model {
 
 /// A constant torque on one body of a robot over a window of ticks.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Disturbance {
+pub(crate) struct Disturbance {
     /// Robot index.
     pub robot: usize,
     /// Body index in the robot's description.

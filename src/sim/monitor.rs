@@ -25,7 +25,7 @@ struct Watch {
 
 /// What a robot's state is, for the watch, at one tick.
 #[derive(Clone, Copy, Debug)]
-pub struct Reading {
+pub(crate) struct Reading {
     /// Mechanical energy (kinetic, potential, wheel spin), J.
     pub energy: f64,
     /// Kinetic energy, J.
@@ -48,14 +48,14 @@ pub struct Reading {
 
 /// The spacing of the rigid bodies' floating-point numbers at magnitude
 /// `x` (one ulp of [`crate::math::Real`]), m.
-pub fn spacing(x: f64) -> f64 {
+pub(crate) fn spacing(x: f64) -> f64 {
     let x = x.abs() as crate::math::Real;
     x.next_up() - x
 }
 
 /// The watch over every robot of a run.
 #[derive(Clone, Debug)]
-pub struct Monitor {
+pub(crate) struct Monitor {
     spec: MonitorSpec,
     /// The smallest step of the position integration (rapier's substep
     /// divided by its solver iterations, each of which moves the bodies), s.
@@ -69,7 +69,7 @@ pub struct Monitor {
 
 /// Why the watch stopped a run.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Stop {
+pub(crate) struct Stop {
     /// Robot.
     pub robot: String,
     /// What was seen.
@@ -79,7 +79,7 @@ pub struct Stop {
 impl Monitor {
     /// A watch over `robots` robots on a terrain of extent [x0, y0, x1, y1],
     /// whose positions advance in steps of `step_s` seconds.
-    pub fn new(spec: MonitorSpec, extent: [f64; 4], robots: usize, step_s: f64) -> Self {
+    pub(crate) fn new(spec: MonitorSpec, extent: [f64; 4], robots: usize, step_s: f64) -> Self {
         Self {
             spec,
             step_s,
@@ -111,7 +111,13 @@ impl Monitor {
     }
 
     /// Watch robot `k` (named `robot`) at `time` (s).
-    pub fn watch(&mut self, k: usize, robot: &str, time: f64, r: &Reading) -> Result<(), Stop> {
+    pub(crate) fn watch(
+        &mut self,
+        k: usize,
+        robot: &str,
+        time: f64,
+        r: &Reading,
+    ) -> Result<(), Stop> {
         let [x0, y0, x1, y1] = self.extent;
         let [x, y] = r.position;
         let out = (x0 - x).max(x - x1).max(y0 - y).max(y - y1);

@@ -13,7 +13,7 @@ use std::collections::HashMap;
 
 /// Robots' planar positions bucketed by cells of the search range.
 #[derive(Clone, Debug)]
-pub struct Neighbours<'a> {
+pub(crate) struct Neighbours<'a> {
     points: &'a [[f64; 2]],
     range: f64,
     /// Robots per cell; empty when the range covers everyone (infinite).
@@ -24,7 +24,7 @@ impl<'a> Neighbours<'a> {
     /// Bucket `points` (m) for searches within `range` (m, inclusive). An
     /// infinite range (or one so large that cells would overflow) makes
     /// every robot everyone's neighbour.
-    pub fn new(points: &'a [[f64; 2]], range: f64) -> Self {
+    pub(crate) fn new(points: &'a [[f64; 2]], range: f64) -> Self {
         let mut cells: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
         let gridded = range.is_finite() && range > 0.0;
         if gridded {
@@ -50,18 +50,13 @@ impl<'a> Neighbours<'a> {
     }
 
     /// Robot `k`'s position, m.
-    pub fn position(&self, k: usize) -> [f64; 2] {
+    pub(crate) fn position(&self, k: usize) -> [f64; 2] {
         self.points[k]
-    }
-
-    /// The search range, m (infinite: everyone).
-    pub fn range(&self) -> f64 {
-        self.range
     }
 
     /// Into `out` (cleared first): the robots other than `k` within the
     /// range of robot `k` (distance <= range), in ascending index order.
-    pub fn within(&self, k: usize, out: &mut Vec<usize>) {
+    pub(crate) fn within(&self, k: usize, out: &mut Vec<usize>) {
         out.clear();
         let p = self.points[k];
         let near = |j: usize| {

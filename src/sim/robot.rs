@@ -13,20 +13,20 @@ use crate::drive::{DriveCommand, Motor};
 use crate::estimate::RobotEstimator;
 use crate::force::wheel::{self, WheelParams};
 use crate::force::{RadialTyre, WheelPose, caster};
-pub use crate::force::{WheelOutput, WheelSim};
+pub(crate) use crate::force::{WheelOutput, WheelSim};
 use crate::robot::urdf::Geometry;
 use crate::robot::{Frame, RobotDesc};
 use crate::terrain::Ground;
 use crate::tyre::slip::SlipParams;
 use crate::tyre::{TyreContact, TyreModel};
 
-pub use crate::GRAVITY;
+pub(super) use crate::GRAVITY;
 
 /// One robot of a [`super::Model`]: everything compile derived for it,
 /// never changed by a run (its description, its start, its ground laws and
 /// the tables built from them, its motor and its initial drive).
 #[derive(Debug)]
-pub struct RobotModel {
+pub(crate) struct RobotModel {
     /// Name (frame and topic prefix).
     pub name: String,
     /// Description.
@@ -58,7 +58,7 @@ pub struct RobotModel {
 /// spins and slip states, caster contacts, held motor commands, drive and
 /// estimator state and energy counters.
 #[derive(Clone, Debug)]
-pub struct RobotState {
+pub(crate) struct RobotState {
     /// Rapier bodies, in `desc.bodies` order.
     pub bodies: Vec<RigidBodyHandle>,
     /// Wheel states, in `desc.wheels` order.
@@ -219,7 +219,7 @@ impl RobotModel {
     /// peak and `fraction` x the slip of the peak (just below it); on soil,
     /// which has no peak: the torque and slip of maximum tractive
     /// efficiency. Infinite torque (never engage) off the ground.
-    pub fn ground_limits(&self, w: &WheelSim, k: usize, fraction: f64) -> (f64, f64) {
+    pub(crate) fn ground_limits(&self, w: &WheelSim, k: usize, fraction: f64) -> (f64, f64) {
         let o = &w.out;
         let wd = &self.desc.wheels[k];
         let m = &self.models[o.surface as usize];
@@ -377,7 +377,7 @@ impl RobotState {
 
     /// Control tick at time `t` (s): sample the drive for every driven wheel
     /// and hold it until the next control tick.
-    pub fn control(&mut self, m: &RobotModel, t: f64) {
+    pub(crate) fn control(&mut self, m: &RobotModel, t: f64) {
         let mut driven = 0;
         for k in 0..m.desc.wheels.len() {
             self.held[k] = if m.desc.wheels[k].driven {
@@ -395,7 +395,7 @@ impl RobotState {
     /// to rapier: [`RobotState::write_forces`] does that. Robots compute
     /// side by side on threads (they share nothing writable), and write in
     /// a fixed order, so the bits do not depend on the thread count.
-    pub fn compute_forces(
+    pub(crate) fn compute_forces(
         &mut self,
         m: &RobotModel,
         bodies: &RigidBodySet,
@@ -483,7 +483,7 @@ impl RobotState {
     /// bodies' forces of the last tick cleared, this tick's added in the
     /// order they were computed (wheels, casters, yaw damping), the hub
     /// holds moved to their wheels and capped at the compaction resistance.
-    pub fn write_forces(&mut self, bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet) {
+    pub(crate) fn write_forces(&mut self, bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet) {
         for &h in &self.bodies {
             let rb = &mut bodies[h];
             rb.reset_forces(false);
@@ -511,7 +511,7 @@ impl RobotState {
     /// thrust less the compaction resistance, the drawbar pull). `substep`
     /// is the solver's substep, s: rapier keeps the last substep's impulse,
     /// each capped at the force times the substep.
-    pub fn read_holds(&mut self, joints: &ImpulseJointSet, substep: f64) {
+    pub(crate) fn read_holds(&mut self, joints: &ImpulseJointSet, substep: f64) {
         for (ws, &jh) in self.wheels.iter_mut().zip(&self.hubs) {
             if let Some(m) = joints.get(jh).and_then(|j| j.data.motor(JointAxis::LinX)) {
                 ws.out.fx += m.impulse / substep;
@@ -523,7 +523,7 @@ impl RobotState {
     /// energy (m g z of the centre of mass) and its wheels' spin energy, and
     /// the kinetic part alone, J. Rapier fills in body masses at the first
     /// step: before it, both read 0.
-    pub fn mechanical_energy(&self, m: &RobotModel, bodies: &RigidBodySet) -> (f64, f64) {
+    pub(crate) fn mechanical_energy(&self, m: &RobotModel, bodies: &RigidBodySet) -> (f64, f64) {
         let mut kinetic = 0.0;
         let mut potential = 0.0;
         for &h in &self.bodies {
@@ -539,7 +539,7 @@ impl RobotState {
 
     /// How far the pivot furthest past its limit is past it, rad (<= 0
     /// while every pivot is within its limits; -inf without pivots).
-    pub fn joint_excess(&self, m: &RobotModel, bodies: &RigidBodySet) -> f64 {
+    pub(crate) fn joint_excess(&self, m: &RobotModel, bodies: &RigidBodySet) -> f64 {
         self.pivot_angles(m, bodies)
             .iter()
             .zip(&m.desc.pivots)
@@ -548,7 +548,7 @@ impl RobotState {
     }
 
     /// Angle of each pivot (child relative to parent about the pivot axis), rad.
-    pub fn pivot_angles(&self, m: &RobotModel, bodies: &RigidBodySet) -> Vec<f64> {
+    pub(crate) fn pivot_angles(&self, m: &RobotModel, bodies: &RigidBodySet) -> Vec<f64> {
         m.desc
             .pivots
             .iter()

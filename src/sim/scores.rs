@@ -11,7 +11,7 @@ use crate::metrics::{
 /// What a run has scored so far (part of its [`super::State`], so a
 /// restored run scores on from where it was).
 #[derive(Clone, Debug, Default)]
-pub struct Scores {
+pub(crate) struct Scores {
     tracker: SummaryTracker,
     formation: Option<FormationTracker>,
     /// Per robot with an estimator: its scores and whether any sample had
@@ -23,7 +23,7 @@ pub struct Scores {
 
 impl Scores {
     /// Scores of run `w` from where it is.
-    pub fn new(w: &Sim) -> Self {
+    pub(crate) fn new(w: &Sim) -> Self {
         let m = w.model();
         let names: Vec<String> = m.robot_names().map(str::to_string).collect();
         let formation = m
@@ -51,12 +51,12 @@ impl Scores {
     }
 
     /// After a tick.
-    pub fn update(&mut self, w: &Sim) {
+    pub(crate) fn update(&mut self, w: &Sim) {
         self.tracker.update(w);
     }
 
     /// Take the run's current state as a record sample.
-    pub fn record(&mut self, w: &Sim) {
+    pub(crate) fn record(&mut self, w: &Sim) {
         if let Some(f) = &mut self.formation {
             for k in 0..self.xy.len() {
                 let p = w.root_pose(k).0;
@@ -74,17 +74,17 @@ impl Scores {
     }
 
     /// Each robot's summary figures so far.
-    pub fn robots(&self, w: &Sim) -> Vec<RobotSummary> {
+    pub(crate) fn robots(&self, w: &Sim) -> Vec<RobotSummary> {
         self.tracker.finish(w)
     }
 
     /// The formation scores (with a `[formation]` table).
-    pub fn formation(&self) -> Option<FormationMetrics> {
+    pub(crate) fn formation(&self) -> Option<FormationMetrics> {
         self.formation.as_ref().map(FormationTracker::finish)
     }
 
     /// The estimation scores of every robot whose filter gave an estimate.
-    pub fn estimation(&self) -> Vec<EstimationSummary> {
+    pub(crate) fn estimation(&self) -> Vec<EstimationSummary> {
         self.estimation
             .iter()
             .flatten()

@@ -29,7 +29,7 @@ use crate::tyre::{TyreContact, TyreModel};
 
 /// The stable step of one robot and the element that sets it.
 #[derive(Clone, Debug, PartialEq)]
-pub struct StableStep {
+pub(crate) struct StableStep {
     /// Largest stable physics step, s (already halved for margin).
     pub dt: f64,
     /// Which element sets it, in words.
@@ -74,7 +74,7 @@ fn slip_stiffness(m: &dyn TyreModel, load: f64, radius: f64, width: f64, k_tyre:
 }
 
 /// The stable physics step of robot `desc` on the ground laws `models`.
-pub fn stable_step(desc: &RobotDesc, models: &[Arc<dyn TyreModel>]) -> StableStep {
+pub(crate) fn stable_step(desc: &RobotDesc, models: &[Arc<dyn TyreModel>]) -> StableStep {
     let t = &desc.tyre;
     let static_load = desc.static_contact_load();
     // Load transfer, bumps: up to twice the static load on one contact.

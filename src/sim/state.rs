@@ -20,18 +20,18 @@ pub struct State {
     /// The model it belongs to ([`super::Model`]'s id).
     pub(crate) model_id: u64,
     /// rapier's bodies, colliders, joints, islands, broad and narrow phase.
-    pub physics: Physics,
+    pub(crate) physics: Physics,
     /// Each robot's state, in model order.
-    pub robots: Vec<RobotState>,
+    pub(crate) robots: Vec<RobotState>,
     /// What the robots have pressed into deformable soil (`None` without a
     /// deformation layer).
-    pub ruts: Option<RutMap>,
+    pub(crate) ruts: Option<RutMap>,
     /// Ticks done.
-    pub tick: u64,
+    pub(crate) tick: u64,
     /// The seed its random streams started from.
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// The run's watch over its own physics, with what it saw so far.
-    pub monitor: Monitor,
+    pub(crate) monitor: Monitor,
     /// The run's scores so far (the summary's figures).
     pub(crate) scores: Scores,
     /// Why the run stopped (a divergence or the monitor), once it has: it
@@ -41,7 +41,7 @@ pub struct State {
 
 /// rapier's world, whose clone copies every set and leaves the pipelines
 /// (workspace only, rapier says) fresh.
-pub struct Physics(pub PhysicsWorld);
+pub(crate) struct Physics(pub(crate) PhysicsWorld);
 
 impl Clone for Physics {
     fn clone(&self) -> Self {

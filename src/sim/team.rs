@@ -5,7 +5,8 @@
 
 use rapier3d::glamx::DQuat;
 
-use super::{Drive, GRAVITY, PlanarSample, RobotEstimator, Sim, neighbours, robot};
+use super::{Drive, PlanarSample, RobotEstimator, Sim, neighbours, robot};
+use crate::GRAVITY;
 use crate::control::Observation;
 
 /// The team's positions at one control tick: true, and broadcast with
@@ -36,7 +37,7 @@ impl TeamViews {
 
 impl Sim {
     /// The true values of what robot `k`'s filter estimates (None without a filter).
-    pub fn true_planar(&self, k: usize) -> Option<PlanarSample> {
+    pub(crate) fn true_planar(&self, k: usize) -> Option<PlanarSample> {
         let e = self.state.robots[k].estimator.as_ref()?;
         let r = &self.state.robots[k];
         let (_, q) = self.root_pose(k);
@@ -65,7 +66,7 @@ impl Sim {
 
     /// Robot `k`'s (truth, estimate) of what its filter estimates, once
     /// the filter has an estimate (None without a filter or before).
-    pub fn estimate_pair(&self, k: usize) -> Option<(PlanarSample, PlanarSample)> {
+    pub(crate) fn estimate_pair(&self, k: usize) -> Option<(PlanarSample, PlanarSample)> {
         let est = self.state.robots[k].estimator.as_ref()?.estimate()?;
         Some((self.true_planar(k)?, est))
     }

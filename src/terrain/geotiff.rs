@@ -251,7 +251,7 @@ fn span(
 /// `window` ([x_min, y_min, x_max, y_max], m: the samples inside it) if
 /// given. Nodata samples (GDAL's nodata value, or NaN) inside the grid
 /// are refused: they would be holes under the robots.
-pub fn load(
+pub(super) fn load(
     file: &Path,
     window: Option<[f64; 4]>,
     scenario: &Path,

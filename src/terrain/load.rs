@@ -24,7 +24,7 @@ pub enum HeightFormat {
 }
 
 /// Load a heightmap file into a grid centred on the origin.
-pub fn load(
+pub(super) fn load(
     file: &Path,
     format: HeightFormat,
     size: [f64; 2],

@@ -10,8 +10,9 @@
 use super::common;
 
 use rapier3d::prelude::Vector;
+use terrasim::GRAVITY;
 use terrasim::scenario::Scenario;
-use terrasim::sim::{GRAVITY, World};
+use terrasim::sim::World;
 use terrasim::tyre::{SoilLibrary, SoilWheel, SurfaceLibrary, TyreContact, TyreModel};
 
 /// Robot wheel radius and width (robot.urdf), m.

@@ -9,9 +9,10 @@ use super::common;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
+use terrasim::GRAVITY;
 use terrasim::drive::Motor;
 use terrasim::robot::RobotDesc;
-use terrasim::sim::{GRAVITY, World};
+use terrasim::sim::World;
 use terrasim::tyre::{SurfaceLibrary, TyreContact, TyreModel};
 
 /// Planar robot: state [vx, vy, r, w(4), s(4), tan_a(4)], wheels fl, fr, rl, rr.

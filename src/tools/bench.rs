@@ -17,7 +17,7 @@ use crate::terrain::{HeightFormat, HeightSource};
 /// One benchmark case: a, b, c or d of the peer bench, or e (terrasim's
 /// own scaling case; the peer bench has no counterpart).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Case {
+pub(crate) enum Case {
     /// 1 robot on flat ground.
     A,
     /// 1 robot on terrain_256.
@@ -33,7 +33,7 @@ pub enum Case {
 
 impl Case {
     /// Parse "a".."e".
-    pub fn parse(s: &str) -> Option<Self> {
+    pub(crate) fn parse(s: &str) -> Option<Self> {
         match s {
             "a" => Some(Self::A),
             "b" => Some(Self::B),
@@ -49,7 +49,7 @@ impl Case {
     }
 
     /// Letter ("e" for 1000 robots on flat ground, "eN" for N).
-    pub fn letter(self) -> String {
+    pub(crate) fn letter(self) -> String {
         match self {
             Self::A => "a".into(),
             Self::B => "b".into(),
@@ -93,7 +93,7 @@ impl Case {
 
 /// Result of one case.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct CaseResult {
+pub(crate) struct CaseResult {
     /// Case letter.
     pub case: String,
     /// Robot variant.
@@ -149,7 +149,7 @@ fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> 
 }
 
 /// Build the scenario of a case. `repo` is the repository root (for the URDFs, library and terrain).
-pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenario {
+pub(crate) fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenario {
     let urdf: PathBuf = if four_wd {
         "robot.urdf".into()
     } else {
@@ -204,7 +204,7 @@ pub fn scenario(case: Case, four_wd: bool, seconds: f64, repo: &Path) -> Scenari
 
 /// Peak resident memory of this process so far, MB (Linux VmHWM; NaN
 /// where unknown).
-pub fn peak_rss_mb() -> f64 {
+pub(crate) fn peak_rss_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
@@ -220,7 +220,7 @@ pub fn peak_rss_mb() -> f64 {
 /// How to run a case: robot variant, recording, runs (the median is
 /// reported), simulated seconds and simulation threads.
 #[derive(Clone, Copy, Debug)]
-pub struct Setup<'a> {
+pub(crate) struct Setup<'a> {
     /// Robot variant: "4wd" or "2wd".
     pub robot: &'a str,
     /// MCAP recording on.
@@ -234,7 +234,7 @@ pub struct Setup<'a> {
 }
 
 /// Run one case `runs` times and report the median.
-pub fn run_case(
+pub(crate) fn run_case(
     case: Case,
     setup: &Setup,
     repo: &Path,
@@ -330,7 +330,7 @@ pub fn run_case(
 
 /// Cost figures of the soil tables.
 #[derive(Clone, Debug, Serialize)]
-pub struct SoilFigures {
+pub(crate) struct SoilFigures {
     /// Soil name.
     pub soil: String,
     /// Table build time without the disk cache, s.
@@ -347,7 +347,12 @@ pub struct SoilFigures {
 
 /// Time the soil tables of one soil for a wheel of `radius` and `width`
 /// (m) under `load` (N).
-pub fn soil_figures(soil: &crate::tyre::Soil, radius: f64, width: f64, load: f64) -> SoilFigures {
+pub(crate) fn soil_figures(
+    soil: &crate::tyre::Soil,
+    radius: f64,
+    width: f64,
+    load: f64,
+) -> SoilFigures {
     use crate::tyre::{SoilWheel, TyreContact, TyreModel};
     let t0 = Instant::now();
     let t = SoilWheel::new_uncached(soil.clone(), radius, width);
@@ -402,7 +407,7 @@ pub fn soil_figures(soil: &crate::tyre::Soil, radius: f64, width: f64, load: f64
 
 /// Errors of a benchmark case run in a child process.
 #[derive(Debug, thiserror::Error)]
-pub enum BenchError {
+pub(crate) enum BenchError {
     /// The child could not be started.
     #[error("case {case}: cannot start {exe}: {source}")]
     Spawn {
@@ -440,7 +445,7 @@ pub enum BenchError {
 /// Run one case in a child process (`exe bench --one CASE ...`, the
 /// `terrasim` binary), so that its peak memory is its own and not the
 /// largest case's so far. Returns the child's JSON line and its result.
-pub fn run_in_child(
+pub(crate) fn run_in_child(
     exe: &Path,
     case: Case,
     setup: &Setup,
@@ -467,7 +472,7 @@ pub fn run_in_child(
 /// MuJoCo beside terrasim on one case: MuJoCo run once in every round, just
 /// before terrasim's runs of that round.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PeerFigures {
+pub(crate) struct PeerFigures {
     /// MuJoCo's real-time factor, the median of its rounds.
     pub mujoco_rtf: f64,
     /// terrasim (recording off) over MuJoCo: the median over rounds of the
@@ -480,7 +485,7 @@ pub struct PeerFigures {
 
 impl PeerFigures {
     /// The figures from MuJoCo's per-round rtf and terrasim's, paired by round.
-    pub fn paired(mujoco_runs: Vec<f64>, terrasim_runs: &[f64]) -> Self {
+    pub(crate) fn paired(mujoco_runs: Vec<f64>, terrasim_runs: &[f64]) -> Self {
         Self {
             mujoco_rtf: median(&mujoco_runs),
             ratio: paired_ratio(terrasim_runs, &mujoco_runs),
@@ -497,7 +502,7 @@ impl PeerFigures {
 /// printed, the two results (rtf the median of each one's runs; `rtf_runs`
 /// paired by index) and MuJoCo's figures (None without `peer`, or for a
 /// case the peer bench has not).
-pub fn run_alternating(
+pub(crate) fn run_alternating(
     exe: &Path,
     case: Case,
     setup: &Setup,
@@ -565,7 +570,7 @@ struct PeerLine {
 /// own script (`DIR/bench_mujoco.py CASE --robot ROBOT --runs RUNS`, with
 /// `$TERRASIM_PYTHON` or `python3`), so that it shares the machine's state
 /// with the terrasim figures beside it. None for case e (no counterpart).
-pub fn mujoco_rtf(
+pub(crate) fn mujoco_rtf(
     peer: &Path,
     case: Case,
     robot: &str,
@@ -604,7 +609,7 @@ pub(crate) fn median(v: &[f64]) -> f64 {
 
 /// What recording costs: the median over paired runs of the wall time
 /// with recording against without, minus one (0.08: 8 % longer).
-pub fn recording_cost(off: &CaseResult, on: &CaseResult) -> f64 {
+pub(crate) fn recording_cost(off: &CaseResult, on: &CaseResult) -> f64 {
     // The median picks one pair, so subtracting after it is the same as before.
     paired_ratio(&off.rtf_runs, &on.rtf_runs) - 1.0
 }
@@ -621,7 +626,7 @@ fn paired_ratio(num: &[f64], den: &[f64]) -> f64 {
 /// falls on all counts alike); per count, the run with the median rtf (all
 /// runs' in `rtf_runs`), and its speedup over the first count (the median
 /// over rounds of the paired ratios).
-pub fn run_threads(
+pub(crate) fn run_threads(
     exe: &Path,
     case: Case,
     setup: &Setup,
@@ -658,7 +663,7 @@ pub fn run_threads(
 
 /// Run `exe ARGS` and read the one JSON line it prints; `case` names the
 /// case in errors.
-pub fn child_json<T: serde::de::DeserializeOwned>(
+pub(crate) fn child_json<T: serde::de::DeserializeOwned>(
     exe: &Path,
     args: &[String],
     case: &str,
@@ -690,7 +695,7 @@ pub fn child_json<T: serde::de::DeserializeOwned>(
 }
 
 /// The header of the bench table.
-pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
+pub(crate) fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
     format!(
         "terrasim bench: {robot}, dt = 1 ms, {seconds} s simulated, median of {runs} \
          (off and on alternated, a process each), one simulation thread; \
@@ -719,7 +724,7 @@ pub fn table_header(robot: &str, seconds: f64, runs: usize) -> String {
 /// MuJoCo's figure when measured ("x mujoco": terrasim's rtf with recording
 /// off over MuJoCo's); "rec cost" is [`recording_cost`], "rec share" the
 /// recorded runs' [`CaseResult::recording_share`].
-pub fn table_row(off: &CaseResult, on: &CaseResult, peer: Option<&PeerFigures>) -> String {
+pub(crate) fn table_row(off: &CaseResult, on: &CaseResult, peer: Option<&PeerFigures>) -> String {
     let (m, x) = match peer {
         Some(p) => (format!("{:.3}", p.mujoco_rtf), format!("{:.2}x", p.ratio)),
         None => ("-".into(), "-".into()),

@@ -9,7 +9,7 @@ use crate::tyre::{SoilLibrary, SurfaceLibrary, SurfaceLibraryError, TyreContact,
 
 /// Errors of `terrasim curves`.
 #[derive(Debug, thiserror::Error)]
-pub enum CurvesError {
+pub(crate) enum CurvesError {
     /// A library or name is bad.
     #[error(transparent)]
     Library(#[from] SurfaceLibraryError),
@@ -31,7 +31,7 @@ pub enum CurvesError {
 
 /// What to draw.
 #[derive(Clone, Debug)]
-pub struct CurvesRequest {
+pub(crate) struct CurvesRequest {
     /// Hard surfaces (names in the surface library).
     pub surfaces: Vec<String>,
     /// Soils (names in the soil library).
@@ -61,7 +61,7 @@ fn write_csv(path: &Path, header: &str, curves: &[Curve]) -> Result<(), CurvesEr
 }
 
 /// Draw the requested curves; returns the files written.
-pub fn curves(
+pub(crate) fn curves(
     req: &CurvesRequest,
     surfaces: &SurfaceLibrary,
     soils: &SoilLibrary,

@@ -14,7 +14,7 @@ use crate::tools::bench::median;
 
 /// The figures of `bench --deformation`.
 #[derive(Clone, Debug, Serialize)]
-pub struct DeformationFigures {
+pub(crate) struct DeformationFigures {
     /// Simulated seconds per run.
     pub seconds: f64,
     /// Runs of each kind.
@@ -34,7 +34,7 @@ pub struct DeformationFigures {
 }
 
 /// Run the case `runs` times each way, `seconds` simulated per run.
-pub fn measure(
+pub(crate) fn measure(
     repo: &Path,
     runs: usize,
     seconds: f64,

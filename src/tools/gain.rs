@@ -19,7 +19,7 @@ use crate::sim::World;
 /// the deformable formulation's resistive torques), applied to the force
 /// itself (first order) or to its rate (second order, the forces getting a
 /// small fraction so the covariance stays well conditioned).
-pub fn process_noise(model: &Model, e: &crate::scenario::EstimatorSpec) -> Vec<f64> {
+pub(crate) fn process_noise(model: &Model, e: &crate::scenario::EstimatorSpec) -> Vec<f64> {
     let nw = model.wheels();
     let mut q = vec![e.q_motion[0], e.q_motion[1], e.q_motion[2]];
     q.extend(std::iter::repeat_n(e.q_motion[3], nw));
@@ -39,7 +39,7 @@ pub fn process_noise(model: &Model, e: &crate::scenario::EstimatorSpec) -> Vec<f
 }
 
 /// Measurement variances [r, each wheel, ax, ay, V] from the sensor table.
-pub fn measurement_noise(s: &crate::sensors::SensorSpec, wheels: usize) -> Vec<f64> {
+pub(crate) fn measurement_noise(s: &crate::sensors::SensorSpec, wheels: usize) -> Vec<f64> {
     let mut r = vec![s.yaw_rate.variance];
     r.extend(std::iter::repeat_n(s.wheel_speed.variance, wheels));
     r.extend([s.accel.variance, s.accel.variance, s.ground_speed.variance]);
@@ -48,7 +48,7 @@ pub fn measurement_noise(s: &crate::sensors::SensorSpec, wheels: usize) -> Vec<f
 }
 
 /// Run the calibration and write the gain file; returns it and its path.
-pub fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
+pub(crate) fn calibrate(s: &Scenario) -> Result<(GainFile, PathBuf), RunError> {
     let field = |f: &str, e: &str| {
         RunError::Scenario(ScenarioError::Field(
             crate::input::Check::new(&s.file).err(f, e),

@@ -21,7 +21,7 @@ use crate::scenario::{DriveSpec, Scenario, ScenarioError};
 
 /// What one memory case measured.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct MemoryResult {
+pub(crate) struct MemoryResult {
     /// Robots simulated.
     pub robots: usize,
     /// Simulated seconds asked for.
@@ -40,7 +40,11 @@ pub struct MemoryResult {
 
 /// The scenario of a memory case with `robots` robots (1, 3 or any other
 /// number for the circling layout) run for `seconds`.
-pub fn scenario(robots: usize, seconds: f64, repo: &Path) -> Result<Scenario, ScenarioError> {
+pub(crate) fn scenario(
+    robots: usize,
+    seconds: f64,
+    repo: &Path,
+) -> Result<Scenario, ScenarioError> {
     let mut s = if robots <= 3 {
         let mut s = Scenario::load(&repo.join("scenarios/fig10_on_ekbf.toml"))?;
         s.robot.truncate(robots);
@@ -64,7 +68,7 @@ pub fn scenario(robots: usize, seconds: f64, repo: &Path) -> Result<Scenario, Sc
 }
 
 /// Run one memory case in this process, writing into `out`.
-pub fn run_case(
+pub(crate) fn run_case(
     robots: usize,
     seconds: f64,
     recording: bool,
@@ -92,7 +96,7 @@ pub fn run_case(
 }
 
 /// [`run_case`] in a child process (`exe bench --memory-one R:S[:rec]`).
-pub fn run_in_child(
+pub(crate) fn run_in_child(
     exe: &Path,
     robots: usize,
     seconds: f64,
@@ -104,7 +108,7 @@ pub fn run_in_child(
 }
 
 /// Parse a `--memory-one` spec: `ROBOTS:SECONDS[:rec]`.
-pub fn parse_spec(spec: &str) -> Option<(usize, f64, bool)> {
+pub(crate) fn parse_spec(spec: &str) -> Option<(usize, f64, bool)> {
     let mut it = spec.split(':');
     let robots = it.next()?.parse().ok()?;
     let seconds: f64 = it.next()?.parse().ok()?;
@@ -118,7 +122,7 @@ pub fn parse_spec(spec: &str) -> Option<(usize, f64, bool)> {
 }
 
 /// The header of the memory table.
-pub fn table_header() -> String {
+pub(crate) fn table_header() -> String {
     format!(
         "terrasim bench --memory: peak resident memory of whole runs\n{:>6} {:>9} {:>10} {:>9} {:>8} {:>11} {:>8}",
         "robots", "sim s", "recording", "peak MB", "vs first", "MCAP MB", "wall s"
@@ -126,7 +130,7 @@ pub fn table_header() -> String {
 }
 
 /// One row; `first` is the same robots' and recording's shortest run.
-pub fn table_row(r: &MemoryResult, first: &MemoryResult) -> String {
+pub(crate) fn table_row(r: &MemoryResult, first: &MemoryResult) -> String {
     format!(
         "{:>6} {:>9.0} {:>10} {:>9.1} {:>+7.1}% {:>11.1} {:>8.1}",
         r.robots,

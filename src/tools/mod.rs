@@ -3,10 +3,10 @@
 //! single-wheel test rig (`rig`), force-slip curves (`curves`) and the
 //! estimator's gain computation (`gain`).
 
-pub mod bench;
-pub mod curves;
-pub mod deformation_bench;
-pub mod gain;
-pub mod memory;
-pub mod rig;
-pub mod study_bench;
+pub(crate) mod bench;
+pub(crate) mod curves;
+pub(crate) mod deformation_bench;
+pub(crate) mod gain;
+pub(crate) mod memory;
+pub(crate) mod rig;
+pub(crate) mod study_bench;

@@ -9,14 +9,15 @@ use std::path::{Path, PathBuf};
 use rapier3d::prelude::*;
 use serde::Serialize;
 
+use crate::GRAVITY;
 use crate::run::RunError;
 use crate::scenario::{DriveSpec, RobotSpec, Scenario};
-use crate::sim::{GRAVITY, World};
+use crate::sim::World;
 use crate::terrain::HeightSource;
 
 /// What the rig is asked to do.
 #[derive(Clone, Debug)]
-pub struct RigRequest {
+pub(crate) struct RigRequest {
     /// Ground: a surface or soil name.
     pub ground: String,
     /// Vertical load on the wheel, N.
@@ -46,7 +47,7 @@ pub struct RigRequest {
 /// Steady state of a rig pass (means over its last quarter; its third
 /// with several passes).
 #[derive(Clone, Debug, Serialize)]
-pub struct RigResult {
+pub(crate) struct RigResult {
     /// Normal load carried, N.
     pub load: f64,
     /// Slip reached (-).
@@ -93,13 +94,9 @@ fn rig_urdf(carriage: f64, radius: f64, width: f64) -> String {
     )
 }
 
-/// Run the rig: the steady state of each pass, in order.
-pub fn run_rig(req: &RigRequest) -> Result<Vec<RigResult>, RunError> {
-    Ok(run_passes(req)?.0)
-}
-
-/// [`run_rig`], with the simulated seconds per wall second of the whole run.
-pub fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
+/// Run the rig: the steady state of each pass, in order, and the simulated
+/// seconds per wall second of the whole run.
+pub(crate) fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
     let (r, b) = req.wheel;
     let carriage = req.load / GRAVITY - WHEEL_MASS;
     std::fs::create_dir_all(&req.scratch).map_err(|source| RunError::Io {
@@ -217,7 +214,11 @@ pub fn run_passes(req: &RigRequest) -> Result<(Vec<RigResult>, f64), RunError> {
 /// `soil` (the steady state the 3D rig should reach): drawbar pull (N),
 /// resistive torque (N m) and sinkage (m); `None` if the soil cannot carry
 /// the load.
-pub fn direct(soil: &crate::tyre::Soil, wheel: (f64, f64), r: &RigResult) -> Option<RigResult> {
+pub(crate) fn direct(
+    soil: &crate::tyre::Soil,
+    wheel: (f64, f64),
+    r: &RigResult,
+) -> Option<RigResult> {
     let m = crate::tyre::WongReece::new(soil.clone(), wheel.0, wheel.1);
     let z = m.sinkage_for_load(r.load, r.slip)?;
     let f = m.forces_at(z, r.slip, 0.0);

@@ -12,7 +12,7 @@ use crate::study::spec::StudySpec;
 
 /// What the study benchmark measured.
 #[derive(Clone, Debug)]
-pub struct StudyFigures {
+pub(crate) struct StudyFigures {
     /// Runs planned.
     pub runs: usize,
     /// Time to plan them, s.
@@ -51,7 +51,7 @@ fn study(repo: &Path, scratch: &Path, side: usize, duration: f64) -> Result<Stud
 
 /// Measure: plan `side`^2 runs, merge as many results (copies of one real
 /// result), and time `overhead_runs` one-tick runs.
-pub fn measure(
+pub(crate) fn measure(
     repo: &Path,
     scratch: &Path,
     side: usize,

@@ -372,7 +372,7 @@ fn monotone(load: &[f64]) -> Vec<f64> {
 
 impl SoilWheel {
     /// Build the model and its tables: ~270k integrations (about 1-2 s on
-    /// one core), so they are cached on disk ([`crate::table_cache`]), keyed
+    /// one core), so they are cached on disk (`table_cache.rs`), keyed
     /// by every input; a cache that cannot be read or written is rebuilt.
     pub fn new(soil: Soil, radius: f64, width: f64) -> Self {
         let model = WongReece::new(soil, radius, width);

@@ -100,12 +100,16 @@ pub fn load_heightmap(
     .map_err(|e| e.to_string())
 }
 
+/// The tests' temporary folder: Cargo gives integration tests one; the
+/// crate's unit tests (src/tests/, which share these helpers) use the same
+/// place.
+pub fn tmp() -> PathBuf {
+    option_env!("CARGO_TARGET_TMPDIR").map_or_else(|| repo("target/tmp"), PathBuf::from)
+}
+
 /// A fresh, empty folder `group/name` under the tests' temporary folder.
 pub fn sandbox(group: &str, name: &str) -> PathBuf {
-    // Cargo gives integration tests a folder of their own; the crate's unit
-    // tests (src/tests/, which share these helpers) use the same place.
-    let tmp = option_env!("CARGO_TARGET_TMPDIR").map_or_else(|| repo("target/tmp"), PathBuf::from);
-    let d = tmp.join(group).join(name);
+    let d = tmp().join(group).join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d

@@ -83,7 +83,7 @@ pub(super) fn models_for(
 
 /// Per caster, per surface: the soil's law for the caster ball (`None` on
 /// hard ground).
-pub type CasterModels = Vec<Vec<Option<Arc<dyn TyreModel>>>>;
+pub(crate) type CasterModels = Vec<Vec<Option<Arc<dyn TyreModel>>>>;
 
 /// Per caster of `desc`, per surface: the soil's law for the caster ball,
 /// `None` on hard ground. The ball is taken as a rigid wheel of its radius

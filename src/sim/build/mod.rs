@@ -18,7 +18,7 @@ use std::sync::Arc;
 use rapier3d::glamx::{DQuat, DVec3};
 use rapier3d::prelude::*;
 
-pub use ground::CasterModels;
+pub(crate) use ground::CasterModels;
 
 use super::hooks::{self, Role};
 use super::model::{Disturbance, Model, ModelParts};

@@ -1,13 +1,13 @@
 //! `terrasim curves` writes the paper's Fig. 3 curves as plots and CSV.
 
-mod common;
+use super::common;
 
 use terrasim::tools::curves::{CurvesRequest, curves};
 use terrasim::tyre::{SoilLibrary, SurfaceLibrary};
 
 #[test]
 fn fig3_curves_are_written_and_carry_the_model_values() {
-    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("curves");
+    let out = common::tmp().join("curves");
     let _ = std::fs::remove_dir_all(&out);
     let load = 10.0 * 9.81 / 4.0;
     let req = CurvesRequest {

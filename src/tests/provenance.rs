@@ -2,7 +2,7 @@
 //! metadata record and its inputs as attachments, and a rerun from the
 //! MCAP alone gives a byte-identical MCAP.
 
-mod common;
+use super::common;
 
 use terrasim::record::provenance;
 use terrasim::run::{RunOptions, run};

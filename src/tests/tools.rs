@@ -2,7 +2,7 @@
 //! case), `table3` (the four Fig. 9/10 runs shortened), `compare` (4WD
 //! against 2WD on straight_dry).
 
-mod common;
+use super::common;
 
 use std::path::{Path, PathBuf};
 
@@ -10,7 +10,7 @@ use terrasim::scenario::Scenario;
 use terrasim::tools::bench::{Case, Setup, run_case};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let d = common::tmp().join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d

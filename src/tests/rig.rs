@@ -4,9 +4,13 @@
 //! together. Fails if, e.g., the compaction resistance is not applied (DP
 //! +30 % on clay at s = 0.2), or a soil's units are converted wrongly.
 
-mod common;
+use super::common;
 
-use terrasim::tools::rig::{RigRequest, RigResult, run_rig};
+use terrasim::tools::rig::{RigRequest, RigResult, run_passes};
+
+fn run_rig(req: &RigRequest) -> Result<Vec<RigResult>, terrasim::run::RunError> {
+    Ok(run_passes(req)?.0)
+}
 
 /// The reference's drawbar pull (N) and torque (N m).
 struct Direct {
@@ -31,7 +35,7 @@ fn rig_steady_state_matches_direct_wong_reece_within_one_percent() {
             duration: 4.0,
             passes: 1,
             repo: common::repo(""),
-            scratch: std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rig"),
+            scratch: common::tmp().join("rig"),
         };
         let r = run_rig(&req).unwrap().remove(0);
         // Reference: an independent Wong-Reece (tests/common/wong_reece.rs:
@@ -92,7 +96,7 @@ fn later_passes_in_the_rut_sink_no_deeper_and_turn_the_wheel_as_easily() {
         duration: 3.0,
         passes: 3,
         repo: common::repo(""),
-        scratch: std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rig_passes"),
+        scratch: common::tmp().join("rig_passes"),
     };
     let r = run_rig(&req).unwrap();
     assert_eq!(r.len(), 3);
@@ -145,8 +149,7 @@ fn a_wheel_spinning_harder_in_a_rut_digs_it_deeper_and_a_gentler_one_does_not() 
             duration: 3.0,
             passes: 2,
             repo: common::repo(""),
-            scratch: std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
-                .join(format!("rig_dig_{slip}_{then}")),
+            scratch: common::tmp().join(format!("rig_dig_{slip}_{then}")),
         })
         .unwrap()
     };

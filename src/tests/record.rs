@@ -1,6 +1,6 @@
 //! The MCAP recording read back with the mcap crate, and run reproducibility.
 
-mod common;
+use super::common;
 
 use std::collections::BTreeMap;
 
@@ -15,7 +15,7 @@ fn run_into(dir: &str, seed: Option<u64>) -> (std::path::PathBuf, terrasim::metr
         1e-3,
         2,
     );
-    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    let out = common::tmp().join(dir);
     let _ = std::fs::remove_dir_all(&out);
     let summary = run::run(
         &s,
@@ -126,7 +126,7 @@ fn estimator_runs_record_estimate_and_truth_on_parallel_channels() {
     let s = terrasim::scenario::Scenario::load(&common::repo("scenarios/fig8_clay.toml")).unwrap();
     let mut s = s.clone();
     s.duration = 1.0;
-    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("record_est");
+    let out = common::tmp().join("record_est");
     let _ = std::fs::remove_dir_all(&out);
     run::run(
         &s,
@@ -711,7 +711,7 @@ fn urdf_meshes_are_in_the_scene_embedded_or_by_url() {
     // and its rear unit by a PLY (a type Foxglove cannot take inline: a
     // file:// URL instead).
     use foxglove::Decode as _;
-    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("mesh_urdf");
+    let d = common::tmp().join("mesh_urdf");
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";

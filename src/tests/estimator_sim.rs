@@ -4,7 +4,7 @@
 //! over them). Each bound is the measured worst seed plus a margin of a few
 //! times the seed-to-seed spread, and stated at the assertion.
 
-mod common;
+use super::common;
 
 use terrasim::estimate::Characteristic;
 use terrasim::metrics::RobotHistory;
