@@ -49,42 +49,45 @@ fn comparable(mut v: serde_json::Value) -> serde_json::Value {
     v
 }
 
-/// Stepping a formation run with estimators (scores of every kind in its
-/// summary) to its end through the API gives the summary `terrasim run`
-/// writes, figure for figure.
+/// Stepping a bundled scenario to its end through the API gives the summary
+/// `terrasim run` writes, figure for figure: a formation run with
+/// estimators (scores of every kind; cut to 6 s) and ruts_4wd whole (the
+/// deformation layer's figures).
 #[test]
 fn stepping_to_the_end_gives_the_summary_terrasim_run_writes() {
-    let set = ["duration=6.0"];
-    let dir = common::sandbox("api", "summary");
-    let scenario = common::repo("scenarios/fig10_on_ekbf.toml");
-    let out = common::terrasim_in(
-        &dir,
-        &[
+    for (name, set) in [("fig10_on_ekbf", Some("duration=6.0")), ("ruts_4wd", None)] {
+        let dir = common::sandbox("api", &format!("summary_{name}"));
+        let scenario = common::repo(&format!("scenarios/{name}.toml"));
+        let mut args = vec![
             "run",
             scenario.to_str().unwrap(),
             "--out",
             "out",
             "--no-plots",
-            "--set",
-            set[0],
-        ],
-        &[],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let written: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+        ];
+        if let Some(s) = set {
+            args.extend(["--set", s]);
+        }
+        let out = common::terrasim_in(&dir, &args, &[]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let written: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
 
-    let m = model("fig10_on_ekbf", &set);
-    let mut sim = Sim::new(m.clone(), None).unwrap();
-    sim.step_n(m.ticks()).unwrap();
-    let summary = sim.summary();
-    assert!(summary.formation.is_some() && !summary.estimation.is_empty());
-    let ours = serde_json::to_value(&summary).unwrap();
-    assert_eq!(comparable(ours), comparable(written));
+        let m = model(name, set.as_slice());
+        let mut sim = Sim::new(m.clone(), None).unwrap();
+        sim.step_n(m.ticks()).unwrap();
+        let summary = sim.summary();
+        match name {
+            "ruts_4wd" => assert!(summary.ruts.is_some_and(|r| r.max_depth_m > 0.0)),
+            _ => assert!(summary.formation.is_some() && !summary.estimation.is_empty()),
+        }
+        let ours = serde_json::to_value(&summary).unwrap();
+        assert_eq!(comparable(ours), comparable(written), "{name}");
+    }
 }
 
 /// Snapshot at half of `scenario`'s run, run on to its end, restore, run to

@@ -94,7 +94,33 @@ pub fn run_sinks(
     Ok(RunEnd { summary, diverged })
 }
 
-/// One output of a run.
+/// One output of a run. Counting record ticks:
+///
+/// ```
+/// # use std::sync::Arc;
+/// use terrasim::metrics::RunSummary;
+/// use terrasim::run::RunError;
+/// use terrasim::sim::{Model, Sim};
+/// use terrasim::sink::{Sink, run_sinks};
+///
+/// struct Ticks(u64);
+/// impl Sink for Ticks {
+///     fn tick(&mut self, _: &Sim) -> Result<(), RunError> {
+///         self.0 += 1;
+///         Ok(())
+///     }
+///     fn end(&mut self, _: &Sim, _: &mut RunSummary) -> Result<(), RunError> {
+///         Ok(())
+///     }
+/// }
+/// # let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+/// let model = Arc::new(Model::load(&dir.join("scenarios/straight_dry.toml"), &["duration=1.0"])?);
+/// let mut sim = Sim::new(model.clone(), None)?;
+/// let mut ticks = Ticks(0);
+/// run_sinks(&mut sim, &mut [&mut ticks], model.ticks(), None, None)?;
+/// assert_eq!(ticks.0, 1 + model.ticks() / model.record_every());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub trait Sink: Send {
     /// Before the first tick. The default does nothing.
     fn begin(&mut self, _sim: &Sim) -> Result<(), RunError> {

@@ -156,6 +156,16 @@ pub struct Sim {
     pool: Option<Arc<rayon::ThreadPool>>,
 }
 
+impl std::fmt::Debug for Sim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sim")
+            .field("model", &self.model.name)
+            .field("tick", &self.state.tick)
+            .field("threads", &self.threads())
+            .finish_non_exhaustive()
+    }
+}
+
 /// The engine's name inside the crate (the tools and tests were written
 /// against it).
 pub(crate) type World = Sim;
@@ -248,7 +258,25 @@ impl Sim {
 
     /// A copy of the run's state now: [`Sim::restore`] it to go back here
     /// (the copy holds every body, contact, wheel, controller, estimator,
-    /// random stream and rut; none of it is shared with the run).
+    /// random stream and rut; none of it is shared with the run). Two
+    /// futures from one state:
+    ///
+    /// ```
+    /// # use std::sync::Arc;
+    /// # use terrasim::sim::{Model, Sim};
+    /// # let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    /// # let model = Arc::new(Model::load(&dir.join("scenarios/straight_dry.toml"), &["duration=2.0"])?);
+    /// let mut sim = Sim::new(model, None)?;
+    /// sim.step_n(500)?;
+    /// let fork = sim.snapshot();
+    /// sim.set_torques(0, &[1.5])?;
+    /// sim.step_n(500)?;
+    /// let pushed = sim.robot(0).velocity()[0];
+    /// sim.restore(&fork)?;
+    /// sim.step_n(500)?;
+    /// assert!(sim.robot(0).velocity()[0] < pushed);
+    /// # Ok::<(), terrasim::sim::SimError>(())
+    /// ```
     pub fn snapshot(&self) -> State {
         self.state.clone()
     }

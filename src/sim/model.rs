@@ -23,6 +23,7 @@ use crate::terrain::Terrain;
 /// A scenario compiled against the files it names, every check passed:
 /// what every run of it shares. Build one with [`Model::compile`] (or
 /// [`Model::load`]), wrap it in an `Arc`, and step it with [`super::Sim`].
+#[derive(Debug)]
 pub struct Model {
     /// Which compile made it: a [`super::State`] restores only into a
     /// [`super::Sim`] of the same model.
@@ -131,7 +132,18 @@ static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
 impl Model {
     /// [`Model::compile`] of the scenario file at `path` with `--set`-style
-    /// overrides (`PATH=VALUE`).
+    /// overrides (`PATH=VALUE`). Errors name the file and the field:
+    ///
+    /// ```
+    /// use terrasim::sim::Model;
+    ///
+    /// let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    /// let m = Model::load(&dir.join("scenarios/bumps_2wd.toml"), &["duration=2.0"])?;
+    /// assert_eq!((m.name(), m.ticks()), ("bumps_2wd", 2000));
+    /// let e = Model::load(&dir.join("scenarios/bumps_2wd.toml"), &["dt=-1.0"]).unwrap_err();
+    /// assert!(e.to_string().contains("`dt`"));
+    /// # Ok::<(), terrasim::sim::SimError>(())
+    /// ```
     pub fn load(path: &std::path::Path, overrides: &[&str]) -> Result<Self, super::SimError> {
         let overrides = overrides
             .iter()
