@@ -111,24 +111,20 @@ fn starts_off_the_terrain_or_in_an_obstacle_are_errors_naming_the_robot() {
     let t = "kind = \"flat\"\nsize = [200.0, 40.0]";
     // x = 500 on a 200 m field (before: accepted and run).
     let e = World::build(&scenario(&text(t, 1.0, 1e-3, &robot_at(500.0, 0.0, 0.0))))
-        .err()
-        .expect("an error");
+        .expect_err("an error");
     let msg = e.to_string();
     assert!(msg.contains("robot[0].position"), "{msg}");
     assert!(msg.contains("on the terrain"), "{msg}");
     // Half on: a wheel would stand beyond the edge at y = 20.
     let e = World::build(&scenario(&text(t, 1.0, 1e-3, &robot_at(0.0, 19.9, 0.0))))
-        .err()
-        .expect("an error");
+        .expect_err("an error");
     assert!(e.to_string().contains("wheel"), "{e}");
     // An obstacle over the start (before: wheels carried ~4,400 N).
     let rest = format!(
         "{}\n[[obstacle]]\nshape = \"box\"\nposition = [0.3, 0.0]\nsize = [1.0, 1.0, 0.5]\n",
         robot_at(0.0, 0.0, 0.0)
     );
-    let e = World::build(&scenario(&text(t, 1.0, 1e-3, &rest)))
-        .err()
-        .expect("an error");
+    let e = World::build(&scenario(&text(t, 1.0, 1e-3, &rest))).expect_err("an error");
     let msg = e.to_string();
     assert!(
         msg.contains("robot[0].position") && msg.contains("obstacle[0]"),
