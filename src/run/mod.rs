@@ -62,19 +62,32 @@ pub fn run_with_history(
     scenario: &Scenario,
     opts: &RunOptions,
 ) -> Result<(RunSummary, History, Option<Box<SimError>>), RunError> {
+    let model = Arc::new(Model::compile(scenario)?);
+    let mut sim = Sim::new(model, opts.seed)?;
+    run_sim(&mut sim, opts)
+}
+
+/// Run `sim` from where it is to its scenario's end with the outputs of
+/// `terrasim run` into `opts.out` (its seed and threads as given to it; the
+/// options' seed is not read here): the same files, byte for byte, as
+/// `terrasim run` writes for a run stepped from the start. Returns the
+/// summary, the plots' history and the divergence, if any.
+pub fn run_sim(
+    sim: &mut Sim,
+    opts: &RunOptions,
+) -> Result<(RunSummary, History, Option<Box<SimError>>), RunError> {
     // One run per folder at a time; what an earlier run left is removed,
     // and every output is written under a temporary name until complete.
     let _lock = crate::out_dir::OutLock::take(&opts.out)?;
-    let model = Arc::new(Model::compile(scenario)?);
-    let mut sim = Sim::new(model, opts.seed)?;
     sim.set_threads(
         opts.threads
             .unwrap_or_else(|| Sim::default_threads(sim.robot_count())),
     )?;
     crate::out_dir::clear_outputs(&opts.out).map_err(sink::io(&opts.out))?;
+    let sim = &mut *sim;
     let mut record = if opts.mcap || opts.live.is_some() {
         Some(RecordSink::create(
-            &sim,
+            sim,
             &opts.out,
             opts.mcap,
             opts.live.as_ref(),
@@ -84,10 +97,10 @@ pub fn run_with_history(
         None
     };
     let mut csv = match opts.csv {
-        true => Some(CsvSink::create(&sim, &opts.out)?),
+        true => Some(CsvSink::create(sim, &opts.out)?),
         false => None,
     };
-    let mut plots = PlotSink::new(&sim, opts.plots.then_some(opts.out.as_path()));
+    let mut plots = PlotSink::new(sim, opts.plots.then_some(opts.out.as_path()));
     let mut summary = SummarySink::new(&opts.out);
     let mut sinks: Vec<&mut dyn Sink> = Vec::new();
     if let Some(r) = &mut record {
@@ -98,12 +111,12 @@ pub fn run_with_history(
     }
     sinks.push(&mut plots);
     sinks.push(&mut summary);
-    let ticks = sim.model().ticks();
+    let ticks = sim.model().ticks().saturating_sub(sim.tick());
     let bar = opts
         .progress
         .then(|| progress_bar(ticks, sim.model().name(), "{percent}% sim"));
     let end = run_sinks(
-        &mut sim,
+        sim,
         &mut sinks,
         ticks,
         opts.interrupt.as_ref(),
