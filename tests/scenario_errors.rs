@@ -357,3 +357,24 @@ fn estimator_errors_name_the_field() {
         );
     }
 }
+
+/// An error names its file and field to code as well as in words
+/// (`ScenarioError::file`, `field`), through `--set` overrides too.
+#[test]
+fn errors_name_their_file_and_field_to_code() {
+    let e =
+        Scenario::parse(&GOOD.replace("duration = 1.0", "duration = -1.0"), &path()).unwrap_err();
+    assert_eq!(
+        (e.file(), e.field()),
+        (Some(path().as_path()), Some("duration"))
+    );
+    let o = terrasim::scenario::Override::parse("robot[0].position=[0.0, inf]").unwrap();
+    let e = Scenario::parse_with(GOOD, &path(), &[o]).unwrap_err();
+    assert_eq!(e.field(), Some("robot[0].position[1]"), "{e}");
+    assert_eq!(e.file(), Some(path().as_path()));
+    let e = Scenario::load(&common::repo("scenarios/no_such.toml")).unwrap_err();
+    assert_eq!(
+        (e.file(), e.field()),
+        (Some(common::repo("scenarios/no_such.toml").as_path()), None)
+    );
+}

@@ -55,7 +55,11 @@ create_exception!(
 fn sim_err(e: SimError) -> PyErr {
     let text = e.to_string();
     let (err, file, field) = match &e {
-        SimError::Scenario(_) => (ScenarioError::new_err(text), None, None),
+        SimError::Scenario(s) => (
+            ScenarioError::new_err(text),
+            s.file().map(|f| f.to_path_buf()),
+            s.field().map(str::to_string),
+        ),
         SimError::Field(f) => (
             ScenarioError::new_err(text),
             Some(f.file.clone()),

@@ -99,10 +99,15 @@ def test_torques_from_python_drive_the_robot():
 
 
 def test_bad_inputs_raise_terrasim_exceptions():
-    with pytest.raises(terrasim.ScenarioError):
+    with pytest.raises(terrasim.ScenarioError) as e:
         terrasim.Sim(REPO / "scenarios/no_such.toml")
-    with pytest.raises(terrasim.ScenarioError, match="dt"):
+    assert e.value.file == str(REPO / "scenarios/no_such.toml") and e.value.field is None
+    with pytest.raises(terrasim.ScenarioError, match="dt") as e:
         terrasim.Sim(REPO / "scenarios/straight_dry.toml", set={"dt": -1.0})
+    assert e.value.file == str(REPO / "scenarios/straight_dry.toml") and e.value.field == "dt"
+    with pytest.raises(terrasim.ScenarioError) as e:
+        terrasim.Sim(REPO / "scenarios/straight_dry.toml", set=["robot[0].drive.torque=[1.0, 1.0]"])
+    assert e.value.field == "robot[0].drive.torque", e.value
     sim = terrasim.Sim(REPO / "scenarios/straight_dry.toml", set={"duration": 1.0})
     with pytest.raises(terrasim.CommandError, match="set_torques"):
         sim.set_torques(0, [1.0, 1.0, 1.0])

@@ -55,6 +55,28 @@ pub enum ScenarioError {
     },
 }
 
+impl ScenarioError {
+    /// The file the error is in (the scenario, or the file it names).
+    pub fn file(&self) -> Option<&Path> {
+        match self {
+            Self::Read(ReadError::Io { file, .. } | ReadError::Parse { file, .. }) => Some(file),
+            Self::Field(f) => Some(&f.file),
+            Self::Override { file, .. } => Some(file),
+            Self::Overridden { source, .. } => source.file(),
+        }
+    }
+
+    /// The dotted field the error names, when it names one
+    /// (`robot[1].drive.torque`).
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Self::Field(f) => Some(&f.field),
+            Self::Overridden { source, .. } => source.field(),
+            _ => None,
+        }
+    }
+}
+
 /// One run.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
