@@ -72,6 +72,9 @@ fn sim_err(e: SimError) -> PyErr {
         SimError::Diverged { .. } | SimError::Stopped { .. } | SimError::Halted(_) => {
             (SimulationError::new_err(text), None, None)
         }
+        SimError::Threads { .. } => (TerrasimError::new_err(text), None, None),
+        // The terrain, surface and soil libraries and the gain files are
+        // the scenario's inputs.
         _ => (ScenarioError::new_err(text), None, None),
     };
     Python::attach(|py| {
@@ -115,9 +118,15 @@ fn overrides(set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
     if let Ok(d) = set.cast::<PyDict>() {
         let mut out = Vec::new();
         for (k, v) in d.iter() {
-            let v = match v.extract::<String>() {
-                Ok(s) => s,
-                Err(_) => v.str()?.to_string(),
+            // A Python bool is TOML's `true`/`false`; a str goes as written
+            // (a bare word is a string, as with --set); anything else as
+            // Python prints it (numbers, lists of numbers).
+            let v = if let Ok(b) = v.extract::<bool>() {
+                b.to_string()
+            } else if let Ok(s) = v.extract::<String>() {
+                s
+            } else {
+                v.str()?.to_string()
             };
             out.push(format!("{}={v}", k.str()?));
         }

@@ -90,6 +90,24 @@ def test_state_and_wheels_have_the_documented_shapes():
     assert np.any(sim.state()["position"] != 0.0)
 
 
+def test_set_takes_python_values_as_toml():
+    # A bool is TOML's, a str a bare word, a list of numbers an array.
+    sim = terrasim.Sim(
+        REPO / "scenarios/straight_dry.toml",
+        set={"deformation.enabled": True, "surface.default": "robot_wet", "duration": 1.0},
+    )
+    sim.step(10)
+    assert sim.wheels(0)["fz"].shape == (4,)
+    assert sim.summary()["overrides"] == [
+        "deformation.enabled=true",
+        'surface.default="robot_wet"',
+        "duration=1.0",
+    ]
+    # The layer is on: its figures are in the summary.
+    assert sim.summary()["ruts"] is not None
+    assert sim.wheels(0)["fz"].sum() > 0.0
+
+
 def test_torques_from_python_drive_the_robot():
     sim = terrasim.Sim(REPO / "scenarios/straight_dry.toml", set={"duration": 3.0})
     sim.step(1000)
